@@ -1,0 +1,22 @@
+"""Angle helpers [rad]. LOS angles are kept unwrapped (continuous in time) throughout."""
+
+from __future__ import annotations
+
+import math
+
+TWO_PI = 2.0 * math.pi
+
+
+def wrap_to_pi(angle: float) -> float:
+    """The angle mapped to [-π, π) [rad]."""
+    return (angle + math.pi) % TWO_PI - math.pi
+
+
+def unwrap_next(previous: float, wrapped: float) -> float:
+    """The unwrapped angle nearest ``previous`` that equals ``wrapped`` modulo 2π [rad]."""
+    return previous + wrap_to_pi(wrapped - previous)
+
+
+def los_angle(robot_x: float, robot_y: float, goal_x: float, goal_y: float) -> float:
+    """Line-of-sight angle robot→goal from the world +x axis, wrapped to (-π, π] [rad]. (9)"""
+    return math.atan2(goal_y - robot_y, goal_x - robot_x)

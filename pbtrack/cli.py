@@ -1,0 +1,154 @@
+"""The ``pbtrack`` command line. The only place where errors become messages and exit codes."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from pbtrack import __version__
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="pbtrack",
+        description="A PyBullet robot chases a moving goal by proportional navigation.",
+    )
+    parser.add_argument("--version", action="version", version=f"pbtrack {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run one scenario and write its outputs")
+    run.add_argument("scenario", help="a scenario file, or a bundled name (`pbtrack scenarios`)")
+    run.add_argument("--out", type=Path, help="output folder (default: runs/NAME-TIMESTAMP)")
+    run.add_argument("--seed", type=int, help="replace the scenario's seed")
+    _add_set(run)
+    run.add_argument("--video", action="store_true", help="write camera.mp4 and topdown.mp4")
+    run.add_argument("--frames", action="store_true", help="write frames/NNNNNN.png")
+
+    commands.add_parser("scenarios", help="list the bundled scenarios")
+
+    paper = commands.add_parser("paper", help="reproduce the paper's experiments")
+    paper.add_argument("--out", type=Path, default=Path("runs/paper"), help="output folder")
+    _add_set(paper)
+    return parser
+
+
+def _add_set(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key by its dotted path, e.g. guidance.N=4 (repeatable)",
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _build_parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    from pbtrack.errors import NotYetAvailableError, ScenarioError
+
+    try:
+        if args.command == "run":
+            return _cmd_run(args)
+        if args.command == "scenarios":
+            return _cmd_scenarios()
+        if args.command == "paper":
+            return _cmd_paper(args)
+    except (ScenarioError, NotYetAvailableError) as exc:
+        print(f"pbtrack: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("pbtrack: interrupted; files already written are complete", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    raise AssertionError(args.command)  # pragma: no cover (argparse requires a command)
+
+
+def _default_out(name: str) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = Path("runs") / f"{name.replace('/', '_')}-{stamp}"
+    out, n = base, 1
+    while out.exists():
+        n += 1
+        out = base.with_name(f"{base.name}-{n}")
+    return out
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pbtrack.config.load import load_scenario
+    from pbtrack.errors import NotYetAvailableError
+    from pbtrack.output.run_dir import write_run
+    from pbtrack.sim.runner import check_available, run_scenario
+
+    scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
+    check_available(scenario, args.scenario)
+    for flag, wanted in (("--video", args.video), ("--frames", args.frames)):
+        if wanted:
+            raise NotYetAvailableError(
+                f"{flag}: recording needs the onboard camera, which is not yet available"
+            )
+    result = run_scenario(scenario)
+    out = args.out or _default_out(scenario.name)
+    write_run(out, result)
+    m = result.metrics
+    if m["captured"]:
+        outcome = f"caught the goal at t = {m['capture_time']:.2f} s"
+    else:
+        outcome = (
+            f"ended by {m['end_reason']} at t = {m['sim_time']:.2f} s, "
+            f"min range {m['min_range']:.2f} m"
+        )
+    print(
+        f"{scenario.name}: {outcome}; path {m['path_length']:.1f} m, final LOS "
+        f"{m['final_los_deg']:.2f}°, {m['realtime_factor']:.0f}× real time\n"
+        f"outputs in {out}"
+    )
+    return EXIT_OK
+
+
+def _cmd_scenarios() -> int:
+    from pbtrack.assets import bundled_scenarios
+    from pbtrack.config.load import load_scenario
+
+    names = bundled_scenarios()
+    width = max(map(len, names), default=0)
+    for name in names:
+        description = load_scenario(name).description.strip().splitlines()
+        print(f"{name:<{width}}  {description[0] if description else ''}")
+    return EXIT_OK
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from pbtrack.config.load import load_scenario, parse_override
+    from pbtrack.paper import EXPERIMENTS, experiment_runs, run_paper
+
+    overrides = dict(parse_override(text) for text in args.overrides)
+    total = sum(len(experiment_runs(load_scenario(name, overrides))) for name, _ in EXPERIMENTS)
+    started = time.perf_counter()
+    with tqdm(total=total, unit="run", disable=not sys.stderr.isatty()) as bar:
+
+        def progress(experiment: str, label: str) -> None:
+            bar.set_postfix_str(f"{Path(experiment).name} {label}")
+            bar.update()
+
+        rows = run_paper(args.out, overrides, on_run=progress)
+    caught = sum(r.captured for r in rows)
+    print(
+        f"{len(rows)} runs, {caught} caught, in {time.perf_counter() - started:.1f} s\n"
+        f"report: {args.out / 'paper.md'}"
+    )
+    return EXIT_OK

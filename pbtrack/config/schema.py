@@ -1,0 +1,223 @@
+"""The scenario schema. SI units throughout: metres, seconds, radians.
+
+Every model forbids unknown keys and is frozen once validated. Angles may be written as a
+number of radians, as degrees (``"30deg"``), or as a multiple of π (``"pi/3"``, ``"-3*pi/4"``);
+the resolved scenario stores radians.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Literal
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictBool,
+    ValidationInfo,
+    field_validator,
+)
+
+_PI_FORM = re.compile(r"^\s*([-+]?\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
+_DEG_FORM = re.compile(r"^\s*([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)\s*deg\s*$")
+
+
+def _parse_angle(value: object) -> object:
+    if not isinstance(value, str):
+        return value
+    if match := _DEG_FORM.match(value):
+        return math.radians(float(match.group(1)))
+    if match := _PI_FORM.match(value):
+        factor = match.group(1)
+        factor = {"": 1.0, "+": 1.0, "-": -1.0}.get(factor) or float(factor)
+        divisor = float(match.group(2)) if match.group(2) else 1.0
+        return factor * math.pi / divisor
+    raise ValueError(f"not an angle: {value!r} (write radians, '30deg' or 'pi/3')")
+
+
+Angle = Annotated[float, Field(strict=True, allow_inf_nan=False), BeforeValidator(_parse_angle)]
+"""An angle [rad]; accepts ``"30deg"`` and ``"pi/3"`` forms too."""
+
+# Numbers are strict: a quoted "3" or a bare `yes` is a wrong type, not a number.
+PositiveFloat = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+UnitFloat = Annotated[float, Field(strict=True, ge=0.0, le=1.0)]
+Point = tuple[Finite, Finite]
+
+
+class Section(BaseModel):
+    """Base of every scenario section: unknown keys rejected, frozen once validated."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class WorldConfig(Section):
+    physics_hz: Annotated[int, Field(strict=True, gt=0, le=10_000)] = 240
+    """Physics step rate [Hz] (dynamic actuation)."""
+    control_hz: Annotated[int, Field(strict=True, gt=0, le=1_000)] = 60
+    """Control (guidance) rate [Hz]; must divide physics_hz."""
+    duration: PositiveFloat = 120.0
+    """Longest run [s]; the run ends as ``timeout`` there."""
+    capture_radius: PositiveFloat = 0.5
+    """The goal counts as caught when the range falls to this [m]."""
+    escape_range: PositiveFloat = 200.0
+    """The run ends as ``escaped`` when the range exceeds this [m]."""
+
+    @field_validator("control_hz")
+    @classmethod
+    def _rates_divide(cls, control_hz: int, info: ValidationInfo) -> int:
+        physics_hz = info.data.get("physics_hz")
+        if physics_hz is not None and physics_hz % control_hz:
+            raise ValueError(f"must divide physics_hz ({physics_hz})")
+        return control_hz
+
+
+class RobotConfig(Section):
+    x: Finite = 0.0
+    """Start position [m]."""
+    y: Finite = 0.0
+    yaw: Angle | Literal["aligned"] = 0.0
+    """Start heading [rad], or ``aligned``: θR(t0) = Nσ(t0) + c, so PN starts at once (32)."""
+    speed: PositiveFloat = 1.0
+    """Cruise speed vR [m/s]."""
+    max_yaw_rate: PositiveFloat = 2.0
+    """Yaw-rate limit [rad/s]."""
+    actuation: Literal["kinematic", "dynamic"] = "kinematic"
+    """``kinematic``: the base follows the unicycle (1) exactly; ``dynamic``: wheel motors."""
+
+
+class StationaryMotion(Section):
+    type: Literal["stationary"]
+
+
+class LineMotion(Section):
+    type: Literal["line"]
+    heading: Angle
+    """Direction of travel [rad]."""
+    speed: PositiveFloat
+    """[m/s]"""
+
+
+class CircleMotion(Section):
+    type: Literal["circle"]
+    center: Point
+    """Centre [m]; the radius is the distance from it to the goal's start."""
+    speed: PositiveFloat
+    clockwise: StrictBool = False
+
+
+class WeaveMotion(Section):
+    type: Literal["sinusoid", "zigzag"]
+    heading: Angle
+    """Mean direction of travel [rad]."""
+    speed: PositiveFloat
+    """Speed along the mean direction [m/s]."""
+    amplitude: PositiveFloat
+    """Lateral amplitude [m]."""
+    period: PositiveFloat
+    """[s]"""
+
+
+class RandomMotion(Section):
+    type: Literal["random"]
+    heading: Angle = 0.0
+    """Initial heading [rad]."""
+    speed: PositiveFloat
+    min_turn_radius: PositiveFloat = 5.0
+    """Smallest turning radius [m] (assumption A2: larger than the robot's)."""
+    mean_segment: PositiveFloat = 4.0
+    """Mean duration of one manoeuvre [s]."""
+
+
+class WaypointsMotion(Section):
+    type: Literal["waypoints"]
+    points: Annotated[list[Point], Field(min_length=1)]
+    """Points visited after the start [m]."""
+    speed: PositiveFloat
+    loop: StrictBool = False
+
+
+Motion = Annotated[
+    StationaryMotion | LineMotion | CircleMotion | WeaveMotion | RandomMotion | WaypointsMotion,
+    Field(discriminator="type"),
+]
+MOTION_TYPES = ("stationary", "line", "circle", "sinusoid", "zigzag", "random", "waypoints")
+
+
+class GoalConfig(Section):
+    x: Finite = 20.0
+    """Start position [m]."""
+    y: Finite = 20.0
+    radius: Annotated[float, Field(strict=True, gt=0.0, le=5.0)] = 0.25
+    """Ball radius [m] (the model is scaled to it)."""
+    color: tuple[UnitFloat, UnitFloat, UnitFloat] = (1.0, 0.0, 0.0)
+    """RGB in [0, 1]."""
+    motion: Motion = StationaryMotion(type="stationary")
+
+
+class GuidanceConfig(Section):
+    law: Literal["pn", "pn_rate"] = "pn"
+    """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇ (21)."""
+    N: Annotated[float, Field(strict=True, ge=1.0, le=100.0)] = 3.0
+    """Navigation constant (N = 1 is pure pursuit)."""
+    c: Angle | None = None
+    """Wanted c [rad]; reached by heading regulation (32) first. None: c = θR(t0) − Nσ(t0)."""
+    heading_gain: PositiveFloat = 5.0
+    """Heading-loop gain [1/s]."""
+    regulation_tolerance: Annotated[float, Field(strict=True, gt=0.0, le=0.5)] = math.radians(0.2)
+    """Heading regulation ends when |θR − (Nσ + c)| is below this [rad]."""
+
+
+class PerceptionConfig(Section):
+    mode: Literal["oracle", "vision"] = "oracle"
+    """``oracle``: σ, σ̇ and range from ground truth (assumption A4); ``vision``: the camera."""
+
+
+class CylinderObstacle(Section):
+    type: Literal["cylinder"]
+    x: Finite
+    y: Finite
+    radius: PositiveFloat
+    height: PositiveFloat = 1.0
+
+
+class BoxObstacle(Section):
+    type: Literal["box"]
+    x: Finite
+    y: Finite
+    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+    """Edge lengths along x, y, z before the yaw [m]."""
+    yaw: Angle = 0.0
+
+
+Obstacle = Annotated[CylinderObstacle | BoxObstacle, Field(discriminator="type")]
+OBSTACLE_TYPES = ("cylinder", "box")
+
+
+class Variant(Section):
+    label: str
+    set: dict[str, object]
+    """Overrides by dotted key, as with ``--set``."""
+
+
+class ExperimentConfig(Section):
+    title: str
+    variants: Annotated[list[Variant], Field(min_length=1)]
+    """The runs of the experiment; ``pbtrack paper`` runs each on top of this scenario."""
+
+
+class Scenario(Section):
+    name: str = ""
+    description: str = ""
+    seed: Annotated[int, Field(strict=True, ge=0, lt=2**63)] = 0
+    world: WorldConfig = WorldConfig()
+    robot: RobotConfig = RobotConfig()
+    goal: GoalConfig = GoalConfig()
+    guidance: GuidanceConfig = GuidanceConfig()
+    perception: PerceptionConfig = PerceptionConfig()
+    obstacles: list[Obstacle] = []
+    experiment: ExperimentConfig | None = None

@@ -1,0 +1,98 @@
+"""The guidance mode machine: heading regulation (32), then PN navigation.
+
+It turns the estimated LOS angle σ̂ [rad, unwrapped] and rate σ̂̇ [rad/s], and the robot's
+measured heading θR [rad], into a speed and yaw-rate command. Pure: no PyBullet.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+from pbtrack.angles import wrap_to_pi
+from pbtrack.config.schema import GuidanceConfig
+from pbtrack.guidance.laws import c_from_initial_state, pn_heading, pn_yaw_rate
+
+
+class Mode(StrEnum):
+    """What the guidance is doing; logged every tick."""
+
+    REGULATE = "regulate"  # turning in place until θR = Nσ + c (32)
+    NAVIGATE = "navigate"  # PN
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """One control tick's output."""
+
+    speed: float  # [m/s]
+    yaw_rate: float  # [rad/s], before the robot's yaw-rate limit
+    heading: float  # θ commanded by (24) [rad]
+    mode: Mode
+    nav_constant: float  # N in force
+    c: float  # c in force [rad]
+
+
+class PNGuidance:
+    """PN guidance with optional heading regulation, for one run.
+
+    Args:
+        config: the scenario's ``guidance`` section.
+        cruise_speed: vR during navigation [m/s].
+    """
+
+    def __init__(self, config: GuidanceConfig, cruise_speed: float) -> None:
+        self._config = config
+        self._cruise_speed = cruise_speed
+        self.nav_constant = config.N
+        self.c = 0.0 if config.c is None else config.c
+        self.mode = Mode.NAVIGATE
+        self.pn_start_time: float | None = None
+        """When PN took over [s]."""
+        self.c_at_pn_start: float | None = None
+        """θR − Nσ when PN took over [rad]: the c that regulation achieved."""
+
+    def aligned_heading(self, los0: float) -> float:
+        """The start heading that satisfies (32) for the wanted c (0 when none is given) [rad]."""
+        return pn_heading(self.nav_constant, los0, self.c)
+
+    def start(self, t: float, los: float, heading: float) -> None:
+        """Begin at time ``t`` [s] with LOS angle σ(t0) and heading θR(t0) [rad]."""
+        if self._config.c is None:
+            self.c = c_from_initial_state(heading, self.nav_constant, los)  # (23)
+        error = wrap_to_pi(pn_heading(self.nav_constant, los, self.c) - heading)
+        if abs(error) <= self._config.regulation_tolerance:
+            self._begin_pn(t, los, heading)
+        else:
+            self.mode = Mode.REGULATE
+
+    def _begin_pn(self, t: float, los: float, heading: float) -> None:
+        self.mode = Mode.NAVIGATE
+        self.pn_start_time = t
+        achieved = heading - self.nav_constant * los
+        self.c_at_pn_start = self.c + wrap_to_pi(achieved - self.c)  # same turn as the wanted c
+
+    def step(self, t: float, los: float, los_rate: float, heading: float) -> Command:
+        """The command for this tick from σ̂, σ̂̇ and the measured heading θR."""
+        n, c = self.nav_constant, self.c
+        heading_cmd = pn_heading(n, los, c)  # (24)
+        error = wrap_to_pi(heading_cmd - heading)
+        feedforward = pn_yaw_rate(n, los_rate)  # (21)
+        if self.mode is Mode.REGULATE:
+            if abs(error) <= self._config.regulation_tolerance:
+                self._begin_pn(t, los, heading)
+            else:
+                # Turn in place toward Nσ + c; v = 0 keeps σ still for a stationary goal.
+                yaw_rate = feedforward + self._config.heading_gain * error
+                return Command(0.0, yaw_rate, heading_cmd, Mode.REGULATE, n, c)
+        if self._config.law == "pn_rate":
+            yaw_rate = feedforward
+        else:
+            yaw_rate = feedforward + self._config.heading_gain * error
+        return Command(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
+
+
+def clamp(value: float, limit: float) -> float:
+    """``value`` limited to ±limit."""
+    return math.copysign(min(abs(value), limit), value)

@@ -1,0 +1,1 @@
+"""Writing a run's outputs: files written atomically, and the plots."""

@@ -1,0 +1,188 @@
+"""``pbtrack paper``: the paper's experiments, each with all its runs, a figure and a table."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pbtrack.analysis import closed_form_deviation, predicted_final_los
+from pbtrack.config.load import load_scenario
+from pbtrack.config.schema import Scenario, StationaryMotion
+from pbtrack.errors import ScenarioError
+from pbtrack.output.files import write_json, write_text
+from pbtrack.output.plots import plot_paths
+from pbtrack.output.run_dir import write_run
+from pbtrack.sim.runner import RunResult, run_scenario
+from pbtrack.world import World
+
+EXPERIMENTS = (
+    ("paper/ex1_stationary", "Fig. 6"),
+    ("paper/ex2_stationary_c", "Fig. 7"),
+    ("paper/ex4_line", "Fig. 9"),
+    ("paper/ex5_circle", "Fig. 10"),
+)
+"""The bundled experiment scenarios that ``pbtrack paper`` runs, with the paper's figure."""
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """One run of an experiment, checked against the paper's closed forms where they apply."""
+
+    experiment: str
+    label: str
+    nav_constant: float
+    c: float  # [rad]
+    captured: bool
+    capture_time: float | None  # [s]
+    final_los: float  # [rad]
+    predicted_final_los: float | None  # [rad]; stationary goal only
+    closed_form_deviation: float | None  # max |r − r(σ)| / r0 of (31); stationary, N > 1
+
+    @property
+    def final_los_error(self) -> float | None:
+        if self.predicted_final_los is None:
+            return None
+        return self.final_los - self.predicted_final_los
+
+
+def experiment_runs(base: Scenario) -> list[tuple[str, dict[str, Any]]]:
+    """(label, overrides) for each run of an experiment scenario; the base alone if none."""
+    if base.experiment is None:
+        return [(base.name, {})]
+    return [(variant.label, dict(variant.set)) for variant in base.experiment.variants]
+
+
+def check_run(experiment: str, label: str, result: RunResult) -> RunRow:
+    scenario, trajectory, metrics = result.scenario, result.trajectory, result.metrics
+    n = scenario.guidance.N
+    c = float(trajectory["c"][-1])
+    stationary = isinstance(scenario.goal.motion, StationaryMotion)
+    predicted = None
+    deviation = None
+    if stationary and (n > 1.0 or math.sin(c) == 0.0):
+        predicted = predicted_final_los(trajectory)
+        if n > 1.0:
+            deviation = closed_form_deviation(trajectory)
+    return RunRow(
+        experiment,
+        label,
+        n,
+        c,
+        bool(metrics["captured"]),
+        metrics["capture_time"],
+        float(metrics["final_los"]),
+        predicted,
+        deviation,
+    )
+
+
+def _slug(label: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", label).strip("_") or "run"
+
+
+def run_paper(
+    out_dir: Path,
+    overrides: Mapping[str, Any] | None = None,
+    experiments: Sequence[str] | None = None,
+    on_run: Callable[[str, str], None] | None = None,
+) -> list[RunRow]:
+    """Run the experiments, write per-run folders, one figure each, ``paper.md`` and ``paper.json``.
+
+    Args:
+        out_dir: where everything goes.
+        overrides: dotted-key overrides applied to every run, after the variant's own.
+        experiments: bundled experiment names; all of :data:`EXPERIMENTS` by default.
+        on_run: called with (experiment, label) after each run (for progress).
+    """
+    overrides = dict(overrides or {})
+    names = list(experiments or [name for name, _ in EXPERIMENTS])
+    figures = dict(EXPERIMENTS)
+    rows: list[RunRow] = []
+    sections: list[str] = []
+    with World() as world:
+        for name in names:
+            base = load_scenario(name, overrides)
+            runs: list[tuple[str, dict[str, Any]]] = []
+            exp_rows: list[RunRow] = []
+            for label, variant in experiment_runs(base):
+                try:
+                    scenario = load_scenario(name, {**variant, **overrides})
+                except ScenarioError as exc:
+                    raise ScenarioError(
+                        exc.source, exc.key, f"{exc.problem} (in variant {label!r})"
+                    ) from None
+                result = run_scenario(scenario, world)
+                write_run(out_dir / Path(name).name / _slug(label), result)
+                runs.append((label, result.trajectory))
+                exp_rows.append(check_run(name, label, result))
+                if on_run is not None:
+                    on_run(name, label)
+            short = Path(name).name
+            title = base.experiment.title if base.experiment else base.description or name
+            plot_paths(out_dir / f"{short}.png", base, runs, title)
+            rows.extend(exp_rows)
+            sections.append(_section(short, title, figures.get(name, ""), exp_rows))
+    write_text(out_dir / "paper.md", _report(sections, overrides))
+    write_json(out_dir / "paper.json", {"runs": [_row_json(r) for r in rows]})
+    return rows
+
+
+def _fmt(value: float | None, spec: str) -> str:
+    return "—" if value is None else format(value, spec)
+
+
+def _deg(value: float | None) -> float | None:
+    return None if value is None else math.degrees(value)
+
+
+def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
+    lines = [
+        f"## {title}",
+        "",
+        f"![{short}]({short}.png)" + (f" (the paper's {figure})" if figure else ""),
+        "",
+        "| run | N | c [°] | caught | capture time [s] | final LOS [°] | predicted [°] "
+        "| error [°] | max r(σ) deviation from (31) [% r0] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        deviation = None if r.closed_form_deviation is None else 100 * r.closed_form_deviation
+        lines.append(
+            f"| {r.label} | {r.nav_constant:g} | {math.degrees(r.c):.3f} | "
+            f"{'yes' if r.captured else 'NO'} | {_fmt(r.capture_time, '.2f')} | "
+            f"{math.degrees(r.final_los):.3f} | {_fmt(_deg(r.predicted_final_los), '.3f')} | "
+            f"{_fmt(_deg(r.final_los_error), '.3f')} | {_fmt(deviation, '.4f')} |"
+        )
+    return "\n".join(lines)
+
+
+def _report(sections: list[str], overrides: Mapping[str, Any]) -> str:
+    header = [
+        "# The paper's experiments, reproduced",
+        "",
+        "Made by `pbtrack paper`"
+        + "".join(f" --set {k}={v}" for k, v in overrides.items())
+        + ". The predicted final LOS angle is the stable equilibrium Kσ + c = 2mπ reached from "
+        "σ0 by (28); the deviation is the largest |r − r(σ)| along the path, r(σ) from the "
+        "closed form (31), over r0. Both apply to stationary goals only.",
+        "",
+    ]
+    return "\n".join(header) + "\n" + "\n\n".join(sections) + "\n"
+
+
+def _row_json(row: RunRow) -> dict[str, Any]:
+    return {
+        "experiment": row.experiment,
+        "label": row.label,
+        "N": row.nav_constant,
+        "c": row.c,
+        "captured": row.captured,
+        "capture_time": row.capture_time,
+        "final_los": row.final_los,
+        "predicted_final_los": row.predicted_final_los,
+        "closed_form_deviation": row.closed_form_deviation,
+    }

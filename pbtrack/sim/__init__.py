@@ -1,0 +1,1 @@
+"""The run loop: world, perception, guidance and actuation tick by tick."""

@@ -1,0 +1,52 @@
+"""Per-tick records of a run, kept as columns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+COLUMNS = (
+    "t",  # [s]
+    "mode",
+    "robot_x",  # [m]
+    "robot_y",  # [m]
+    "robot_yaw",  # [rad], unwrapped
+    "robot_speed",  # commanded vR [m/s]
+    "robot_yaw_rate",  # commanded ωR after the limit [rad/s]
+    "goal_x",  # [m]
+    "goal_y",  # [m]
+    "goal_heading",  # θG [rad]
+    "range_true",  # [m]
+    "range_est",  # [m]
+    "los_true",  # σ [rad], unwrapped
+    "los_est",  # σ̂ [rad], unwrapped
+    "los_rate_true",  # σ̇ [rad/s]
+    "los_rate_est",  # σ̂̇ [rad/s]
+    "heading_cmd",  # Nσ̂ + c [rad]
+    "N",
+    "c",  # [rad]
+    "detected",  # 1 when the goal was sensed this tick
+    "min_clearance",  # to the nearest obstacle surface [m]; inf without obstacles
+)
+"""The columns of ``trajectory.csv``, in order. SI units, angles in radians."""
+
+
+@dataclass
+class Recorder:
+    """Collects one row per control tick; cheap to append, turned into arrays at the end."""
+
+    rows: list[tuple[object, ...]] = field(default_factory=list)
+
+    def append(self, *values: object) -> None:
+        self.rows.append(values)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The records as one array per column (``mode`` as strings)."""
+        if not self.rows:
+            return {name: np.empty(0) for name in COLUMNS}
+        transposed = list(zip(*self.rows, strict=True))
+        return {
+            name: np.array(values, dtype=object if name == "mode" else float)
+            for name, values in zip(COLUMNS, transposed, strict=True)
+        }

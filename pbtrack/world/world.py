@@ -1,0 +1,174 @@
+"""One PyBullet world in DIRECT mode, owned by one object; every call names its client."""
+
+from __future__ import annotations
+
+import logging
+import math
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from types import TracebackType
+
+from pbtrack.assets import urdf_path
+from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
+from pbtrack.world.bullet import pb
+
+log = logging.getLogger(__name__)
+
+ROBOT_AXLE_HEIGHT = 0.165
+"""Height of base_link (the wheel axles) above the ground [m]: the wheel radius."""
+GOAL_MODEL_RADIUS = 0.25
+"""Radius of the ball in ``goal_ball.urdf`` [m]; scaled to the scenario's goal radius."""
+CLEARANCE_HORIZON = 10.0
+"""Obstacles farther than this from the robot are not measured [m]."""
+
+
+class World:
+    """A PyBullet client with a ground, the robot, the goal and the obstacles of one scenario.
+
+    Build it once per process and call :meth:`build` for each episode: PyBullet does not free
+    shapes on reset, so a world per episode would leak. Use it as a context manager, or call
+    :meth:`close`.
+    """
+
+    def __init__(self) -> None:
+        self.client = pb.connect(pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("could not start a PyBullet DIRECT client")
+        self._tmp = tempfile.TemporaryDirectory(prefix="pbtrack-models-")
+        self._model_cache: dict[tuple[object, ...], Path] = {}
+        self.robot_id = -1
+        self.goal_id = -1
+        self.ground_id = -1
+        self.obstacle_ids: list[int] = []
+        self.joints: dict[str, int] = {}
+        self.links: dict[str, int] = {}
+        self._goal_z = GOAL_MODEL_RADIUS
+        self._quat_cache: tuple[float, tuple[float, float, float, float]] = (
+            math.nan,
+            (0.0, 0.0, 0.0, 1.0),
+        )
+
+    # -- lifetime ------------------------------------------------------------------------
+    def close(self) -> None:
+        if self.client >= 0:
+            pb.disconnect(physicsClientId=self.client)
+            self.client = -1
+        self._tmp.cleanup()
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    # -- building ------------------------------------------------------------------------
+    def build(self, scenario: Scenario) -> None:
+        """Reset the simulation and load the scenario's bodies at their start poses."""
+        cid = self.client
+        pb.resetSimulation(physicsClientId=cid)
+        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        pb.setTimeStep(1.0 / scenario.world.physics_hz, physicsClientId=cid)
+        self.ground_id = pb.loadURDF(
+            str(urdf_path("plane.urdf")), useFixedBase=True, physicsClientId=cid
+        )
+        robot = scenario.robot
+        yaw0 = 0.0 if robot.yaw == "aligned" else robot.yaw
+        self.robot_id = pb.loadURDF(
+            str(urdf_path("husky.urdf")),
+            basePosition=(robot.x, robot.y, ROBOT_AXLE_HEIGHT),
+            baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw0)),
+            flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_IMPLICIT_CYLINDER,
+            physicsClientId=cid,
+        )
+        self.joints, self.links = {}, {"base_link": -1}
+        for index in range(pb.getNumJoints(self.robot_id, physicsClientId=cid)):
+            info = pb.getJointInfo(self.robot_id, index, physicsClientId=cid)
+            self.joints[info[1].decode()] = index
+            self.links[info[12].decode()] = index
+        goal = scenario.goal
+        self._goal_z = goal.radius
+        self.goal_id = pb.loadURDF(
+            str(urdf_path("goal_ball.urdf")),
+            basePosition=(goal.x, goal.y, goal.radius),
+            globalScaling=goal.radius / GOAL_MODEL_RADIUS,
+            useFixedBase=True,
+            physicsClientId=cid,
+        )
+        pb.changeVisualShape(self.goal_id, -1, rgbaColor=(*goal.color, 1.0), physicsClientId=cid)
+        self.obstacle_ids = [self._load_obstacle(o) for o in scenario.obstacles]
+
+    def _load_obstacle(self, obstacle: CylinderObstacle | BoxObstacle) -> int:
+        if isinstance(obstacle, CylinderObstacle):
+            path = self._sized_model(
+                "cylinder.urdf",
+                {"radius": f"{obstacle.radius:.6g}", "length": f"{obstacle.height:.6g}"},
+                "cylinder",
+            )
+            height, yaw = obstacle.height, 0.0
+        else:
+            path = self._sized_model(
+                "box.urdf", {"size": " ".join(f"{s:.6g}" for s in obstacle.size)}, "box"
+            )
+            height, yaw = obstacle.size[2], obstacle.yaw
+        return pb.loadURDF(
+            str(path),
+            basePosition=(obstacle.x, obstacle.y, height / 2.0),
+            baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw)),
+            useFixedBase=True,
+            flags=pb.URDF_USE_IMPLICIT_CYLINDER,
+            physicsClientId=self.client,
+        )
+
+    def _sized_model(self, name: str, attributes: dict[str, str], tag: str) -> Path:
+        """A copy of a bundled obstacle model with its geometry resized (cached per size)."""
+        key = (name, *sorted(attributes.items()))
+        if key not in self._model_cache:
+            tree = ET.parse(urdf_path(f"obstacles/{name}"))
+            for element in tree.iter(tag):
+                element.attrib.update(attributes)
+            path = Path(self._tmp.name) / f"{len(self._model_cache)}_{name}"
+            tree.write(path)
+            self._model_cache[key] = path
+        return self._model_cache[key]
+
+    # -- moving bodies (kinematic) -------------------------------------------------------
+    def _yaw_quaternion(self, yaw: float) -> tuple[float, float, float, float]:
+        if yaw != self._quat_cache[0]:
+            half = 0.5 * yaw
+            self._quat_cache = (yaw, (0.0, 0.0, math.sin(half), math.cos(half)))
+        return self._quat_cache[1]
+
+    def set_robot_pose(self, x: float, y: float, yaw: float) -> None:
+        """Place the robot's base at (x, y) [m] with heading ``yaw`` [rad], wheels on the ground."""
+        pb.resetBasePositionAndOrientation(
+            self.robot_id,
+            (x, y, ROBOT_AXLE_HEIGHT),
+            self._yaw_quaternion(yaw),
+            physicsClientId=self.client,
+        )
+
+    def set_goal_position(self, x: float, y: float) -> None:
+        """Place the goal ball's centre above (x, y) [m]."""
+        pb.resetBasePositionAndOrientation(
+            self.goal_id, (x, y, self._goal_z), (0.0, 0.0, 0.0, 1.0), physicsClientId=self.client
+        )
+
+    # -- queries -------------------------------------------------------------------------
+    def obstacle_clearances(self) -> list[float]:
+        """Distance from the robot's geometry to each obstacle's surface [m], negative inside.
+
+        Obstacles farther than :data:`CLEARANCE_HORIZON` read as ``inf``.
+        """
+        distances = []
+        for obstacle_id in self.obstacle_ids:
+            points = pb.getClosestPoints(
+                self.robot_id, obstacle_id, CLEARANCE_HORIZON, physicsClientId=self.client
+            )
+            distances.append(min((p[8] for p in points), default=math.inf))
+        return distances

@@ -1,0 +1,100 @@
+"""A user's mistake gets exit status 2 and one line naming the file, the key and the problem."""
+
+import pytest
+from conftest import run_cli
+
+GOOD = """\
+robot: {x: 0.0, y: 0.0, yaw: aligned}
+goal: {x: 5.0, y: 5.0, motion: {type: stationary}}
+guidance: {N: 3.0, c: 0.0}
+"""
+
+# (file text or None for no file, extra CLI args, words the message must contain)
+CASES = {
+    "unknown key": (
+        GOOD + "world: {durration: 10.0}\n",
+        [],
+        ["world.durration", "unknown key", "duration"],
+    ),
+    "misspelt section": (
+        GOOD + "guidence: {N: 3.0}\n",
+        [],
+        ["guidence", "unknown key", "guidance"],
+    ),
+    "wrong type": (GOOD.replace("N: 3.0", "N: three"), [], ["guidance.N", "number"]),
+    "quoted number": (GOOD.replace("x: 5.0", "x: '5.0'"), [], ["goal.x", "number"]),
+    "N below one": (GOOD.replace("N: 3.0", "N: 0.5"), [], ["guidance.N", "≥ 1"]),
+    "negative speed": (GOOD, ["--set", "robot.speed=-1"], ["robot.speed", "> 0", "command line"]),
+    "bad motion type": (
+        GOOD.replace("type: stationary", "type: teleport"),
+        [],
+        ["goal.motion", "teleport"],
+    ),
+    "motion key missing": (
+        GOOD.replace("{type: stationary}", "{type: line, heading: 0.0}"),
+        [],
+        ["goal.motion.speed", "missing"],
+    ),
+    "rates do not divide": (
+        GOOD + "world: {physics_hz: 240, control_hz: 70}\n",
+        [],
+        ["world.control_hz", "divide"],
+    ),
+    "bad angle": (GOOD.replace("c: 0.0", "c: pie/3"), [], ["guidance.c", "angle"]),
+    "colour out of range": (
+        GOOD.replace("motion:", "color: [1.5, 0, 0], motion:"),
+        [],
+        ["goal.color.0", "≤ 1"],
+    ),
+    "missing file": (None, [], ["no such file"]),
+    "not yaml": ("robot: {x: [1, 2\nguidance: ]\n", [], ["not valid YAML", "line"]),
+    "empty file": ("", [], ["empty"]),
+    "not a mapping": ("- just\n- a list\n", [], ["mapping"]),
+    "unknown --set key": (GOOD, ["--set", "guidance.NN=4"], ["guidance.NN", "unknown key"]),
+    "--set without =": (GOOD, ["--set", "guidance.N"], ["--set", "KEY=VALUE"]),
+    "--set into a value": (GOOD, ["--set", "guidance.N.x=1"], ["guidance.N", "not a section"]),
+    "--set bad value type": (GOOD, ["--set", "world.duration=long"], ["world.duration", "number"]),
+    "unknown bundled name": (
+        "BUNDLED:paper/ex1_stationry",
+        [],
+        ["paper/ex1_stationry", "did you mean"],
+    ),
+    "not yet available actuation": (
+        GOOD,
+        ["--set", "robot.actuation=dynamic"],
+        ["robot.actuation", "not yet available"],
+    ),
+    "not yet available perception": (
+        GOOD,
+        ["--set", "perception.mode=vision"],
+        ["perception.mode", "not yet available"],
+    ),
+    "unknown actuation": (
+        GOOD,
+        ["--set", "robot.actuation=teleport"],
+        ["robot.actuation", "teleport"],
+    ),
+    "negative seed": (GOOD, ["--seed", "-3"], ["seed", "≥ 0"]),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_input_exits_2_with_one_line(case, tmp_path):
+    text, extra, words = CASES[case]
+    if text is not None and text.startswith("BUNDLED:"):
+        target = text.removeprefix("BUNDLED:")
+    else:
+        path = tmp_path / "scenario.yaml"
+        if text is not None:
+            path.write_text(text)
+        target = str(path)
+    done = run_cli("run", target, "--out", str(tmp_path / "out"), *extra)
+    assert done.returncode == 2, (done.stdout, done.stderr)
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert "Traceback" not in done.stderr
+    message = lines[0]
+    assert target in message or "--set" in message, message
+    for word in words:
+        assert word in message, message
+    assert not (tmp_path / "out").exists()  # nothing half-done is left behind

@@ -1,0 +1,75 @@
+"""Every bundled model loads, and its links and joints are named and sized as documented."""
+
+import pybullet as pb
+import pytest
+
+from pbtrack.assets import urdf_dir, urdf_path
+
+ALL_MODELS = sorted(p.relative_to(urdf_dir()).as_posix() for p in urdf_dir().rglob("*.urdf"))
+
+
+@pytest.fixture
+def client():
+    cid = pb.connect(pb.DIRECT)
+    yield cid
+    pb.disconnect(physicsClientId=cid)
+
+
+def test_the_bundle_has_the_models():
+    assert set(ALL_MODELS) >= {
+        "husky.urdf",
+        "goal_ball.urdf",
+        "plane.urdf",
+        "obstacles/cylinder.urdf",
+        "obstacles/box.urdf",
+    }
+
+
+@pytest.mark.parametrize("name", ALL_MODELS)
+def test_model_loads_with_every_link_and_joint_named(client, name):
+    body = pb.loadURDF(str(urdf_path(name)), physicsClientId=client)
+    assert body >= 0
+    assert pb.getBodyInfo(body, physicsClientId=client)[0].decode()  # base link name
+    for j in range(pb.getNumJoints(body, physicsClientId=client)):
+        info = pb.getJointInfo(body, j, physicsClientId=client)
+        assert info[1].decode() and info[12].decode()
+
+
+def test_husky_has_huskys_dimensions(client):
+    body = pb.loadURDF(
+        str(urdf_path("husky.urdf")),
+        flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_IMPLICIT_CYLINDER,
+        physicsClientId=client,
+    )
+    joints = {
+        pb.getJointInfo(body, j, physicsClientId=client)[1].decode(): j
+        for j in range(pb.getNumJoints(body, physicsClientId=client))
+    }
+    wheels = [n for n in joints if n.endswith("wheel_joint")]
+    assert len(wheels) == 4
+    for name in wheels:
+        assert pb.getJointInfo(body, joints[name], physicsClientId=client)[2] == pb.JOINT_REVOLUTE
+    # track 0.555 m, wheelbase 0.512 m
+    fl = pb.getJointInfo(body, joints["front_left_wheel_joint"], physicsClientId=client)[14]
+    fr = pb.getJointInfo(body, joints["front_right_wheel_joint"], physicsClientId=client)[14]
+    rl = pb.getJointInfo(body, joints["rear_left_wheel_joint"], physicsClientId=client)[14]
+    assert fl[1] - fr[1] == pytest.approx(0.555)
+    assert fl[0] - rl[0] == pytest.approx(0.512)
+    # wheel radius 0.165 m and the 0.99 x 0.67 m footprint, from the collision shapes
+    wheel_shape = pb.getCollisionShapeData(
+        body, joints["front_left_wheel_joint"], physicsClientId=client
+    )[0]
+    assert wheel_shape[2] == pb.GEOM_CYLINDER and wheel_shape[3][1] == pytest.approx(0.165)
+    lo, hi = pb.getAABB(body, -1, physicsClientId=client)
+    assert hi[0] - lo[0] == pytest.approx(0.99, abs=0.01)
+    aabb = [pb.getAABB(body, j, physicsClientId=client) for j in [-1, *joints.values()]]
+    width = max(a[1][1] for a in aabb) - min(a[0][1] for a in aabb)
+    assert width == pytest.approx(0.67, abs=0.02)
+    mass = sum(
+        pb.getDynamicsInfo(body, j, physicsClientId=client)[0] for j in [-1, *joints.values()]
+    )
+    assert mass == pytest.approx(50.0, abs=2.0)
+    assert {"camera_pan_joint", "camera_joint", "lidar_joint", "mast_joint"} <= set(joints)
+    pan = pb.getJointInfo(body, joints["camera_pan_joint"], physicsClientId=client)
+    assert pan[2] == pb.JOINT_REVOLUTE and pan[13] == pytest.approx((0.0, 0.0, 1.0))
+    assert pan[8] > pan[9]  # no limits: a continuous joint
