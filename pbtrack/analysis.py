@@ -104,3 +104,25 @@ def distance_to_path(trajectory: dict[str, np.ndarray], px: float, py: float) ->
     if len(path) == 1:
         return float(np.hypot(*(path[0] - (px, py))))
     return float(distance_to_polyline(np.array([[px, py]]), path)[0])
+
+
+def arc_length(trajectory: dict[str, np.ndarray]) -> np.ndarray:
+    """Distance travelled by the robot up to each tick [m]."""
+    steps = np.hypot(np.diff(trajectory["robot_x"]), np.diff(trajectory["robot_y"]))
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def path_deviation(
+    a: dict[str, np.ndarray], b: dict[str, np.ndarray], samples: int = 2000
+) -> float:
+    """Largest distance [m] between two robot paths at equal arc length.
+
+    Both paths are resampled at the same distances travelled, over the length they share.
+    """
+    s_a, s_b = arc_length(a), arc_length(b)
+    s = np.linspace(0.0, min(s_a[-1], s_b[-1]), samples)
+    gap = np.hypot(
+        np.interp(s, s_a, a["robot_x"]) - np.interp(s, s_b, b["robot_x"]),
+        np.interp(s, s_a, a["robot_y"]) - np.interp(s, s_b, b["robot_y"]),
+    )
+    return float(np.max(gap))

@@ -37,6 +37,13 @@ def _build_parser() -> argparse.ArgumentParser:
 
     paper = commands.add_parser("paper", help="reproduce the paper's experiments")
     paper.add_argument("--out", type=Path, default=Path("runs/paper"), help="output folder")
+    paper.add_argument(
+        "--experiment",
+        dest="experiments",
+        action="append",
+        metavar="NAME",
+        help="run only this experiment (repeatable), e.g. paper/ex4_line",
+    )
     _add_set(paper)
     return parser
 
@@ -137,7 +144,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from pbtrack.paper import EXPERIMENTS, experiment_runs, run_paper
 
     overrides = dict(parse_override(text) for text in args.overrides)
-    total = sum(len(experiment_runs(load_scenario(name, overrides))) for name, _ in EXPERIMENTS)
+    names = args.experiments or [name for name, _ in EXPERIMENTS]
+    total = sum(len(experiment_runs(load_scenario(name, overrides))) for name in names)
     started = time.perf_counter()
     with tqdm(total=total, unit="run", disable=not sys.stderr.isatty()) as bar:
 
@@ -145,7 +153,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
             bar.set_postfix_str(f"{Path(experiment).name} {label}")
             bar.update()
 
-        rows = run_paper(args.out, overrides, on_run=progress)
+        rows = run_paper(args.out, overrides, names, on_run=progress)
     caught = sum(r.captured for r in rows)
     print(
         f"{len(rows)} runs, {caught} caught, in {time.perf_counter() - started:.1f} s\n"

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pbtrack.analysis import closed_form_deviation, predicted_final_los
+from pbtrack.analysis import closed_form_deviation, path_deviation, predicted_final_los
 from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import Scenario, StationaryMotion
 from pbtrack.errors import ScenarioError
@@ -29,6 +29,16 @@ EXPERIMENTS = (
 
 
 @dataclass(frozen=True)
+class KinematicReference:
+    """The same run with ``robot.actuation: kinematic``, to compare a dynamic run with."""
+
+    captured: bool
+    capture_time: float | None  # [s]
+    final_los: float  # [rad]
+    path_deviation: float  # largest distance between the two paths at equal arc length [m]
+
+
+@dataclass(frozen=True)
 class RunRow:
     """One run of an experiment, checked against the paper's closed forms where they apply."""
 
@@ -41,6 +51,7 @@ class RunRow:
     final_los: float  # [rad]
     predicted_final_los: float | None  # [rad]; stationary goal only
     closed_form_deviation: float | None  # max |r − r(σ)| / r0 of (31); stationary, N > 1
+    kinematic: KinematicReference | None = None  # the same run on the ideal robot, if compared
 
     @property
     def final_los_error(self) -> float | None:
@@ -56,7 +67,9 @@ def experiment_runs(base: Scenario) -> list[tuple[str, dict[str, Any]]]:
     return [(variant.label, dict(variant.set)) for variant in base.experiment.variants]
 
 
-def check_run(experiment: str, label: str, result: RunResult) -> RunRow:
+def check_run(
+    experiment: str, label: str, result: RunResult, kinematic: RunResult | None = None
+) -> RunRow:
     scenario, trajectory, metrics = result.scenario, result.trajectory, result.metrics
     n = scenario.guidance.N
     c = float(trajectory["c"][-1])
@@ -77,6 +90,14 @@ def check_run(experiment: str, label: str, result: RunResult) -> RunRow:
         float(metrics["final_los"]),
         predicted,
         deviation,
+        None
+        if kinematic is None
+        else KinematicReference(
+            bool(kinematic.metrics["captured"]),
+            kinematic.metrics["capture_time"],
+            float(kinematic.metrics["final_los"]),
+            path_deviation(kinematic.trajectory, trajectory),
+        ),
     )
 
 
@@ -99,6 +120,7 @@ def run_paper(
         on_run: called with (experiment, label) after each run (for progress).
     """
     overrides = dict(overrides or {})
+    compare = overrides.get("robot.actuation") == "dynamic"
     names = list(experiments or [name for name, _ in EXPERIMENTS])
     figures = dict(EXPERIMENTS)
     rows: list[RunRow] = []
@@ -116,9 +138,19 @@ def run_paper(
                         exc.source, exc.key, f"{exc.problem} (in variant {label!r})"
                     ) from None
                 result = run_scenario(scenario, world)
-                write_run(out_dir / Path(name).name / _slug(label), result)
+                folder = out_dir / Path(name).name / _slug(label)
+                write_run(folder, result)
+                reference = None
+                if compare:
+                    reference = run_scenario(
+                        load_scenario(
+                            name, {**variant, **overrides, "robot.actuation": "kinematic"}
+                        ),
+                        world,
+                    )
+                    write_run(folder / "kinematic", reference)
                 runs.append((label, result.trajectory))
-                exp_rows.append(check_run(name, label, result))
+                exp_rows.append(check_run(name, label, result, reference))
                 if on_run is not None:
                     on_run(name, label)
             short = Path(name).name
@@ -140,23 +172,47 @@ def _deg(value: float | None) -> float | None:
 
 
 def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
+    compared = any(r.kinematic is not None for r in rows)
+    header = (
+        "| run | N | c [°] | caught | capture time [s] | final LOS [°] | predicted [°] "
+        "| error [°] | max path deviation from (31) [% r0] |"
+    )
+    rule = "|---|---|---|---|---|---|---|---|---|"
+    if compared:
+        header += (
+            " kinematic: caught | capture time [s] | final LOS [°] "
+            "| dynamic / kinematic capture time | path gap at equal arc length [m] |"
+        )
+        rule += "---|---|---|---|---|"
     lines = [
         f"## {title}",
         "",
         f"![{short}]({short}.png)" + (f" (the paper's {figure})" if figure else ""),
         "",
-        "| run | N | c [°] | caught | capture time [s] | final LOS [°] | predicted [°] "
-        "| error [°] | max r(σ) deviation from (31) [% r0] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        header,
+        rule,
     ]
     for r in rows:
         deviation = None if r.closed_form_deviation is None else 100 * r.closed_form_deviation
-        lines.append(
+        line = (
             f"| {r.label} | {r.nav_constant:g} | {math.degrees(r.c):.3f} | "
             f"{'yes' if r.captured else 'NO'} | {_fmt(r.capture_time, '.2f')} | "
             f"{math.degrees(r.final_los):.3f} | {_fmt(_deg(r.predicted_final_los), '.3f')} | "
             f"{_fmt(_deg(r.final_los_error), '.3f')} | {_fmt(deviation, '.4f')} |"
         )
+        if r.kinematic is not None:
+            k = r.kinematic
+            ratio = (
+                r.capture_time / k.capture_time
+                if r.capture_time is not None and k.capture_time
+                else None
+            )
+            line += (
+                f" {'yes' if k.captured else 'NO'} | {_fmt(k.capture_time, '.2f')} | "
+                f"{math.degrees(k.final_los):.3f} | {_fmt(ratio, '.4f')} | "
+                f"{k.path_deviation:.3f} |"
+            )
+        lines.append(line)
     return "\n".join(lines)
 
 
@@ -185,4 +241,12 @@ def _row_json(row: RunRow) -> dict[str, Any]:
         "final_los": row.final_los,
         "predicted_final_los": row.predicted_final_los,
         "closed_form_deviation": row.closed_form_deviation,
+        "kinematic": None
+        if row.kinematic is None
+        else {
+            "captured": row.kinematic.captured,
+            "capture_time": row.kinematic.capture_time,
+            "final_los": row.kinematic.final_los,
+            "path_deviation": row.kinematic.path_deviation,
+        },
     }

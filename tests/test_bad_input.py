@@ -59,10 +59,10 @@ CASES = {
         [],
         ["paper/ex1_stationry", "did you mean"],
     ),
-    "not yet available actuation": (
+    "speed above its limit": (
         GOOD,
-        ["--set", "robot.actuation=dynamic"],
-        ["robot.actuation", "not yet available"],
+        ["--set", "robot.speed=1.5"],
+        ["robot.max_speed", "cruise speed"],
     ),
     "not yet available perception": (
         GOOD,

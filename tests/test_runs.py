@@ -116,7 +116,7 @@ def test_heading_regulation_reaches_the_wanted_c_before_pn(world):
     assert (
         switch > 10 and set(modes[:switch]) == {"regulate"} and set(modes[switch:]) == {"navigate"}
     )
-    assert all(v == 0.0 for v in result.trajectory["robot_speed"][:switch])  # turned in place
+    assert all(v == 0.0 for v in result.trajectory["speed_cmd"][:switch])  # turned in place
     tolerance = scenario.guidance.regulation_tolerance
     assert result.metrics["c_at_pn_start"] == pytest.approx(math.pi / 4, abs=tolerance)
     # and the run then ends where (28) says for c = π/4: σ = −π/8

@@ -21,9 +21,10 @@ def test_the_bundled_scenarios_include_the_papers():
     assert all(load_scenario(name).description for name in NAMES)
 
 
+@pytest.mark.parametrize("actuation", ["kinematic", "dynamic"])
 @pytest.mark.parametrize("name", NAMES)
-def test_bundled_scenario_catches_its_goal(name, world, tmp_path):
-    scenario = load_scenario(name)
+def test_bundled_scenario_catches_its_goal(name, actuation, world, tmp_path):
+    scenario = load_scenario(name, {"robot.actuation": actuation})
     result = run_scenario(scenario, world)
     assert result.metrics["captured"], result.metrics["end_reason"]
     assert result.metrics["collisions"] == 0

@@ -88,6 +88,24 @@ class RobotConfig(Section):
     """Yaw-rate limit [rad/s]."""
     actuation: Literal["kinematic", "dynamic"] = "kinematic"
     """``kinematic``: the base follows the unicycle (1) exactly; ``dynamic``: wheel motors."""
+    max_speed: Annotated[PositiveFloat, Field(validate_default=True)] = 1.0
+    """Speed limit of the dynamic base [m/s] (Husky: 1.0)."""
+    max_accel: PositiveFloat = 1.0
+    """Acceleration limit of the dynamic base [m/s²]."""
+    max_yaw_accel: PositiveFloat = 4.0
+    """Yaw-acceleration limit of the dynamic base [rad/s²]."""
+    wheel_friction: Annotated[float, Field(strict=True, gt=0.0, le=2.0)] = 0.5
+    """Wheel–ground friction coefficient along the wheel's rolling direction."""
+    lateral_friction_ratio: Annotated[float, Field(strict=True, gt=0.0, le=1.0)] = 0.3
+    """Friction across the wheel (along its axle) as a fraction of ``wheel_friction``."""
+
+    @field_validator("max_speed")
+    @classmethod
+    def _speed_within_limit(cls, max_speed: float, info: ValidationInfo) -> float:
+        speed = info.data.get("speed")
+        if speed is not None and speed > max_speed:
+            raise ValueError(f"must be at least the cruise speed ({speed})")
+        return max_speed
 
 
 class StationaryMotion(Section):

@@ -12,8 +12,10 @@ COLUMNS = (
     "robot_x",  # [m]
     "robot_y",  # [m]
     "robot_yaw",  # [rad], unwrapped
-    "robot_speed",  # commanded vR [m/s]
-    "robot_yaw_rate",  # commanded ωR after the limit [rad/s]
+    "robot_speed",  # measured forward speed [m/s]
+    "robot_yaw_rate",  # measured yaw rate [rad/s]
+    "speed_cmd",  # commanded vR [m/s]
+    "yaw_rate_cmd",  # commanded ωR, after the yaw-rate limit [rad/s]
     "goal_x",  # [m]
     "goal_y",  # [m]
     "goal_heading",  # θG [rad]

@@ -9,17 +9,19 @@ from typing import Any
 
 import numpy as np
 
+from pbtrack.actuation.base import Base
+from pbtrack.actuation.kinematic import KinematicBase
+from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
 from pbtrack.config.schema import Scenario
 from pbtrack.errors import ScenarioError
 from pbtrack.guidance.controller import Mode, PNGuidance, clamp
-from pbtrack.kinematics import unicycle_step
 from pbtrack.perception.oracle import OraclePerception
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.recorder import Recorder
 from pbtrack.world import World
 
-AVAILABLE = {"robot.actuation": ("kinematic",), "perception.mode": ("oracle",)}
+AVAILABLE = {"robot.actuation": ("kinematic", "dynamic"), "perception.mode": ("oracle",)}
 """Scenario values that this version can run."""
 
 
@@ -54,6 +56,23 @@ def run_scenario(scenario: Scenario, world: World | None = None) -> RunResult:
     return _run(scenario, world)
 
 
+def _make_base(scenario: Scenario, world: World) -> Base:
+    cfg_world, robot = scenario.world, scenario.robot
+    if robot.actuation == "kinematic":
+        return KinematicBase(world, 1.0 / cfg_world.control_hz)
+    key = (
+        "effective_track",
+        robot.wheel_friction,
+        robot.lateral_friction_ratio,
+        cfg_world.physics_hz,
+    )
+    if key not in world.memo:
+        world.memo[key] = identify_effective_track(robot, cfg_world.physics_hz)
+    track = world.memo[key]
+    assert isinstance(track, float)
+    return SkidSteerBase(world, robot, cfg_world.control_hz, cfg_world.physics_hz, track)
+
+
 def _run(scenario: Scenario, world: World) -> RunResult:
     wall_start = time.perf_counter()
     rng = np.random.default_rng(scenario.seed)
@@ -62,40 +81,46 @@ def _run(scenario: Scenario, world: World) -> RunResult:
     last_tick = round(cfg_world.duration * cfg_world.control_hz)
     goal_motion = make_goal_motion(scenario.goal, rng, horizon=cfg_world.duration + 1.0)
     world.build(scenario)
+    base = _make_base(scenario, world)
 
     perception = OraclePerception()
     guidance = PNGuidance(scenario.guidance, cfg_robot.speed)
-    x, y, speed = cfg_robot.x, cfg_robot.y, 0.0
     goal = goal_motion.state(0.0)
-    first = perception.observe(x, y, 0.0, 0.0, goal)
+    first = perception.observe(cfg_robot.x, cfg_robot.y, 0.0, 0.0, goal)
     yaw = guidance.aligned_heading(first.los) if cfg_robot.yaw == "aligned" else cfg_robot.yaw
-    world.set_robot_pose(x, y, yaw)
     guidance.start(0.0, first.los, yaw)
-    if guidance.mode is Mode.NAVIGATE:
-        speed = cfg_robot.speed  # PN from t0: already moving at vR, as the paper assumes
+    # PN from t0 means already moving at vR, as the paper assumes; regulation starts at rest.
+    base.reset(
+        cfg_robot.x, cfg_robot.y, yaw, cfg_robot.speed if guidance.mode is Mode.NAVIGATE else 0.0
+    )
 
     recorder = Recorder()
-    clearance_tracker = ClearanceTracker(len(world.obstacle_ids))
+    contacts = ContactCounter(len(world.obstacle_ids))
+    dynamic = cfg_robot.actuation == "dynamic"
     end_reason = "timeout"
     for tick in range(last_tick + 1):
         t = tick * dt
+        state = base.state()
         goal = goal_motion.state(t)
         world.set_goal_position(goal.x, goal.y)
-        truth = perception.observe(x, y, yaw, speed, goal)
+        truth = perception.observe(state.x, state.y, state.yaw, state.speed, goal)
         estimate = truth
-        min_clearance = (
-            clearance_tracker.update(world.obstacle_clearances())
-            if world.obstacle_ids
-            else math.inf
-        )
-        command = guidance.step(t, estimate.los, estimate.los_rate, yaw)
+        min_clearance = math.inf
+        if world.obstacle_ids:
+            clearances = world.obstacle_clearances()
+            min_clearance = min(clearances)
+            if not dynamic:  # no contact solver runs: touching is overlapping
+                contacts.update({i for i, c in enumerate(clearances) if c <= 0.0})
+        command = guidance.step(t, estimate.los, estimate.los_rate, state.yaw)
         yaw_rate = clamp(command.yaw_rate, cfg_robot.max_yaw_rate)
         recorder.append(
             t,
             command.mode.value,
-            x,
-            y,
-            yaw,
+            state.x,
+            state.y,
+            state.yaw,
+            state.speed,
+            state.yaw_rate,
             command.speed,
             yaw_rate,
             goal.x,
@@ -121,16 +146,16 @@ def _run(scenario: Scenario, world: World) -> RunResult:
             break
         if tick == last_tick:
             break
-        speed = command.speed
-        x, y, yaw = unicycle_step(x, y, yaw, speed, yaw_rate, dt)  # (1)
-        world.set_robot_pose(x, y, yaw)
+        base.advance(command.speed, yaw_rate)
+        if dynamic and world.obstacle_ids:
+            contacts.update(world.obstacles_in_contact())
 
     trajectory = recorder.columns()
     wall_time = time.perf_counter() - wall_start
     metrics = compute_metrics(
         trajectory,
         end_reason=end_reason,
-        collisions=clearance_tracker.collisions,
+        collisions=contacts.collisions,
         wall_time=wall_time,
         pn_start_time=guidance.pn_start_time,
         c_at_pn_start=guidance.c_at_pn_start,
@@ -138,18 +163,14 @@ def _run(scenario: Scenario, world: World) -> RunResult:
     return RunResult(scenario, trajectory, metrics)
 
 
-class ClearanceTracker:
-    """Counts collisions (each new contact with an obstacle is one); gives the tick's clearance."""
+class ContactCounter:
+    """Counts collisions: each new contact between the robot and an obstacle is one."""
 
     def __init__(self, obstacle_count: int) -> None:
-        self._touching = [False] * obstacle_count
+        self._touching: set[int] = set()
         self.collisions = 0
 
-    def update(self, clearances: list[float]) -> float:
-        """Record this tick's clearances [m]; returns the smallest."""
-        for i, clearance in enumerate(clearances):
-            touching = clearance <= 0.0
-            if touching and not self._touching[i]:
-                self.collisions += 1
-            self._touching[i] = touching
-        return min(clearances)
+    def update(self, touching: set[int]) -> None:
+        """Record which obstacles (by index) touch the robot now."""
+        self.collisions += len(touching - self._touching)
+        self._touching = touching

@@ -44,6 +44,8 @@ class World:
         self.joints: dict[str, int] = {}
         self.links: dict[str, int] = {}
         self._goal_z = GOAL_MODEL_RADIUS
+        self.memo: dict[tuple[object, ...], object] = {}
+        """Results worth keeping across episodes of this world (e.g. identified parameters)."""
         self._quat_cache: tuple[float, tuple[float, float, float, float]] = (
             math.nan,
             (0.0, 0.0, 0.0, 1.0),
@@ -68,12 +70,12 @@ class World:
         self.close()
 
     # -- building ------------------------------------------------------------------------
-    def build(self, scenario: Scenario) -> None:
+    def build(self, scenario: Scenario, physics_hz: int | None = None) -> None:
         """Reset the simulation and load the scenario's bodies at their start poses."""
         cid = self.client
         pb.resetSimulation(physicsClientId=cid)
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
-        pb.setTimeStep(1.0 / scenario.world.physics_hz, physicsClientId=cid)
+        pb.setTimeStep(1.0 / (physics_hz or scenario.world.physics_hz), physicsClientId=cid)
         self.ground_id = pb.loadURDF(
             str(urdf_path("plane.urdf")), useFixedBase=True, physicsClientId=cid
         )
@@ -101,6 +103,11 @@ class World:
             physicsClientId=cid,
         )
         pb.changeVisualShape(self.goal_id, -1, rgbaColor=(*goal.color, 1.0), physicsClientId=cid)
+        # The goal is a target, not a solid: the robot passes through it (rays still see it).
+        for link in self.links.values():
+            pb.setCollisionFilterPair(
+                self.robot_id, self.goal_id, link, -1, enableCollision=0, physicsClientId=cid
+            )
         self.obstacle_ids = [self._load_obstacle(o) for o in scenario.obstacles]
 
     def _load_obstacle(self, obstacle: CylinderObstacle | BoxObstacle) -> int:
@@ -160,6 +167,29 @@ class World:
         )
 
     # -- queries -------------------------------------------------------------------------
+    def robot_pose(self) -> tuple[float, float, float]:
+        """The robot's base position (x, y) [m] and yaw [rad, wrapped]."""
+        (x, y, _), (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(
+            self.robot_id, physicsClientId=self.client
+        )
+        return x, y, math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+    def robot_velocity(self) -> tuple[float, float]:
+        """The robot's forward speed [m/s] (along its heading) and yaw rate [rad/s]."""
+        (vx, vy, _), (_, _, wz) = pb.getBaseVelocity(self.robot_id, physicsClientId=self.client)
+        _, (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(
+            self.robot_id, physicsClientId=self.client
+        )
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return vx * math.cos(yaw) + vy * math.sin(yaw), wz
+
+    def obstacles_in_contact(self) -> set[int]:
+        """Indices (into the scenario's obstacle list) of obstacles touching the robot now."""
+        touching = {
+            p[2] for p in pb.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client)
+        }
+        return {i for i, body in enumerate(self.obstacle_ids) if body in touching}
+
     def obstacle_clearances(self) -> list[float]:
         """Distance from the robot's geometry to each obstacle's surface [m], negative inside.
 
