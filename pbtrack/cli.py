@@ -95,19 +95,22 @@ def _default_out(name: str) -> Path:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from pbtrack.config.load import load_scenario
-    from pbtrack.errors import NotYetAvailableError
+    from pbtrack.errors import ScenarioError
     from pbtrack.output.run_dir import write_run
-    from pbtrack.sim.runner import check_available, run_scenario
+    from pbtrack.output.video import Recording
+    from pbtrack.sim.runner import goal_path, run_scenario
 
     scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
-    check_available(scenario, args.scenario)
-    for flag, wanted in (("--video", args.video), ("--frames", args.frames)):
-        if wanted:
-            raise NotYetAvailableError(
-                f"{flag}: recording needs the onboard camera, which is not yet available"
-            )
-    result = run_scenario(scenario)
+    if (args.video or args.frames) and scenario.perception.mode != "vision":
+        raise ScenarioError(
+            args.scenario,
+            "perception.mode",
+            "--video and --frames record the onboard camera: they need 'vision' "
+            "(add --set perception.mode=vision)",
+        )
     out = args.out or _default_out(scenario.name)
+    with Recording(out, scenario, goal_path(scenario), args.video, args.frames) as recording:
+        result = run_scenario(scenario, sinks=[recording] if args.video or args.frames else ())
     write_run(out, result)
     m = result.metrics
     if m["captured"]:

@@ -64,11 +64,12 @@ CASES = {
         ["--set", "robot.speed=1.5"],
         ["robot.max_speed", "cruise speed"],
     ),
-    "not yet available perception": (
+    "camera rate does not divide": (
         GOOD,
-        ["--set", "perception.mode=vision"],
-        ["perception.mode", "not yet available"],
+        ["--set", "camera.rate_hz=7"],
+        ["camera.rate_hz", "divide"],
     ),
+    "video without vision": (GOOD, ["--video"], ["perception.mode", "vision"]),
     "unknown actuation": (
         GOOD,
         ["--set", "robot.actuation=teleport"],

@@ -91,13 +91,14 @@
     <limit effort="5" velocity="6.0"/>
   </joint>
 
-  <!-- Optical centre 5 cm ahead of the pan axis (offset from every link origin). -->
+  <!-- Optical centre 5 cm ahead of the pan axis (offset from every link origin), pitched
+       15 degrees down so that the goal stays in view from 30 m out to capture range. -->
   <link name="camera_link">
     <inertial><mass value="0.05"/><inertia ixx="0.00001" ixy="0" ixz="0" iyy="0.00001" iyz="0" izz="0.00001"/></inertial>
   </link>
   <joint name="camera_joint" type="fixed">
     <parent link="camera_pan_link"/><child link="camera_link"/>
-    <origin xyz="0.05 0 0.03"/>
+    <origin xyz="0.05 0 0.03" rpy="0 0.2617994 0"/>
   </joint>
 
   <link name="lidar_link">

@@ -19,6 +19,7 @@ from pydantic import (
     StrictBool,
     ValidationInfo,
     field_validator,
+    model_validator,
 )
 
 _PI_FORM = re.compile(r"^\s*([-+]?\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
@@ -36,6 +37,13 @@ def _parse_angle(value: object) -> object:
         divisor = float(match.group(2)) if match.group(2) else 1.0
         return factor * math.pi / divisor
     raise ValueError(f"not an angle: {value!r} (write radians, '30deg' or 'pi/3')")
+
+
+class _KeyedError(ValueError):
+    """A cross-section check's error, naming the dotted key it is about."""
+
+    def __init__(self, key: str, problem: str) -> None:
+        super().__init__(f"{key}: {problem}")
 
 
 Angle = Annotated[float, Field(strict=True, allow_inf_nan=False), BeforeValidator(_parse_angle)]
@@ -190,9 +198,49 @@ class GuidanceConfig(Section):
     """Heading regulation ends when |θR − (Nσ + c)| is below this [rad]."""
 
 
+class CameraConfig(Section):
+    width: Annotated[int, Field(strict=True, ge=16, le=4096)] = 320
+    """Image width [px]."""
+    height: Annotated[int, Field(strict=True, ge=16, le=4096)] = 240
+    """Image height [px]."""
+    hfov: Annotated[float, Field(strict=True, gt=0.05, lt=3.0), BeforeValidator(_parse_angle)] = (
+        math.radians(60.0)
+    )
+    """*Horizontal* field of view [rad]; the vertical one follows from the aspect ratio."""
+    near: PositiveFloat = 0.05
+    """Near clipping distance [m]."""
+    far: PositiveFloat = 60.0
+    """Far clipping distance [m]: nothing farther is seen."""
+    rate_hz: Annotated[int, Field(strict=True, gt=0, le=1000)] = 15
+    """Frame rate [Hz]; must divide world.control_hz."""
+    renderer: Literal["tiny", "egl"] = "tiny"
+    """``tiny``: PyBullet's CPU TinyRenderer; ``egl``: its EGL plugin (GPU), where available."""
+    pan_rate: PositiveFloat = 3.0
+    """Fastest pan-joint rate [rad/s]."""
+    initial_pan: Angle | Literal["goal"] = "goal"
+    """Pan angle at the start [rad], or ``goal``: pointed at the goal, as a tracker is
+    started with its target in view. Otherwise the robot searches for it first."""
+
+
 class PerceptionConfig(Section):
     mode: Literal["oracle", "vision"] = "oracle"
     """``oracle``: σ, σ̇ and range from ground truth (assumption A4); ``vision``: the camera."""
+    hue_tolerance: Annotated[float, Field(strict=True, gt=0.0, le=90.0)] = 10.0
+    """Half-width of the accepted hue band around the goal's hue [OpenCV hue units, 0–180]."""
+    min_saturation: Annotated[int, Field(strict=True, ge=0, le=255)] = 120
+    """Least saturation of a goal pixel [0–255]."""
+    min_value: Annotated[int, Field(strict=True, ge=0, le=255)] = 60
+    """Least brightness of a goal pixel [0–255]."""
+    min_area: Annotated[int, Field(strict=True, ge=1)] = 4
+    """Smallest blob kept [px]."""
+    los_noise: Annotated[float, Field(strict=True, gt=0.0)] = math.radians(0.1)
+    """Standard deviation of one LOS measurement, for the filter [rad]."""
+    los_accel_noise: Annotated[float, Field(strict=True, gt=0.0)] = 0.2
+    """Process noise of the LOS filter: white LOS acceleration density [rad/s²/√Hz]."""
+    search_after: Annotated[float, Field(strict=True, gt=0.0)] = 1.5
+    """After this long without a detection the robot stops and searches [s]."""
+    lost_after: Annotated[float, Field(strict=True, gt=0.0)] = 30.0
+    """After this long without a detection the run ends as ``lost`` [s]."""
 
 
 class CylinderObstacle(Section):
@@ -201,6 +249,8 @@ class CylinderObstacle(Section):
     y: Finite
     radius: PositiveFloat
     height: PositiveFloat = 1.0
+    color: tuple[UnitFloat, UnitFloat, UnitFloat] = (0.45, 0.45, 0.5)
+    """RGB in [0, 1]."""
 
 
 class BoxObstacle(Section):
@@ -210,6 +260,8 @@ class BoxObstacle(Section):
     size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
     """Edge lengths along x, y, z before the yaw [m]."""
     yaw: Angle = 0.0
+    color: tuple[UnitFloat, UnitFloat, UnitFloat] = (0.5, 0.42, 0.38)
+    """RGB in [0, 1]."""
 
 
 Obstacle = Annotated[CylinderObstacle | BoxObstacle, Field(discriminator="type")]
@@ -229,6 +281,16 @@ class ExperimentConfig(Section):
 
 
 class Scenario(Section):
+    @model_validator(mode="after")
+    def _camera_rate_divides(self) -> Scenario:
+        if self.world.control_hz % self.camera.rate_hz:
+            raise _KeyedError(
+                "camera.rate_hz",
+                f"must divide world.control_hz ({self.world.control_hz}) "
+                f"(got {self.camera.rate_hz})",
+            )
+        return self
+
     name: str = ""
     description: str = ""
     seed: Annotated[int, Field(strict=True, ge=0, lt=2**63)] = 0
@@ -237,5 +299,6 @@ class Scenario(Section):
     goal: GoalConfig = GoalConfig()
     guidance: GuidanceConfig = GuidanceConfig()
     perception: PerceptionConfig = PerceptionConfig()
+    camera: CameraConfig = CameraConfig()
     obstacles: list[Obstacle] = []
     experiment: ExperimentConfig | None = None

@@ -20,6 +20,7 @@ class Mode(StrEnum):
 
     REGULATE = "regulate"  # turning in place until θR = Nσ + c (32)
     NAVIGATE = "navigate"  # PN
+    SEARCH = "search"  # the goal is not in sight: stop, sweep the camera, then turn
 
 
 @dataclass(frozen=True, slots=True)

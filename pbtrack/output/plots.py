@@ -76,3 +76,43 @@ def plot_paths(
     fig.tight_layout()
     save_figure(path, fig, dpi=110)
     plt.close(fig)
+
+
+def plot_los(path: Path, trajectory: dict[str, np.ndarray], title: str) -> None:
+    """σ̂ against σ over time, and the error, for a vision run."""
+    t = trajectory["t"]
+    fig, (top, bottom) = plt.subplots(
+        2, 1, figsize=(7.0, 5.2), sharex=True, gridspec_kw={"height_ratios": [2, 1]}
+    )
+    top.plot(t, np.degrees(trajectory["los_true"]), color="0.2", lw=1.2, label="σ (truth)")
+    top.plot(
+        t, np.degrees(trajectory["los_est"]), color="tab:red", lw=1.0, ls="--", label="σ̂ (vision)"
+    )
+    top.set_ylabel("LOS angle [°]")
+    top.legend(fontsize=8)
+    top.grid(True, alpha=0.3)
+    top.set_title(f"{title}: line of sight")
+    error = np.degrees(np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"]))))
+    bottom.plot(t, error, color="tab:red", lw=0.8)
+    searching = trajectory["mode"] == "search"
+    if searching.any():
+        bottom.fill_between(
+            t,
+            0,
+            1,
+            where=searching,
+            color="0.85",
+            label="searching",
+            transform=bottom.get_xaxis_transform(),
+        )
+        bottom.legend(fontsize=8)
+    bottom.set_ylabel("σ̂ − σ [°]")
+    bottom.set_xlabel("t [s]")
+    bottom.grid(True, alpha=0.3)
+    finite = error[np.isfinite(error)]
+    if len(finite):
+        bound = max(0.5, float(np.percentile(np.abs(finite), 99)) * 1.2)
+        bottom.set_ylim(-bound, bound)
+    fig.tight_layout()
+    save_figure(path, fig, dpi=110)
+    plt.close(fig)

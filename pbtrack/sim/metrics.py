@@ -20,16 +20,15 @@ def compute_metrics(
     wall_time: float,
     pn_start_time: float | None,
     c_at_pn_start: float | None,
+    frames: dict[str, np.ndarray] | None = None,
 ) -> dict[str, Any]:
     """The metrics of ``metrics.json``. Angles in radians unless the key says ``_deg``."""
     t = trajectory["t"]
     sim_time = float(t[-1]) if len(t) else 0.0
     dx = np.diff(trajectory["robot_x"])
     dy = np.diff(trajectory["robot_y"])
-    detected = trajectory["detected"] > 0.5
-    los_error = np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])))
-    los_rmse = float(np.sqrt(np.mean(los_error[detected] ** 2))) if detected.any() else math.nan
     captured = end_reason == "captured"
+    perception = _oracle_perception() if frames is None else vision_metrics(trajectory, frames)
     return {
         "captured": captured,
         "end_reason": end_reason,
@@ -41,12 +40,70 @@ def compute_metrics(
         "path_length": float(np.sum(np.hypot(dx, dy))),
         "collisions": collisions,
         "min_clearance": _finite_or_none(float(np.min(trajectory["min_clearance"]))),
-        "los_rmse_deg": _finite_or_none(math.degrees(los_rmse)),
-        "detection_rate": float(np.mean(detected)),
+        **perception,
         "final_los": float(trajectory["los_true"][-1]),
         "final_los_deg": math.degrees(float(trajectory["los_true"][-1])),
         "pn_start_time": pn_start_time,
         "c_at_pn_start": c_at_pn_start,
         "wall_time_s": wall_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
+    }
+
+
+def _oracle_perception() -> dict[str, Any]:
+    return {"los_rmse_deg": 0.0, "detection_rate": 1.0}
+
+
+VISION_MIN_RANGE = 2.0
+"""LOS accuracy and detection rate are measured while the goal is farther than this [m]."""
+
+
+def vision_metrics(
+    trajectory: dict[str, np.ndarray], frames: dict[str, np.ndarray]
+) -> dict[str, Any]:
+    """How well vision saw the goal, against ground truth.
+
+    Over the camera frames in which the goal was visible (in the image and not hidden) and
+    more than :data:`VISION_MIN_RANGE` away: the LOS estimate's error (RMSE and 95th
+    percentile), the LOS-rate error, the range error, and the share of those frames with a
+    correct detection. Over all frames: false detections (a blob taken that was not the
+    goal) and the longest time without a detection.
+    """
+    tick_of = {t: i for i, t in enumerate(trajectory["t"].tolist())}
+    rows = np.array([tick_of[t] for t in frames["t"].tolist() if t in tick_of], dtype=int)
+    n = len(rows)
+    visible = frames["visible"][:n] > 0.5
+    far = trajectory["range_true"][rows] > VISION_MIN_RANGE
+    good = frames["accepted"][:n] > 0.5
+    false = frames["false_detection"][:n] > 0.5
+    judged = visible & far & np.isfinite(trajectory["los_est"][rows])
+    los_error = np.abs(
+        np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])[rows]))
+    )
+    rate_error = (trajectory["los_rate_est"] - trajectory["los_rate_true"])[rows]
+    range_error = (trajectory["range_est"] - trajectory["range_true"])[rows]
+
+    def rms(values: np.ndarray) -> float | None:
+        return float(np.sqrt(np.mean(values**2))) if len(values) else None
+
+    detection_times = frames["t"][:n][good & ~false]
+    gaps = np.diff(np.concatenate([[0.0], detection_times, [trajectory["t"][-1]]]))
+    visible_far = visible & far
+    los_rmse = rms(los_error[judged])
+    return {
+        "los_rmse_deg": None if los_rmse is None else math.degrees(los_rmse),
+        "los_p95_deg": math.degrees(float(np.percentile(los_error[judged], 95)))
+        if judged.any()
+        else None,
+        "los_rate_rmse_deg_s": None
+        if not judged.any()
+        else math.degrees(rms(rate_error[judged]) or 0.0),
+        "range_rmse": rms(range_error[judged]),
+        "detection_rate": float(np.mean((good & ~false)[visible_far]))
+        if visible_far.any()
+        else None,
+        "false_detections": int(np.sum(false)),
+        "frames": n,
+        "frames_visible": int(np.sum(visible)),
+        "longest_loss_s": float(np.max(gaps)) if len(gaps) else None,
     }

@@ -4,25 +4,40 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
-from pbtrack.actuation.base import Base
+from pbtrack.actuation.base import Base, BaseState
 from pbtrack.actuation.kinematic import KinematicBase
 from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
 from pbtrack.config.schema import Scenario
-from pbtrack.errors import ScenarioError
+from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.controller import Mode, PNGuidance, clamp
+from pbtrack.guidance.search import search_command
+from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
+from pbtrack.perception.vision import VisionPerception, frame_columns
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.recorder import Recorder
+from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
 
-AVAILABLE = {"robot.actuation": ("kinematic", "dynamic"), "perception.mode": ("oracle",)}
-"""Scenario values that this version can run."""
+
+class FrameSink(Protocol):
+    """Receives each camera frame of a vision run (a video or PNG writer)."""
+
+    def write(
+        self,
+        t: float,
+        vision: VisionPerception,
+        state: BaseState,
+        goal: GoalState,
+        estimate: LosEstimate | None,
+    ) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -32,28 +47,24 @@ class RunResult:
     scenario: Scenario
     trajectory: dict[str, np.ndarray]
     metrics: dict[str, Any]
+    frames: dict[str, np.ndarray] | None = None
+    """Per camera frame: what vision saw against the truth (vision mode only)."""
 
 
-def check_available(scenario: Scenario, source: str = "scenario") -> None:
-    """Raise :class:`ScenarioError` for a value that is valid but not built yet."""
-    values = {
-        "robot.actuation": scenario.robot.actuation,
-        "perception.mode": scenario.perception.mode,
-    }
-    for key, value in values.items():
-        if value not in AVAILABLE[key]:
-            raise ScenarioError(
-                source, key, f"{value!r} is not yet available (available: {AVAILABLE[key]})"
-            )
+def run_scenario(
+    scenario: Scenario, world: World | None = None, sinks: Sequence[FrameSink] = ()
+) -> RunResult:
+    """Run ``scenario`` to its end.
 
-
-def run_scenario(scenario: Scenario, world: World | None = None) -> RunResult:
-    """Run ``scenario`` to its end. A ``world`` may be passed in to reuse one PyBullet client."""
-    check_available(scenario)
+    Args:
+        scenario: a validated scenario.
+        world: a world to reuse (one PyBullet client per process); a new one by default.
+        sinks: receivers of every camera frame (video, PNG frames); vision mode only.
+    """
     if world is None:
         with World() as own_world:
-            return _run(scenario, own_world)
-    return _run(scenario, world)
+            return _run(scenario, own_world, sinks)
+    return _run(scenario, world, sinks)
 
 
 def _make_base(scenario: Scenario, world: World) -> Base:
@@ -73,7 +84,7 @@ def _make_base(scenario: Scenario, world: World) -> Base:
     return SkidSteerBase(world, robot, cfg_world.control_hz, cfg_world.physics_hz, track)
 
 
-def _run(scenario: Scenario, world: World) -> RunResult:
+def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunResult:
     wall_start = time.perf_counter()
     rng = np.random.default_rng(scenario.seed)
     cfg_world, cfg_robot = scenario.world, scenario.robot
@@ -82,75 +93,125 @@ def _run(scenario: Scenario, world: World) -> RunResult:
     goal_motion = make_goal_motion(scenario.goal, rng, horizon=cfg_world.duration + 1.0)
     world.build(scenario)
     base = _make_base(scenario, world)
+    truth_sensor = OraclePerception()
+    watch = Stopwatch()
+    vision = (
+        VisionPerception(world, scenario, watch) if scenario.perception.mode == "vision" else None
+    )
 
-    perception = OraclePerception()
     guidance = PNGuidance(scenario.guidance, cfg_robot.speed)
     goal = goal_motion.state(0.0)
-    first = perception.observe(cfg_robot.x, cfg_robot.y, 0.0, 0.0, goal)
+    first = truth_sensor.observe(cfg_robot.x, cfg_robot.y, 0.0, 0.0, goal)
     yaw = guidance.aligned_heading(first.los) if cfg_robot.yaw == "aligned" else cfg_robot.yaw
-    guidance.start(0.0, first.los, yaw)
-    # PN from t0 means already moving at vR, as the paper assumes; regulation starts at rest.
-    base.reset(
-        cfg_robot.x, cfg_robot.y, yaw, cfg_robot.speed if guidance.mode is Mode.NAVIGATE else 0.0
-    )
+    started = vision is None
+    if started:
+        guidance.start(0.0, first.los, yaw)
+    # PN from t0 means already moving at vR, as the paper assumes; otherwise start at rest.
+    moving = started and guidance.mode is Mode.NAVIGATE
+    base.reset(cfg_robot.x, cfg_robot.y, yaw, cfg_robot.speed if moving else 0.0)
+    if vision is not None:
+        initial_pan = scenario.camera.initial_pan
+        if initial_pan == "goal":
+            vision.aim_at(base.state(), goal.x, goal.y)
+        else:
+            vision.pan = initial_pan
 
     recorder = Recorder()
     contacts = ContactCounter(len(world.obstacle_ids))
     dynamic = cfg_robot.actuation == "dynamic"
+    search_after = scenario.perception.search_after
     end_reason = "timeout"
+    search_started: float | None = None
+    watch.lap("setup")
     for tick in range(last_tick + 1):
         t = tick * dt
         state = base.state()
         goal = goal_motion.state(t)
         world.set_goal_position(goal.x, goal.y)
-        truth = perception.observe(state.x, state.y, state.yaw, state.speed, goal)
-        estimate = truth
+        truth = truth_sensor.observe(state.x, state.y, state.yaw, state.speed, goal)
+        watch.lap("world")
+        estimate = truth if vision is None else vision.observe(tick, t, state, goal)
+        watch.lap("perception")
         min_clearance = math.inf
         if world.obstacle_ids:
             clearances = world.obstacle_clearances()
             min_clearance = min(clearances)
             if not dynamic:  # no contact solver runs: touching is overlapping
                 contacts.update({i for i, c in enumerate(clearances) if c <= 0.0})
-        command = guidance.step(t, estimate.los, estimate.los_rate, state.yaw)
-        yaw_rate = clamp(command.yaw_rate, cfg_robot.max_yaw_rate)
+
+        searching = vision is not None and (
+            estimate is None or vision.time_since_detection(t) > search_after
+        )
+        if searching:
+            search_started = t if search_started is None else search_started
+            speed_cmd, yaw_rate = search_command(t - search_started, scenario.camera.pan_rate)
+            mode, heading_cmd = Mode.SEARCH, math.nan
+            n_now, c_now = guidance.nav_constant, guidance.c
+        else:
+            search_started = None
+            assert estimate is not None
+            if not started:
+                guidance.start(t, estimate.los, state.yaw)
+                started = True
+            command = guidance.step(t, estimate.los, estimate.los_rate, state.yaw)
+            speed_cmd, yaw_rate = command.speed, clamp(command.yaw_rate, cfg_robot.max_yaw_rate)
+            mode, heading_cmd = command.mode, command.heading
+            n_now, c_now = command.nav_constant, command.c
+        watch.lap("guidance")
+        if vision is not None:
+            # Lost: first keep looking where the filter predicts the goal (it may only be
+            # hidden), then sweep.
+            sweep = vision.time_since_detection(t) > 2.0 * search_after
+            vision.point(state, sweep=searching and sweep)
+            if tick % vision.frame_every == 0 and vision.last_frame is not None:
+                watch.lap("perception")
+                for sink in sinks:
+                    sink.write(t, vision, state, goal, estimate)
+        watch.lap("video")
         recorder.append(
             t,
-            command.mode.value,
+            mode.value,
             state.x,
             state.y,
             state.yaw,
             state.speed,
             state.yaw_rate,
-            command.speed,
+            speed_cmd,
             yaw_rate,
             goal.x,
             goal.y,
             goal.heading,
             truth.range,
-            estimate.range,
+            math.nan if estimate is None else estimate.range,
             truth.los,
-            estimate.los,
+            math.nan if estimate is None else estimate.los,
             truth.los_rate,
-            estimate.los_rate,
-            command.heading,
-            command.nav_constant,
-            command.c,
-            1.0 if estimate.detected else 0.0,
+            math.nan if estimate is None else estimate.los_rate,
+            heading_cmd,
+            n_now,
+            c_now,
+            1.0 if estimate is not None and estimate.detected else 0.0,
             min_clearance,
         )
-        if estimate.range <= cfg_world.capture_radius:
+        if estimate is not None and not searching and estimate.range <= cfg_world.capture_radius:
             end_reason = "captured"
             break
         if truth.range > cfg_world.escape_range:
             end_reason = "escaped"
             break
+        if vision is not None and vision.time_since_detection(t) > scenario.perception.lost_after:
+            end_reason = "lost"
+            break
         if tick == last_tick:
             break
-        base.advance(command.speed, yaw_rate)
+        watch.lap("record")
+        base.advance(speed_cmd, yaw_rate)
         if dynamic and world.obstacle_ids:
             contacts.update(world.obstacles_in_contact())
+        watch.lap("physics")
 
     trajectory = recorder.columns()
+    frames = frame_columns(vision.frames) if vision is not None else None
     wall_time = time.perf_counter() - wall_start
     metrics = compute_metrics(
         trajectory,
@@ -159,8 +220,11 @@ def _run(scenario: Scenario, world: World) -> RunResult:
         wall_time=wall_time,
         pn_start_time=guidance.pn_start_time,
         c_at_pn_start=guidance.c_at_pn_start,
+        frames=frames,
     )
-    return RunResult(scenario, trajectory, metrics)
+    watch.lap("record")
+    metrics["stage_seconds"] = dict(sorted(watch.totals.items(), key=lambda kv: -kv[1]))
+    return RunResult(scenario, trajectory, metrics, frames)
 
 
 class ContactCounter:
@@ -174,3 +238,12 @@ class ContactCounter:
         """Record which obstacles (by index) touch the robot now."""
         self.collisions += len(touching - self._touching)
         self._touching = touching
+
+
+def goal_path(scenario: Scenario, samples: int = 2000) -> np.ndarray:
+    """The goal's positions over the scenario's duration (n × 2) [m], as the run will see them."""
+    motion = make_goal_motion(
+        scenario.goal, np.random.default_rng(scenario.seed), horizon=scenario.world.duration + 1.0
+    )
+    times = np.linspace(0.0, scenario.world.duration, samples)
+    return np.array([motion.state(float(t))[:2] for t in times])

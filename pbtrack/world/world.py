@@ -123,7 +123,7 @@ class World:
                 "box.urdf", {"size": " ".join(f"{s:.6g}" for s in obstacle.size)}, "box"
             )
             height, yaw = obstacle.size[2], obstacle.yaw
-        return pb.loadURDF(
+        body = pb.loadURDF(
             str(path),
             basePosition=(obstacle.x, obstacle.y, height / 2.0),
             baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw)),
@@ -131,6 +131,10 @@ class World:
             flags=pb.URDF_USE_IMPLICIT_CYLINDER,
             physicsClientId=self.client,
         )
+        pb.changeVisualShape(
+            body, -1, rgbaColor=(*obstacle.color, 1.0), physicsClientId=self.client
+        )
+        return body
 
     def _sized_model(self, name: str, attributes: dict[str, str], tag: str) -> Path:
         """A copy of a bundled obstacle model with its geometry resized (cached per size)."""

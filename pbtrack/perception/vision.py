@@ -1,0 +1,254 @@
+"""Vision perception: the onboard camera, colour-blob detection, and the LOS filter.
+
+Each camera frame: point the pan head, render, find the goal's blob, turn its pixel and the
+depth under it into a 3-D goal position (pixel ray from the intrinsics, rotated by the
+camera's pose, which comes from the robot's yaw and the pan encoder), and from there the LOS
+angle and range *from the robot's reference point*. Kalman filters give σ̂, σ̂̇ and r̂ at
+every control tick, coasting between frames and through missed detections.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pbtrack.actuation.base import BaseState
+from pbtrack.angles import unwrap_next, wrap_to_pi
+from pbtrack.config.schema import Scenario
+from pbtrack.goal.motion import GoalState
+from pbtrack.perception.blob import Detection, HsvThresholds, detect_blobs
+from pbtrack.perception.estimate import LosEstimate
+from pbtrack.perception.kalman import ConstantRateKalman
+from pbtrack.sensors.camera import Camera, Frame
+from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.world import World
+from pbtrack.world.bullet import pb
+
+GATE_SIGMAS = 6.0
+"""A detection whose LOS is farther than this many standard deviations from the filter's
+prediction is rejected (not the goal)."""
+RANGE_ACCEL_NOISE = 0.5
+"""Process noise of the range filter [m/s²/√Hz]."""
+
+
+def range_noise(range_: float) -> float:
+    """Standard deviation assumed for one range measurement from depth [m]."""
+    return 0.05 + 0.03 * range_
+
+
+@dataclass(frozen=True, slots=True)
+class FrameRecord:
+    """What one camera frame saw, against the truth (for metrics and ``frames.csv``)."""
+
+    t: float
+    visible: bool  # the goal's centre is in the image and not hidden
+    candidates: int  # blobs of the goal's colour found
+    detected: bool  # a blob was found
+    accepted: bool  # ... and taken as a measurement of the goal
+    false_detection: bool  # a blob was taken that was not the goal
+    u: float  # blob centroid [px] (nan if none)
+    v: float
+    u_true: float  # the goal centre's true projection [px] (nan if behind the camera)
+    v_true: float
+    area: float  # [px]
+    range_depth: float  # range from the depth buffer [m]
+    range_size: float  # range from the blob's apparent size [m]
+    los_measured: float  # [rad]
+    range_true: float  # [m]
+    pan: float  # pan-joint angle [rad]
+
+
+COLUMNS = tuple(FrameRecord.__slots__)
+
+
+class VisionPerception:
+    """The camera pipeline for one run."""
+
+    def __init__(
+        self, world: World, scenario: Scenario, stopwatch: Stopwatch | None = None
+    ) -> None:
+        self._world = world
+        self._stopwatch = stopwatch or Stopwatch()
+        self._scenario = scenario
+        self.camera = Camera(world, scenario.camera)
+        self.frame_every = scenario.world.control_hz // scenario.camera.rate_hz
+        p = scenario.perception
+        self._thresholds = HsvThresholds.for_color(
+            scenario.goal.color, p.hue_tolerance, p.min_saturation, p.min_value
+        )
+        self._los = ConstantRateKalman(p.los_accel_noise)
+        self._range = ConstantRateKalman(RANGE_ACCEL_NOISE)
+        self._dt = 1.0 / scenario.world.control_hz
+        self.pan = 0.0
+        self.last_detection_time: float | None = None
+        self.frames: list[FrameRecord] = []
+        self.last_frame: Frame | None = None
+        self.last_detection: Detection | None = None
+
+    # -- the pan head --------------------------------------------------------------------
+    def aim_at(self, state: BaseState, x: float, y: float) -> None:
+        """Point the pan head at (x, y) [m] from the robot's current pose."""
+        camera_position, _ = self.camera.pose()
+        azimuth = math.atan2(y - camera_position[1], x - camera_position[0])
+        self.pan = wrap_to_pi(azimuth - state.yaw)
+
+    def point(self, state: BaseState, sweep: bool) -> None:
+        """Move the pan head one control tick toward the estimated goal, or sweep."""
+        step = self._scenario.camera.pan_rate * self._dt
+        if sweep or not self._los.initialised:
+            self.pan += 0.5 * step
+            return
+        goal_x = state.x + self._range.value * math.cos(self._los.value)
+        goal_y = state.y + self._range.value * math.sin(self._los.value)
+        camera_position, _ = self.camera.pose()
+        azimuth = math.atan2(goal_y - camera_position[1], goal_x - camera_position[0])
+        error = wrap_to_pi(azimuth - state.yaw - self.pan)
+        self.pan += max(-step, min(step, error))
+
+    def time_since_detection(self, t: float) -> float:
+        """Time since the goal was last seen [s] (since the start, if never)."""
+        return t - (self.last_detection_time or 0.0)
+
+    # -- one control tick ----------------------------------------------------------------
+    def observe(self, tick: int, t: float, state: BaseState, goal: GoalState) -> LosEstimate | None:
+        """σ̂, σ̂̇, r̂ at time ``t``; None until the goal has been seen once."""
+        self._los.predict(t)
+        self._range.predict(t)
+        accepted = False
+        if tick % self.frame_every == 0:
+            accepted = self._frame(t, state, goal)
+        if not self._los.initialised:
+            return None
+        return LosEstimate(self._los.value, self._los.rate, max(self._range.value, 0.0), accepted)
+
+    def _frame(self, t: float, state: BaseState, goal: GoalState) -> bool:
+        watch = self._stopwatch
+        watch.lap("perception")
+        self.camera.set_pan(self.pan)
+        frame = self.camera.render()
+        watch.lap("render")
+        predicted = self._predicted_pixel(frame, state)
+        candidates = detect_blobs(
+            frame.rgb,
+            self._thresholds,
+            self._scenario.perception.min_area,
+            predicted[:2] if predicted else None,
+            predicted[2] if predicted else None,
+            frame.depth,
+            self.camera.intrinsics.fx * self._scenario.goal.radius,
+        )
+        watch.lap("detect")
+        truth_u, truth_v, visible, truth_radius = self._truth_in_image(frame, goal)
+        watch.lap("evaluation")
+        range_true = math.hypot(goal.x - state.x, goal.y - state.y)
+        accepted = false_detection = False
+        los_measured = range_depth = range_size = math.nan
+        detection = candidates[0] if candidates else None
+        for candidate in candidates:  # the best-scoring blob that the filter's gate admits
+            measured = self._measure(candidate, frame, state)
+            if self._fold_in(t, measured[0], measured[1]):
+                detection, accepted = candidate, True
+                los_measured, range_depth, range_size = measured
+                self.last_detection_time = t
+                # a blob taken that is not on the goal (a partly hidden goal still counts)
+                offset = math.hypot(candidate.u - truth_u, candidate.v - truth_v)
+                false_detection = not offset <= max(3.0, 1.5 * truth_radius)
+                break
+        self.frames.append(
+            FrameRecord(
+                t,
+                visible,
+                len(candidates),
+                detection is not None,
+                accepted,
+                false_detection,
+                detection.u if detection else math.nan,
+                detection.v if detection else math.nan,
+                truth_u,
+                truth_v,
+                float(detection.area) if detection else 0.0,
+                range_depth,
+                range_size,
+                los_measured,
+                range_true,
+                self.pan,
+            )
+        )
+        self.last_frame, self.last_detection = frame, detection if accepted else None
+        return accepted
+
+    def _fold_in(self, t: float, los_measured: float, range_measured: float) -> bool:
+        noise = self._scenario.perception.los_noise
+        lost_for = self.time_since_detection(t)
+        if not self._los.initialised or lost_for > self._scenario.perception.search_after:
+            # (re)acquisition: start afresh from this measurement
+            self._los.reset(t, los_measured, noise, 0.0, 0.2)
+            self._range.reset(t, range_measured, range_noise(range_measured), 0.0, 1.0)
+            return True
+        los_measured = unwrap_next(self._los.value, los_measured)
+        if self._los.innovation_sigmas(los_measured, noise) > GATE_SIGMAS:
+            return False
+        self._los.update(los_measured, noise)
+        self._range.update(range_measured, range_noise(range_measured))
+        return True
+
+    def _measure(
+        self, detection: Detection, frame: Frame, state: BaseState
+    ) -> tuple[float, float, float]:
+        """LOS [rad, wrapped] and range [m] from the robot, and the range from apparent size."""
+        intrinsics = self.camera.intrinsics
+        radius = self._scenario.goal.radius
+        ray = frame.rotation @ intrinsics.ray(detection.u, detection.v)
+        direction = ray / np.linalg.norm(ray)
+        # nearest surface along the optical axis, converted to distance along the centre ray
+        surface_depth = float(np.min(frame.depth[detection.rows, detection.cols]))
+        distance = surface_depth * float(np.linalg.norm(intrinsics.ray(detection.u, detection.v)))
+        centre = frame.position + direction * (distance + radius)
+        range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
+        los = math.atan2(centre[1] - state.y, centre[0] - state.x)  # (9)
+        return los, math.hypot(centre[0] - state.x, centre[1] - state.y), range_size
+
+    def _predicted_pixel(self, frame: Frame, state: BaseState) -> tuple[float, float, float] | None:
+        """Where the filter expects the goal in this frame: (u, v, radius) [px]."""
+        if not self._los.initialised:
+            return None
+        r, los = self._range.value, self._los.value
+        point = np.array(
+            [state.x + r * math.cos(los), state.y + r * math.sin(los), self._scenario.goal.radius]
+        )
+        return self._project(frame, point)
+
+    def _project(self, frame: Frame, point: np.ndarray) -> tuple[float, float, float] | None:
+        local = frame.rotation.T @ (point - frame.position)
+        if local[2] <= self._scenario.camera.near:
+            return None
+        k = self.camera.intrinsics
+        return (
+            k.fx * local[0] / local[2] + k.cx,
+            k.fy * local[1] / local[2] + k.cy,
+            k.fx * self._scenario.goal.radius / local[2],
+        )
+
+    def _truth_in_image(self, frame: Frame, goal: GoalState) -> tuple[float, float, bool, float]:
+        centre = np.array([goal.x, goal.y, self._scenario.goal.radius])
+        projected = self._project(frame, centre)
+        if projected is None:
+            return math.nan, math.nan, False, 0.0
+        u, v, radius = projected
+        k = self.camera.intrinsics
+        inside = 0.0 <= u < k.width and 0.0 <= v < k.height
+        if not inside:
+            return u, v, False, radius
+        hit = pb.rayTest(
+            frame.position.tolist(), centre.tolist(), physicsClientId=self._world.client
+        )[0]
+        return u, v, hit[0] in (-1, self._world.goal_id), radius
+
+
+def frame_columns(frames: list[FrameRecord]) -> dict[str, np.ndarray]:
+    """Frame records as one array per column."""
+    if not frames:
+        return {name: np.empty(0) for name in COLUMNS}
+    return {name: np.array([getattr(f, name) for f in frames], dtype=float) for name in COLUMNS}

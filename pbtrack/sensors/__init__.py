@@ -1,0 +1,1 @@
+"""Sensors: what the robot measures of the world."""

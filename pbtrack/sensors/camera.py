@@ -1,0 +1,154 @@
+"""The onboard camera on the pan joint: intrinsics and offscreen rendering.
+
+Conventions: the optical frame is OpenCV's (x right, y down, z forward); the camera link's
+frame is x forward, y left, z up. Depth is returned linear, along the optical axis [m].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pbtrack.config.schema import CameraConfig
+from pbtrack.errors import NotYetAvailableError
+from pbtrack.world import World
+from pbtrack.world.bullet import pb
+
+# Optical frame axes expressed in the camera link's frame: x_opt = −y_link, y_opt = −z_link,
+# z_opt = x_link.
+_LINK_FROM_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Pinhole intrinsics derived from the image size and the horizontal field of view."""
+
+    width: int  # [px]
+    height: int  # [px]
+    fx: float  # [px]
+    fy: float  # [px]
+    cx: float  # [px]
+    cy: float  # [px]
+
+    @classmethod
+    def from_config(cls, camera: CameraConfig) -> Intrinsics:
+        fx = 0.5 * camera.width / math.tan(0.5 * camera.hfov)
+        # Pixel coordinates are OpenCV's: a pixel's centre sits at its integer index. Where the
+        # optical axis falls depends on the renderer. TinyRenderer samples pixel j at j − W/2
+        # from the axis (measured: assuming OpenGL's (W − 1)/2 there biased every bearing by
+        # half a pixel, 0.09° at 320 px over 60°, and the LOS RMSE fell from 0.10° to 0.013°
+        # once corrected). OpenGL (the EGL renderer) samples pixel centres: (W − 1)/2.
+        offset = 0.0 if camera.renderer == "tiny" else 0.5
+        return cls(
+            camera.width,
+            camera.height,
+            fx,
+            fx,
+            0.5 * camera.width - offset,
+            0.5 * camera.height - offset,
+        )
+
+    @property
+    def vfov(self) -> float:
+        """Vertical field of view [rad] (what PyBullet's projection helper takes)."""
+        return 2.0 * math.atan(0.5 * self.height / self.fy)
+
+    def ray(self, u: float, v: float) -> np.ndarray:
+        """Direction of pixel (u, v) in the optical frame, with z = 1."""
+        return np.array([(u - self.cx) / self.fx, (v - self.cy) / self.fy, 1.0])
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One rendered camera frame and the camera's pose when it was taken."""
+
+    rgb: np.ndarray  # (H, W, 3) uint8
+    depth: np.ndarray  # (H, W) float32, along the optical axis [m]
+    position: np.ndarray  # optical centre in the world [m]
+    rotation: np.ndarray  # world-from-optical rotation (3 × 3)
+
+
+class Camera:
+    """Renders the view from the robot's ``camera_link`` at a given pan angle."""
+
+    def __init__(self, world: World, config: CameraConfig) -> None:
+        self._world = world
+        self.config = config
+        self.intrinsics = Intrinsics.from_config(config)
+        self._link = world.links["camera_link"]
+        self._pan_joint = world.joints["camera_pan_joint"]
+        self._projection = pb.computeProjectionMatrixFOV(
+            math.degrees(self.intrinsics.vfov),
+            config.width / config.height,
+            config.near,
+            config.far,
+            physicsClientId=world.client,
+        )
+        self._renderer = pb.ER_TINY_RENDERER
+        if config.renderer == "egl":
+            self._renderer = _load_egl(world)
+
+    def set_pan(self, angle: float) -> None:
+        """Put the pan joint at ``angle`` [rad] (the pan servo is modelled as kinematic)."""
+        pb.resetJointState(
+            self._world.robot_id, self._pan_joint, angle, physicsClientId=self._world.client
+        )
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Optical centre [m] and world-from-optical rotation of the camera now."""
+        state = pb.getLinkState(
+            self._world.robot_id,
+            self._link,
+            computeForwardKinematics=True,
+            physicsClientId=self._world.client,
+        )
+        link_rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        return np.array(state[4]), link_rotation @ _LINK_FROM_OPTICAL
+
+    def render(self) -> Frame:
+        """Render RGB and depth from the camera's current pose."""
+        position, rotation = self.pose()
+        forward, up = rotation[:, 2], -rotation[:, 1]
+        view = pb.computeViewMatrix(
+            position.tolist(),
+            (position + forward).tolist(),
+            up.tolist(),
+            physicsClientId=self._world.client,
+        )
+        c = self.config
+        _, _, rgba, depth_buffer, _ = pb.getCameraImage(
+            c.width,
+            c.height,
+            view,
+            self._projection,
+            shadow=0,
+            renderer=self._renderer,
+            flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self._world.client,
+        )
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(c.height, c.width, 4)[:, :, :3]
+        buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(c.height, c.width)
+        depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
+        return Frame(rgb, depth, position, rotation)
+
+
+def _load_egl(world: World) -> int:
+    """Load PyBullet's EGL renderer plugin into this world's client, or say why not."""
+    try:
+        import pkgutil
+
+        egl = pkgutil.get_loader("eglRenderer")
+        plugin = (
+            pb.loadPlugin(egl.get_filename(), "_eglRendererPlugin", physicsClientId=world.client)
+            if egl is not None
+            else pb.loadPlugin("eglRendererPlugin", physicsClientId=world.client)
+        )
+    except Exception as exc:  # pragma: no cover (depends on the machine's GPU stack)
+        raise NotYetAvailableError(f"camera.renderer: 'egl' could not be loaded ({exc})") from None
+    if plugin < 0:
+        raise NotYetAvailableError(
+            "camera.renderer: 'egl' is not available on this machine (no EGL device); use 'tiny'"
+        )
+    return pb.ER_BULLET_HARDWARE_OPENGL
