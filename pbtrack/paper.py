@@ -9,10 +9,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pbtrack.analysis import closed_form_deviation, path_deviation, predicted_final_los
+from pbtrack.analysis import (
+    closed_form_deviation,
+    distance_to_path,
+    path_deviation,
+    predicted_final_los,
+)
 from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import Scenario, StationaryMotion
 from pbtrack.errors import ScenarioError
+from pbtrack.guidance.avoidance import Switch
 from pbtrack.output.files import write_json, write_text
 from pbtrack.output.plots import plot_paths
 from pbtrack.output.run_dir import write_run
@@ -22,8 +28,10 @@ from pbtrack.world import World
 EXPERIMENTS = (
     ("paper/ex1_stationary", "Fig. 6"),
     ("paper/ex2_stationary_c", "Fig. 7"),
+    ("paper/ex3_obstacle_los", "Fig. 8"),
     ("paper/ex4_line", "Fig. 9"),
     ("paper/ex5_circle", "Fig. 10"),
+    ("paper/ex6_obstacle_moving", "Fig. 11, 12"),
 )
 """The bundled experiment scenarios that ``pbtrack paper`` runs, with the paper's figure."""
 
@@ -52,6 +60,9 @@ class RunRow:
     predicted_final_los: float | None  # [rad]; stationary goal only
     closed_form_deviation: float | None  # max |r − r(σ)| / r0 of (31); stationary, N > 1
     kinematic: KinematicReference | None = None  # the same run on the ideal robot, if compared
+    switches: tuple[Switch, ...] = ()  # avoidance-mode switches, with (42)'s c
+    through_point_miss: float | None = None  # distance from the (33) point to the path [m]
+    collisions: int = 0
 
     @property
     def final_los_error(self) -> float | None:
@@ -76,10 +87,13 @@ def check_run(
     stationary = isinstance(scenario.goal.motion, StationaryMotion)
     predicted = None
     deviation = None
-    if stationary and (n > 1.0 or math.sin(c) == 0.0):
+    n = float(trajectory["N"][0])
+    if stationary and not result.switches and (n > 1.0 or math.sin(c) == 0.0):
         predicted = predicted_final_los(trajectory)
         if n > 1.0:
             deviation = closed_form_deviation(trajectory)
+    point = scenario.guidance.through_point
+    miss = None if point is None else distance_to_path(trajectory, *point)
     return RunRow(
         experiment,
         label,
@@ -98,6 +112,9 @@ def check_run(
             float(kinematic.metrics["final_los"]),
             path_deviation(kinematic.trajectory, trajectory),
         ),
+        result.switches,
+        miss,
+        int(metrics["collisions"]),
     )
 
 
@@ -149,13 +166,13 @@ def run_paper(
                         world,
                     )
                     write_run(folder / "kinematic", reference)
-                runs.append((label, result.trajectory))
+                runs.append((label, result.trajectory, result.switches))
                 exp_rows.append(check_run(name, label, result, reference))
                 if on_run is not None:
                     on_run(name, label)
             short = Path(name).name
             title = base.experiment.title if base.experiment else base.description or name
-            plot_paths(out_dir / f"{short}.png", base, runs, title)
+            plot_paths(out_dir / f"{short}.png", base, runs, title, obstacles=result.obstacles)
             rows.extend(exp_rows)
             sections.append(_section(short, title, figures.get(name, ""), exp_rows))
     write_text(out_dir / "paper.md", _report(sections, overrides))
@@ -213,6 +230,24 @@ def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
                 f"{k.path_deviation:.3f} |"
             )
         lines.append(line)
+    notes = []
+    for r in rows:
+        if r.through_point_miss is not None:
+            notes.append(
+                f"- {r.label}: N = {r.nav_constant:.4f} from (33); the path passes "
+                f"{100 * r.through_point_miss:.1f} cm from its point; {r.collisions} collisions."
+            )
+        for s in r.switches:
+            expected = s.c_before + (s.n_before - s.n_after) * s.los
+            what = "detour P" if s.kind == "avoid" else "back to navigation"
+            notes.append(
+                f"- {r.label}: {what} at t = {s.t:.2f} s, σ = {math.degrees(s.los):.3f}°: "
+                f"N {s.n_before:g} → {s.n_after:g}, c {math.degrees(s.c_before):.3f}° → "
+                f"{math.degrees(s.c_after):.3f}° ((42) gives {math.degrees(expected):.3f}°), "
+                f"{s.side} side; {r.collisions} collisions."
+            )
+    if notes:
+        lines += ["", *notes]
     return "\n".join(lines)
 
 

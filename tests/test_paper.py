@@ -71,10 +71,17 @@ def test_moving_goals_of_ex4_and_ex5_are_caught(paper):
 
 def test_paper_writes_its_report_and_figures(paper):
     out, rows = paper
-    for name in ("ex1_stationary", "ex2_stationary_c", "ex4_line", "ex5_circle"):
+    for name in (
+        "ex1_stationary",
+        "ex2_stationary_c",
+        "ex3_obstacle_los",
+        "ex4_line",
+        "ex5_circle",
+        "ex6_obstacle_moving",
+    ):
         assert (out / f"{name}.png").stat().st_size > 10_000
     report = (out / "paper.md").read_text()
     assert report.count("| N = 3 |") >= 2 and "c = 5π/6" in report
     data = json.loads((out / "paper.json").read_text())
-    assert len(data["runs"]) == len(rows) == 20
+    assert len(data["runs"]) == len(rows) == 26
     assert (out / "ex1_stationary" / "N_5.5" / "trajectory.csv").is_file()

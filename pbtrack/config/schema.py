@@ -196,6 +196,9 @@ class GuidanceConfig(Section):
     """Heading-loop gain [1/s]."""
     regulation_tolerance: Annotated[float, Field(strict=True, gt=0.0, le=0.5)] = math.radians(0.2)
     """Heading regulation ends when |θR − (Nσ + c)| is below this [rad]."""
+    through_point: Point | None = None
+    """Choose N in advance, by (33), so that PN to a stationary goal passes this point [m]
+    (the paper's special case of an obstacle on the LOS); replaces ``N``."""
 
 
 class CameraConfig(Section):
@@ -243,6 +246,63 @@ class PerceptionConfig(Section):
     """After this long without a detection the run ends as ``lost`` [s]."""
 
 
+class LidarConfig(Section):
+    rays: Annotated[int, Field(strict=True, ge=8, le=20_000)] = 360
+    """Rays per scan."""
+    fov: Annotated[
+        float, Field(strict=True, gt=0.0, le=2 * math.pi + 1e-9), BeforeValidator(_parse_angle)
+    ] = 2 * math.pi
+    """Angular field of the scan, centred on the robot's heading [rad]."""
+    range: PositiveFloat = 8.0
+    """Longest range, the paper's view range R_view [m]."""
+    rate_hz: Annotated[int, Field(strict=True, gt=0, le=1000)] = 10
+    """Scans per second [Hz]; must divide world.control_hz."""
+    noise: NonNegativeFloat = 0.01
+    """Standard deviation of the range noise [m]."""
+
+
+class AvoidanceConfig(Section):
+    enabled: StrictBool = True
+    """Run the paper's obstacle-avoidance mode (40)–(43)."""
+    activation_range: PositiveFloat = 4.0
+    """The paper's R_act: an obstacle this close on a collision course starts avoidance [m]."""
+    margin: NonNegativeFloat = 0.25
+    """Added to the robot's radius when circles B_i are grown into C_i [m]."""
+    deviation: Annotated[
+        float, Field(strict=True, ge=0.0, lt=1.5), BeforeValidator(_parse_angle)
+    ] = math.radians(5.0)
+    """The paper's η: how far outside the tangent line the detour heads [rad]."""
+    side: Literal["auto", "left", "right"] = "auto"
+    """Detour side; ``auto`` takes the free side of the histogram, then the one nearer the goal."""
+    n_left: Annotated[float, Field(strict=True, ge=1.0)] | None = None
+    """N during a left detour; None: N/2 or 2N, whichever turns left."""
+    n_right: Annotated[float, Field(strict=True, ge=1.0)] | None = None
+    """N during a right detour; None: N/2 or 2N, whichever turns right."""
+    heading_rate: PositiveFloat = 1.0
+    """Fastest change of the heading command while avoiding [rad/s]."""
+    resolution: Annotated[
+        float, Field(strict=True, gt=0.0, le=0.2), BeforeValidator(_parse_angle)
+    ] = math.radians(1.0)
+    """Angular resolution of the polar histogram H(γ) [rad]."""
+
+
+class ObstacleFieldConfig(Section):
+    count: Annotated[int, Field(strict=True, ge=1, le=500)]
+    """Obstacles to place."""
+    x: Point
+    """[min, max] of the obstacles' centres along x [m]."""
+    y: Point
+    """[min, max] along y [m]."""
+    min_size: PositiveFloat = 0.3
+    """Smallest radius (cylinders) or half-side (boxes) [m]."""
+    max_size: PositiveFloat = 1.0
+    """Largest [m]."""
+    keep_clear: PositiveFloat = 3.0
+    """No obstacle comes nearer than this to the robot's or the goal's start [m]."""
+    spacing: NonNegativeFloat = 2.0
+    """Least free gap between two obstacles [m]."""
+
+
 class CylinderObstacle(Section):
     type: Literal["cylinder"]
     x: Finite
@@ -283,6 +343,12 @@ class ExperimentConfig(Section):
 class Scenario(Section):
     @model_validator(mode="after")
     def _camera_rate_divides(self) -> Scenario:
+        if self.world.control_hz % self.lidar.rate_hz:
+            raise _KeyedError(
+                "lidar.rate_hz",
+                f"must divide world.control_hz ({self.world.control_hz}) "
+                f"(got {self.lidar.rate_hz})",
+            )
         if self.world.control_hz % self.camera.rate_hz:
             raise _KeyedError(
                 "camera.rate_hz",
@@ -301,4 +367,8 @@ class Scenario(Section):
     perception: PerceptionConfig = PerceptionConfig()
     camera: CameraConfig = CameraConfig()
     obstacles: list[Obstacle] = []
+    obstacle_field: ObstacleFieldConfig | None = None
+    """A random field of obstacles drawn from the seed, added to ``obstacles``."""
+    lidar: LidarConfig = LidarConfig()
+    avoidance: AvoidanceConfig = AvoidanceConfig()
     experiment: ExperimentConfig | None = None

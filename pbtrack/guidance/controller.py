@@ -21,6 +21,7 @@ class Mode(StrEnum):
     REGULATE = "regulate"  # turning in place until θR = Nσ + c (32)
     NAVIGATE = "navigate"  # PN
     SEARCH = "search"  # the goal is not in sight: stop, sweep the camera, then turn
+    AVOID = "avoid"  # detouring around an obstacle (40)–(43)
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,6 +54,10 @@ class PNGuidance:
         """When PN took over [s]."""
         self.c_at_pn_start: float | None = None
         """θR − Nσ when PN took over [rad]: the c that regulation achieved."""
+
+    def set_constants(self, nav_constant: float, c: float) -> None:
+        """Change N and c (a switch of the obstacle-avoidance mode, made smooth by (42))."""
+        self.nav_constant, self.c = nav_constant, c
 
     def aligned_heading(self, los0: float) -> float:
         """The start heading that satisfies (32) for the wanted c (0 when none is given) [rad]."""

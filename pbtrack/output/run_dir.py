@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from pbtrack.output.files import write_columns_csv, write_json, write_yaml
-from pbtrack.output.plots import plot_los, plot_paths
+from pbtrack.output.plots import plot_histogram, plot_los, plot_paths
 from pbtrack.sim.runner import RunResult
 
 
@@ -27,7 +27,10 @@ def write_run(out_dir: Path, result: RunResult) -> None:
     plot_paths(
         out_dir / "path.png",
         result.scenario,
-        [(f"robot (N={result.scenario.guidance.N:g})", result.trajectory)],
+        [(f"robot (N={result.trajectory['N'][0]:g})", result.trajectory, result.switches)],
         f"{result.scenario.name}: {outcome} at t = {metrics['sim_time']:.1f} s",
+        obstacles=result.obstacles,
     )
+    if result.engagement is not None:
+        plot_histogram(out_dir / "histogram.png", result.engagement, result.scenario.lidar.range)
     write_json(out_dir / "metrics.json", metrics)

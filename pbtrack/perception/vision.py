@@ -83,6 +83,9 @@ class VisionPerception:
         self._dt = 1.0 / scenario.world.control_hz
         self.pan = 0.0
         self.last_detection_time: float | None = None
+        self.last_seen: tuple[float, float] | None = None
+        """Where the goal was last measured [m]."""
+        self._measured_centre = (math.nan, math.nan)
         self.frames: list[FrameRecord] = []
         self.last_frame: Frame | None = None
         self.last_detection: Detection | None = None
@@ -152,6 +155,7 @@ class VisionPerception:
                 detection, accepted = candidate, True
                 los_measured, range_depth, range_size = measured
                 self.last_detection_time = t
+                self.last_seen = self._measured_centre
                 # a blob taken that is not on the goal (a partly hidden goal still counts)
                 offset = math.hypot(candidate.u - truth_u, candidate.v - truth_v)
                 false_detection = not offset <= max(3.0, 1.5 * truth_radius)
@@ -207,6 +211,7 @@ class VisionPerception:
         distance = surface_depth * float(np.linalg.norm(intrinsics.ray(detection.u, detection.v)))
         centre = frame.position + direction * (distance + radius)
         range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
+        self._measured_centre = (float(centre[0]), float(centre[1]))
         los = math.atan2(centre[1] - state.y, centre[0] - state.x)  # (9)
         return los, math.hypot(centre[0] - state.x, centre[1] - state.y), range_size
 

@@ -13,8 +13,12 @@ import numpy as np
 from pbtrack.actuation.base import Base, BaseState
 from pbtrack.actuation.kinematic import KinematicBase
 from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
-from pbtrack.config.schema import Scenario
+from pbtrack.angles import wrap_to_pi
+from pbtrack.config.schema import BoxObstacle, CylinderObstacle, GuidanceConfig, Scenario
+from pbtrack.errors import ScenarioError
 from pbtrack.goal.motion import GoalState
+from pbtrack.guidance.avoidance import Avoidance, Engagement, Switch
+from pbtrack.guidance.closed_form import solve_through_point
 from pbtrack.guidance.controller import Mode, PNGuidance, clamp
 from pbtrack.guidance.search import search_command
 from pbtrack.perception.estimate import LosEstimate
@@ -22,9 +26,11 @@ from pbtrack.perception.oracle import OraclePerception
 from pbtrack.perception.vision import VisionPerception, frame_columns
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
+from pbtrack.sim.obstacle_sensing import ObstacleSensing
 from pbtrack.sim.recorder import Recorder
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
+from pbtrack.world.obstacle_field import draw_obstacle_field
 
 
 class FrameSink(Protocol):
@@ -49,6 +55,12 @@ class RunResult:
     metrics: dict[str, Any]
     frames: dict[str, np.ndarray] | None = None
     """Per camera frame: what vision saw against the truth (vision mode only)."""
+    obstacles: tuple[CylinderObstacle | BoxObstacle, ...] = ()
+    """The obstacles of the run (a drawn field included)."""
+    switches: tuple[Switch, ...] = ()
+    """Each change of N by the avoidance mode, with (42)'s c."""
+    engagement: Engagement | None = None
+    """The polar histogram when avoidance first engaged."""
 
 
 def run_scenario(
@@ -65,6 +77,23 @@ def run_scenario(
         with World() as own_world:
             return _run(scenario, own_world, sinks)
     return _run(scenario, world, sinks)
+
+
+def _guidance_config(scenario: Scenario, range0: float, los0: float) -> GuidanceConfig:
+    """The guidance section, with N solved by (33) when a through point is asked for."""
+    config = scenario.guidance
+    if config.through_point is None:
+        return config
+    px, py = config.through_point
+    gx, gy = scenario.goal.x, scenario.goal.y
+    roots = solve_through_point(
+        range0, los0, math.hypot(gx - px, gy - py), math.atan2(gy - py, gx - px), config.c or 0.0
+    )
+    if not roots:
+        raise ScenarioError(
+            "scenario", "guidance.through_point", "no N ≥ 1 takes PN through that point (33)"
+        )
+    return config.model_copy(update={"N": roots[0]})
 
 
 def _make_base(scenario: Scenario, world: World) -> Base:
@@ -91,7 +120,17 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
     dt = 1.0 / cfg_world.control_hz
     last_tick = round(cfg_world.duration * cfg_world.control_hz)
     goal_motion = make_goal_motion(scenario.goal, rng, horizon=cfg_world.duration + 1.0)
-    world.build(scenario)
+    obstacles = list(scenario.obstacles)
+    if scenario.obstacle_field is not None:
+        try:
+            obstacles += draw_obstacle_field(
+                scenario.obstacle_field,
+                np.random.default_rng([scenario.seed, 2]),
+                [(cfg_robot.x, cfg_robot.y), (scenario.goal.x, scenario.goal.y)],
+            )
+        except ValueError as exc:
+            raise ScenarioError("scenario", "obstacle_field", str(exc).split(": ", 1)[1]) from None
+    world.build(scenario, obstacles=obstacles)
     base = _make_base(scenario, world)
     truth_sensor = OraclePerception()
     watch = Stopwatch()
@@ -99,9 +138,15 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         VisionPerception(world, scenario, watch) if scenario.perception.mode == "vision" else None
     )
 
-    guidance = PNGuidance(scenario.guidance, cfg_robot.speed)
     goal = goal_motion.state(0.0)
     first = truth_sensor.observe(cfg_robot.x, cfg_robot.y, 0.0, 0.0, goal)
+    guidance = PNGuidance(_guidance_config(scenario, first.range, first.los), cfg_robot.speed)
+    sensing = ObstacleSensing(world, scenario, obstacles, np.random.default_rng([scenario.seed, 1]))
+    avoidance = (
+        Avoidance(scenario.avoidance, guidance.nav_constant, dt)
+        if scenario.avoidance.enabled and obstacles
+        else None
+    )
     yaw = guidance.aligned_heading(first.los) if cfg_robot.yaw == "aligned" else cfg_robot.yaw
     started = vision is None
     if started:
@@ -144,7 +189,20 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         )
         if searching:
             search_started = t if search_started is None else search_started
-            speed_cmd, yaw_rate = search_command(t - search_started, scenario.camera.pan_rate)
+            sensing.update(tick, state.x, state.y, None)
+            speed_cmd, yaw_rate = search_command(
+                t - search_started - search_after,
+                scenario.camera.pan_rate,
+                state.x,
+                state.y,
+                state.yaw,
+                vision.last_seen if vision is not None else None,
+                cfg_robot.speed,
+                scenario.guidance.heading_gain,
+                sensing.views,
+                scenario.avoidance.deviation,
+            )
+            yaw_rate = clamp(yaw_rate, cfg_robot.max_yaw_rate)
             mode, heading_cmd = Mode.SEARCH, math.nan
             n_now, c_now = guidance.nav_constant, guidance.c
         else:
@@ -154,9 +212,33 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
                 guidance.start(t, estimate.los, state.yaw)
                 started = True
             command = guidance.step(t, estimate.los, estimate.los_rate, state.yaw)
-            speed_cmd, yaw_rate = command.speed, clamp(command.yaw_rate, cfg_robot.max_yaw_rate)
             mode, heading_cmd = command.mode, command.heading
             n_now, c_now = command.nav_constant, command.c
+            yaw_rate_cmd = command.yaw_rate
+            if avoidance is not None and command.mode is Mode.NAVIGATE:
+                sensing.update(tick, state.x, state.y, estimate)
+                override = avoidance.step(
+                    t,
+                    estimate.los,
+                    estimate.los_rate,
+                    state.yaw,
+                    n_now,
+                    c_now,
+                    sensing.views,
+                    sensing.gammas,
+                    sensing.histogram,
+                    (state.x, state.y),
+                )
+                if override is not None:
+                    heading_cmd, n_now, c_now = override
+                    yaw_rate_cmd = n_now * estimate.los_rate + scenario.guidance.heading_gain * (
+                        wrap_to_pi(heading_cmd - state.yaw)
+                    )
+                    if avoidance.active:
+                        mode = Mode.AVOID
+                    else:  # passed: navigation resumes with (42)'s c
+                        guidance.set_constants(n_now, c_now)
+            speed_cmd, yaw_rate = command.speed, clamp(yaw_rate_cmd, cfg_robot.max_yaw_rate)
         watch.lap("guidance")
         if vision is not None:
             # Lost: first keep looking where the filter predicts the goal (it may only be
@@ -223,8 +305,22 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         frames=frames,
     )
     watch.lap("record")
+    if obstacles:
+        in_avoidance = trajectory["mode"] == "avoid"
+        metrics["time_in_avoidance"] = float(np.sum(in_avoidance) * dt)
+        metrics["avoidance_switches"] = 0 if avoidance is None else len(avoidance.switches)
+        metrics["scans"] = sensing.scans
+        metrics.update(sensing.fit_metrics())
     metrics["stage_seconds"] = dict(sorted(watch.totals.items(), key=lambda kv: -kv[1]))
-    return RunResult(scenario, trajectory, metrics, frames)
+    return RunResult(
+        scenario,
+        trajectory,
+        metrics,
+        frames,
+        obstacles=tuple(obstacles),
+        switches=tuple(avoidance.switches) if avoidance else (),
+        engagement=avoidance.first if avoidance else None,
+    )
 
 
 class ContactCounter:

@@ -6,6 +6,7 @@ import logging
 import math
 import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
 
@@ -70,8 +71,16 @@ class World:
         self.close()
 
     # -- building ------------------------------------------------------------------------
-    def build(self, scenario: Scenario, physics_hz: int | None = None) -> None:
-        """Reset the simulation and load the scenario's bodies at their start poses."""
+    def build(
+        self,
+        scenario: Scenario,
+        physics_hz: int | None = None,
+        obstacles: Sequence[CylinderObstacle | BoxObstacle] | None = None,
+    ) -> None:
+        """Reset the simulation and load the scenario's bodies at their start poses.
+
+        ``obstacles`` replaces the scenario's list (a drawn obstacle field included).
+        """
         cid = self.client
         pb.resetSimulation(physicsClientId=cid)
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
@@ -108,7 +117,8 @@ class World:
             pb.setCollisionFilterPair(
                 self.robot_id, self.goal_id, link, -1, enableCollision=0, physicsClientId=cid
             )
-        self.obstacle_ids = [self._load_obstacle(o) for o in scenario.obstacles]
+        obstacles = scenario.obstacles if obstacles is None else obstacles
+        self.obstacle_ids = [self._load_obstacle(o) for o in obstacles]
 
     def _load_obstacle(self, obstacle: CylinderObstacle | BoxObstacle) -> int:
         if isinstance(obstacle, CylinderObstacle):

@@ -1,0 +1,82 @@
+"""A planar lidar on the robot's ``lidar_link``, cast with ``rayTestBatch``."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pbtrack.config.schema import LidarConfig
+from pbtrack.world import World
+from pbtrack.world.bullet import pb
+
+OPTICAL_HEIGHT = 0.03
+"""The scan plane's height above the lidar link's origin [m] (the middle of its housing)."""
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One scan, in the world frame."""
+
+    origin: np.ndarray  # (x, y) of the scanner [m]
+    angles: np.ndarray  # ray directions [rad]
+    ranges: np.ndarray  # measured ranges, noise included; ``range`` where nothing was hit [m]
+    hit: np.ndarray  # bool: the ray hit something within range
+    body: np.ndarray  # PyBullet body id hit (−1 for none): for evaluation only
+
+    def points(self) -> np.ndarray:
+        """Hit points (n × 2) [m] of the rays that hit."""
+        r = self.ranges[self.hit]
+        a = self.angles[self.hit]
+        return np.column_stack([self.origin[0] + r * np.cos(a), self.origin[1] + r * np.sin(a)])
+
+
+class Lidar:
+    """Casts ``rays`` rays over ``fov`` in the horizontal plane of the lidar link."""
+
+    def __init__(self, world: World, config: LidarConfig, rng: np.random.Generator) -> None:
+        self._world = world
+        self.config = config
+        self._rng = rng
+        self._link = world.links["lidar_link"]
+        full_circle = config.fov >= 2 * math.pi - 1e-9
+        count = config.rays
+        self._offsets = (
+            np.arange(count) * (2 * math.pi / count) - math.pi
+            if full_circle
+            else np.linspace(-config.fov / 2, config.fov / 2, count)
+        )
+
+    def scan(self) -> Scan:
+        state = pb.getLinkState(
+            self._world.robot_id,
+            self._link,
+            computeForwardKinematics=True,
+            physicsClientId=self._world.client,
+        )
+        x, y, z = state[4]
+        qx, qy, qz, qw = state[5]
+        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        angles = yaw + self._offsets
+        reach = self.config.range
+        z += OPTICAL_HEIGHT
+        starts = np.column_stack(
+            [np.full(len(angles), x), np.full(len(angles), y), np.full(len(angles), z)]
+        )
+        ends = np.column_stack(
+            [x + reach * np.cos(angles), y + reach * np.sin(angles), np.full(len(angles), z)]
+        )
+        results = pb.rayTestBatch(
+            starts.tolist(), ends.tolist(), physicsClientId=self._world.client
+        )
+        body = np.array([r[0] for r in results], dtype=int)
+        fraction = np.array([r[2] for r in results])
+        hit = body >= 0
+        ranges = np.where(hit, fraction * reach, reach)
+        if self.config.noise > 0:
+            ranges = ranges + np.where(
+                hit, self._rng.normal(0.0, self.config.noise, len(ranges)), 0
+            )
+        ranges = np.clip(ranges, 0.0, reach)
+        return Scan(np.array([x, y]), angles, ranges, hit, body)
