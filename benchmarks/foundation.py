@@ -48,7 +48,7 @@ def main() -> None:
             )
             paper_walls.append(time.perf_counter() - start)
     print(
-        f"pbtrack paper (20 runs, figures and report, whole process): wall median "
+        f"pbtrack paper (all experiments, figures and report, whole process): wall median "
         f"{statistics.median(paper_walls):.2f} s (min {min(paper_walls):.2f}, "
         f"max {max(paper_walls):.2f}), over {args.repeats} runs"
     )

@@ -122,7 +122,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
     print(
         f"{scenario.name}: {outcome}; path {m['path_length']:.1f} m, final LOS "
-        f"{m['final_los_deg']:.2f}°, {m['realtime_factor']:.0f}× real time\n"
+        f"{m['final_los_deg']:.2f}°, {m['realtime_factor']:.3g}× real time\n"
         f"outputs in {out}"
     )
     return EXIT_OK

@@ -146,6 +146,7 @@ def run_paper(
         for name in names:
             base = load_scenario(name, overrides)
             runs: list[tuple[str, dict[str, Any]]] = []
+            obstacles: dict[object, None] = {}  # every run's obstacles, in order, once
             exp_rows: list[RunRow] = []
             for label, variant in experiment_runs(base):
                 try:
@@ -167,12 +168,13 @@ def run_paper(
                     )
                     write_run(folder / "kinematic", reference)
                 runs.append((label, result.trajectory, result.switches))
+                obstacles.update(dict.fromkeys(result.obstacles))
                 exp_rows.append(check_run(name, label, result, reference))
                 if on_run is not None:
                     on_run(name, label)
             short = Path(name).name
             title = base.experiment.title if base.experiment else base.description or name
-            plot_paths(out_dir / f"{short}.png", base, runs, title, obstacles=result.obstacles)
+            plot_paths(out_dir / f"{short}.png", base, runs, title, obstacles=list(obstacles))
             rows.extend(exp_rows)
             sections.append(_section(short, title, figures.get(name, ""), exp_rows))
     write_text(out_dir / "paper.md", _report(sections, overrides))

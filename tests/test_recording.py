@@ -1,5 +1,7 @@
 """--video and --frames: MP4s that read back with the expected frame count and size."""
 
+import json
+
 import imageio_ffmpeg
 import numpy as np
 from conftest import run_cli
@@ -43,3 +45,27 @@ def test_recording_needs_vision(tmp_path):
     done = run_cli("run", "paper/ex1_stationary", "--video", "--out", str(tmp_path / "o"))
     assert done.returncode == 2
     assert "perception.mode" in done.stderr and "vision" in done.stderr
+
+
+def test_egl_renderer_sees_the_goal_or_says_why_not(tmp_path):
+    """`camera.renderer: egl` renders with PyBullet's EGL plugin (a software one where no GPU
+    exists). Its colours and pixel convention differ from TinyRenderer's; vision must still
+    see the goal. Where no EGL can be loaded, the run must fail with one clear line."""
+    out = tmp_path / "run"
+    done = run_cli(
+        "run",
+        "chase_vision",
+        "--set",
+        "camera.renderer=egl",
+        "--set",
+        "world.duration=1.0",
+        "--out",
+        str(out),
+    )
+    if done.returncode == 2:
+        assert "camera.renderer" in done.stderr and "Traceback" not in done.stderr
+        return
+    assert done.returncode == 0, done.stderr
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["detection_rate"] >= 0.98
+    assert metrics["los_rmse_deg"] <= 0.5

@@ -13,8 +13,9 @@ Rules where the paper leaves the choice open (documented in the README):
   is held η outside the tangent line on the chosen side, (40)/(41), past any cones that
   overlap it (a wall's circles form one block). The command moves at most
   ``heading_rate``, so it never jumps.
-- **Passed**: the obstacle is abeam or behind (|σ_i − θR| ≥ 90°) and the heading command
-  is on no near obstacle's collision course. Navigation resumes with the nominal N and the
+- **Passed**: the obstacle is abeam or behind (|σ_i − θR| ≥ 90°), the robot is outside
+  its C_i (so its corners clear it when it turns back) and the heading command is on no
+  near obstacle's collision course. Navigation resumes with the nominal N and the
   c that keeps the heading continuous, (42) again.
 """
 
@@ -187,5 +188,7 @@ class Avoidance:
         centre = target.circle
         bearing = math.atan2(centre.y - robot[1], centre.x - robot[0])
         abeam = abs(wrap_to_pi(bearing - heading)) >= math.pi / 2
+        # out of C_i: the robot's swept corners clear the obstacle when it turns back
+        outside = math.hypot(centre.x - robot[0], centre.y - robot[1]) > centre.radius
         clear = not any(on_collision_course(self._heading, v) for v in near)
-        return abeam and clear
+        return abeam and outside and clear

@@ -88,7 +88,11 @@ class Camera:
         )
         self._renderer = pb.ER_TINY_RENDERER
         if config.renderer == "egl":
-            self._renderer = _load_egl(world)
+            if not world.memo.get("egl"):
+                raise NotYetAvailableError(
+                    "camera.renderer: 'egl' must be loaded before the world is built"
+                )
+            self._renderer = pb.ER_BULLET_HARDWARE_OPENGL
 
     def set_pan(self, angle: float) -> None:
         """Put the pan joint at ``angle`` [rad] (the pan servo is modelled as kinematic)."""
@@ -134,8 +138,13 @@ class Camera:
         return Frame(rgb, depth, position, rotation)
 
 
-def _load_egl(world: World) -> int:
-    """Load PyBullet's EGL renderer plugin into this world's client, or say why not."""
+def load_egl(world: World) -> None:
+    """Load PyBullet's EGL renderer plugin into this world's client, once, or say why not.
+
+    It must be loaded before the bodies are: the plugin draws only shapes created after it.
+    """
+    if world.memo.get("egl"):
+        return
     try:
         import pkgutil
 
@@ -151,4 +160,4 @@ def _load_egl(world: World) -> int:
         raise NotYetAvailableError(
             "camera.renderer: 'egl' is not available on this machine (no EGL device); use 'tiny'"
         )
-    return pb.ER_BULLET_HARDWARE_OPENGL
+    world.memo["egl"] = True

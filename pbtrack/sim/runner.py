@@ -24,6 +24,7 @@ from pbtrack.guidance.search import search_command
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
 from pbtrack.perception.vision import VisionPerception, frame_columns
+from pbtrack.sensors.camera import load_egl
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.obstacle_sensing import ObstacleSensing
@@ -130,6 +131,8 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
             )
         except ValueError as exc:
             raise ScenarioError("scenario", "obstacle_field", str(exc).split(": ", 1)[1]) from None
+    if scenario.perception.mode == "vision" and scenario.camera.renderer == "egl":
+        load_egl(world)  # before the bodies: the plugin draws only shapes made after it
     world.build(scenario, obstacles=obstacles)
     base = _make_base(scenario, world)
     truth_sensor = OraclePerception()

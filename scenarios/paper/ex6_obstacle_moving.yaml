@@ -24,7 +24,7 @@ avoidance:
 obstacles:
   - {type: cylinder, x: 0.2, y: 11.6, radius: 0.8, height: 1.5}
 experiment:
-  title: "Ex. 6: moving goal with an obstacle, detour left (N = 1.5) or right (N = 6)"
+  title: "Ex. 6: obstacle on the path, detour left (N = 1.5) or right (N = 6)"
   variants:
     - {label: "case 1, left", set: {avoidance.side: left}}
     - {label: "case 1, right", set: {avoidance.side: right}}
