@@ -94,7 +94,6 @@ class Avoidance:
         self._heading = 0.0
         self.switches: list[Switch] = []
         self.first: Engagement | None = None
-        self.time_avoiding = 0.0
 
     def _choose_side(
         self, near: Sequence[ObstacleView], gammas: np.ndarray, histogram: np.ndarray, los: float
@@ -154,9 +153,7 @@ class Avoidance:
             self._heading = command
             if self.first is None:
                 self.first = Engagement(t, gammas, histogram, command, los, tuple(views), robot)
-            self.time_avoiding += self._dt
             return command, n_new, c_new  # the switch itself leaves the heading where it is
-        self.time_avoiding += self._dt
         # (24) with the detour's N and c, held clear of the cones in view, (40)/(41)
         desired = clear_heading(self.n * los + self.c, views, self.side, config.deviation)
         step = config.heading_rate * self._dt

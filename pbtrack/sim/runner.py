@@ -165,7 +165,7 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
             vision.pan = initial_pan
 
     recorder = Recorder()
-    contacts = ContactCounter(len(world.obstacle_ids))
+    contacts = ContactCounter()
     dynamic = cfg_robot.actuation == "dynamic"
     search_after = scenario.perception.search_after
     end_reason = "timeout"
@@ -329,7 +329,7 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
 class ContactCounter:
     """Counts collisions: each new contact between the robot and an obstacle is one."""
 
-    def __init__(self, obstacle_count: int) -> None:
+    def __init__(self) -> None:
         self._touching: set[int] = set()
         self.collisions = 0
 
