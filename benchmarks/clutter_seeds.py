@@ -22,6 +22,7 @@ KEYS = (
     "collisions",
     "min_clearance",
     "time_in_avoidance",
+    "back_offs",
     "longest_loss_s",
     "los_rmse_deg",
     "detection_rate",

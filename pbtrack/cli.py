@@ -45,7 +45,37 @@ def _build_parser() -> argparse.ArgumentParser:
         help="run only this experiment (repeatable), e.g. paper/ex4_line",
     )
     _add_set(paper)
+
+    evaluate = commands.add_parser(
+        "eval", help="run a suite of episodes (scenario × factors × seeds) and summarise it"
+    )
+    evaluate.add_argument("suite", help="a suite file, or a bundled name (`pbtrack suites`)")
+    evaluate.add_argument("--out", type=Path, help="output folder (default: runs/eval/SUITE)")
+    evaluate.add_argument(
+        "--workers", type=int, default=_cpus(), help="worker processes (default: all cores)"
+    )
+    evaluate.add_argument("--executor", choices=("local", "ray"), default="local")
+    evaluate.add_argument(
+        "--address", help="a running Ray cluster's address (default: start a local Ray)"
+    )
+    evaluate.add_argument(
+        "--resume", action="store_true", help="finish a suite that --out already holds"
+    )
+    evaluate.add_argument(
+        "--retry-failed", action="store_true", help="with --resume, run failed episodes again"
+    )
+
+    report = commands.add_parser("report", help="rebuild a suite's reports from results.jsonl")
+    report.add_argument("folder", type=Path, help="the folder that `pbtrack eval` wrote")
+
+    commands.add_parser("suites", help="list the bundled evaluation suites")
     return parser
+
+
+def _cpus() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def _add_set(parser: argparse.ArgumentParser) -> None:
@@ -65,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
     )
-    from pbtrack.errors import NotYetAvailableError, ScenarioError
+    from pbtrack.errors import MissingExtraError, NotYetAvailableError, ScenarioError
 
     try:
         if args.command == "run":
@@ -74,12 +104,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_scenarios()
         if args.command == "paper":
             return _cmd_paper(args)
-    except (ScenarioError, NotYetAvailableError) as exc:
+        if args.command == "eval":
+            return _cmd_eval(args, argv)
+        if args.command == "report":
+            return _cmd_report(args)
+        if args.command == "suites":
+            return _cmd_suites()
+    except (ScenarioError, NotYetAvailableError, MissingExtraError) as exc:
         print(f"pbtrack: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("pbtrack: interrupted; files already written are complete", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the output was piped into something that stopped reading
+        sys.stderr.close()
+        return EXIT_OK
     raise AssertionError(args.command)  # pragma: no cover (argparse requires a command)
 
 
@@ -162,4 +201,87 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         f"{len(rows)} runs, {caught} caught, in {time.perf_counter() - started:.1f} s\n"
         f"report: {args.out / 'paper.md'}"
     )
+    return EXIT_OK
+
+
+def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    import shlex
+    import signal
+
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.run import evaluate
+
+    if args.workers < 1:
+        raise ScenarioError("--workers", None, f"must be ≥ 1 (got {args.workers})")
+    if args.retry_failed and not args.resume:
+        raise ScenarioError("--retry-failed", None, "needs --resume")
+    out = args.out or Path("runs") / "eval" / Path(args.suite).stem
+    command = "pbtrack " + shlex.join(sys.argv[1:] if argv is None else list(argv))
+
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # a SIGTERM (e.g. from a batch scheduler) stops like Ctrl-C
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    started = time.perf_counter()
+    try:
+        outcome = evaluate(
+            args.suite,
+            out,
+            workers=args.workers,
+            executor=args.executor,
+            address=args.address,
+            resume=args.resume,
+            retry_failed=args.retry_failed,
+            progress=sys.stderr.isatty(),
+            command=command,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"pbtrack: interrupted; every finished episode is in {out / 'results.jsonl'}; "
+            f"`pbtrack eval {args.suite} --out {out} --resume` finishes the suite",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    total = len(outcome.suite.episodes)
+    print(
+        f"{outcome.suite.name}: {outcome.ran} episodes run"
+        + (f", {outcome.skipped} already done" if outcome.skipped else "")
+        + f", {outcome.failed} failed of {total}, in {time.perf_counter() - started:.1f} s "
+        f"with {args.workers} {args.executor} worker(s)\nreport: {out / 'summary.md'}"
+    )
+    return EXIT_OK
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    import json
+
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.report import write_reports
+    from pbtrack.eval.results import ResultsLog
+
+    results = ResultsLog(args.folder / "results.jsonl")
+    if not results.path.is_file():
+        raise ScenarioError(
+            str(args.folder), None, "holds no results.jsonl (not a `pbtrack eval` folder?)"
+        )
+    records = results.read()
+    manifest = args.folder / "suite.json"
+    meta = json.loads(manifest.read_text(encoding="utf-8")) if manifest.is_file() else {}
+    title = f"Suite `{meta['suite']}`" if "suite" in meta else "Evaluation"
+    written = write_reports(
+        args.folder, records, title, meta.get("description", ""), meta.get("command", "")
+    )
+    print(f"{len(records)} episodes; wrote " + ", ".join(p.name for p in written))
+    return EXIT_OK
+
+
+def _cmd_suites() -> int:
+    from pbtrack.eval.suite import bundled_suites, load_suite
+
+    for name in bundled_suites():
+        suite = load_suite(name)
+        first = suite.description.strip().splitlines()
+        print(f"{name:<10} {len(suite.episodes):>5} episodes  {first[0] if first else ''}")
     return EXIT_OK

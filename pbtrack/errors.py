@@ -20,3 +20,7 @@ class ScenarioError(PbtrackError, ValueError):
 
 class NotYetAvailableError(PbtrackError):
     """A feature the scenario asks for has not been built yet."""
+
+
+class MissingExtraError(PbtrackError):
+    """An optional dependency that the command asks for is not installed."""

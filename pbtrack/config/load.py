@@ -178,10 +178,10 @@ def describe_error(error: Mapping[str, Any]) -> tuple[str, str]:
     if error["type"] == "extra_forbidden" and parent is not None and parts:
         hint = difflib.get_close_matches(parts[-1], list(parent.model_fields), n=1)
         return key, "unknown key" + (f" (did you mean {hint[0]!r}?)" if hint else "")
-    return key, _problem(error)
+    return key, describe_problem(error)
 
 
-def _problem(error: Mapping[str, Any]) -> str:
+def describe_problem(error: Mapping[str, Any]) -> str:
     kind = error["type"]
     ctx = error.get("ctx") or {}
     got = error.get("input")

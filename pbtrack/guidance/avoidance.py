@@ -3,8 +3,12 @@
 Rules where the paper leaves the choice open (documented in the README):
 
 - **Engage** when an obstacle's C_i lies within R_act and the heading command Nσ + c is
-  inside its tangent cone [β_i1, β_i2] (43), (37).
-- **Side**: the free side of the polar histogram (38) (the heading just outside the cone,
+  inside its tangent cone [β_i1, β_i2] (43), (37), or the robot's own heading is: a
+  dynamic base lags its command, and the paper's test assumes it does not.
+- **Side**: first, a side that the heading can reach in time. Turning to the far tangent
+  sweeps the heading across the obstacle's centre; that side is ruled out when the turn,
+  at ``heading_rate``, would not be done before the robot reaches C_i at cruise speed.
+  Then the free side of the polar histogram (38) (the heading just outside the cone,
   η beyond the tangent, where H is 0), then the one nearer the goal's direction σ.
 - **New N**: ``avoidance.n_left`` / ``n_right`` when given (Ex. 6 uses 1.5 and 6 from 3);
   otherwise N/2 or 2N, whichever makes Nσ + c turn toward the chosen side at the present
@@ -12,7 +16,8 @@ Rules where the paper leaves the choice open (documented in the README):
 - **Detour heading**: N2σ + c2, but never inside the cone of an obstacle in view: there it
   is held η outside the tangent line on the chosen side, (40)/(41), past any cones that
   overlap it (a wall's circles form one block). The command moves at most
-  ``heading_rate``, so it never jumps.
+  ``heading_rate``, so it never jumps; while it lags the clear heading by an angle λ, the
+  speed is cut to cos 2λ (at least a quarter), so that the turn is made in less room.
 - **Passed**: the obstacle is abeam or behind (|σ_i − θR| ≥ 90°), the robot is outside
   its C_i (so its corners clear it when it turns back) and the heading command is on no
   near obstacle's collision course. Navigation resumes with the nominal N and the
@@ -79,11 +84,24 @@ def clear_heading(
     return desired
 
 
+def detour_speed_factor(lag: float) -> float:
+    """The share of cruise speed while the detour's command lags its clear heading by
+    ``lag`` [rad]: cos 2λ, and at least a quarter."""
+    return max(0.25, math.cos(min(2.0 * lag, math.pi / 2)))
+
+
 class Avoidance:
     """Decides, tick by tick, whether the robot navigates or avoids, and with which N and c."""
 
-    def __init__(self, config: AvoidanceConfig, nominal_n: float, control_dt: float) -> None:
+    def __init__(
+        self,
+        config: AvoidanceConfig,
+        nominal_n: float,
+        control_dt: float,
+        cruise_speed: float = 1.0,
+    ) -> None:
         self._config = config
+        self._cruise_speed = cruise_speed
         self._nominal_n = nominal_n
         self._dt = control_dt
         self.active = False
@@ -92,17 +110,39 @@ class Avoidance:
         self.c = 0.0
         self._target: ObstacleView | None = None
         self._heading = 0.0
+        self.command_rate = 0.0
+        self.lag = 0.0
+        """How far the rate-limited command is behind the clear heading it turns to [rad]."""
+        """How fast the detour's heading command moved this tick [rad/s]: the yaw-rate
+        feed-forward, so that the robot does not lag the command it follows."""
         self.switches: list[Switch] = []
         self.first: Engagement | None = None
 
+    def cancel(self) -> None:
+        """Drop a detour in progress (the goal was lost: the search takes over)."""
+        self.active, self.n, self._target = False, self._nominal_n, None
+
     def _choose_side(
-        self, near: Sequence[ObstacleView], gammas: np.ndarray, histogram: np.ndarray, los: float
+        self,
+        near: Sequence[ObstacleView],
+        gammas: np.ndarray,
+        histogram: np.ndarray,
+        los: float,
+        command: float,
     ) -> str:
         if self._config.side != "auto":
             return self._config.side
         eta = self._config.deviation
         left = max(v.los + v.half_width for v in near) + eta
         right = min(v.los - v.half_width for v in near) - eta
+        nearest = min(near, key=lambda v: v.range - v.radius)
+        offset = wrap_to_pi(command - nearest.los)  # > 0: the command is left of centre
+        if offset != 0.0:
+            far_side, far_edge = ("right", right) if offset > 0.0 else ("left", left)
+            turn_time = abs(wrap_to_pi(far_edge - command)) / self._config.heading_rate
+            room = nearest.range - nearest.radius  # to C_i
+            if turn_time * self._cruise_speed > room:
+                return "left" if far_side == "right" else "right"
         free = {
             "left": value_at(gammas, histogram, left) == 0.0,
             "right": value_at(gammas, histogram, right) == 0.0,
@@ -141,23 +181,31 @@ class Avoidance:
         near = [v for v in views if v.range - v.radius <= config.activation_range]
         if not self.active:
             command = nav_constant * los + c
-            blocking = [v for v in near if on_collision_course(command, v)]
+            blocking = [
+                v
+                for v in near
+                if on_collision_course(command, v) or on_collision_course(heading, v)
+            ]
             if not blocking:
                 return None
-            self.side = self._choose_side(blocking, gammas, histogram, los)
+            self.side = self._choose_side(blocking, gammas, histogram, los, command)
             n_new = self._detour_n(self.side, los_rate)
             c_new = smooth_switch_c(nav_constant, c, n_new, los)  # (42)
             self.switches.append(Switch(t, "avoid", los, nav_constant, c, n_new, c_new, self.side))
             self.active, self.n, self.c = True, n_new, c_new
             self._target = min(blocking, key=lambda v: v.range)
             self._heading = command
+            self.command_rate = nav_constant * los_rate
             if self.first is None:
                 self.first = Engagement(t, gammas, histogram, command, los, tuple(views), robot)
             return command, n_new, c_new  # the switch itself leaves the heading where it is
         # (24) with the detour's N and c, held clear of the cones in view, (40)/(41)
         desired = clear_heading(self.n * los + self.c, views, self.side, config.deviation)
         step = config.heading_rate * self._dt
-        self._heading += max(-step, min(step, wrap_to_pi(desired - self._heading)))
+        change = max(-step, min(step, wrap_to_pi(desired - self._heading)))
+        self._heading += change
+        self.command_rate = change / self._dt
+        self.lag = abs(wrap_to_pi(desired - self._heading))
         if self._passed(near, heading, robot):
             c_back = self._heading - self._nominal_n * los  # (42): N2σ + c2 = N1σ + c1'
             self.switches.append(

@@ -59,6 +59,11 @@ class PNGuidance:
         """Change N and c (a switch of the obstacle-avoidance mode, made smooth by (42))."""
         self.nav_constant, self.c = nav_constant, c
 
+    def resume(self, los: float, heading: float) -> None:
+        """Go on after a search: c = θR − Nσ̂ (23), so the heading command starts where the
+        robot points rather than where the old c, from before the goal was lost, would."""
+        self.c = c_from_initial_state(heading, self.nav_constant, los)
+
     def aligned_heading(self, los0: float) -> float:
         """The start heading that satisfies (32) for the wanted c (0 when none is given) [rad]."""
         return pn_heading(self.nav_constant, los0, self.c)

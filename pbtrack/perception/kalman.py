@@ -38,13 +38,15 @@ class ConstantRateKalman:
         self.x = np.array([value, rate])
         self.p = np.diag([value_std**2, rate_std**2])
 
-    def predict(self, t: float) -> None:
-        """Propagate the state to time ``t`` [s]."""
+    def predict(self, t: float, accel_noise: float | None = None) -> None:
+        """Propagate the state to time ``t`` [s], with this step's process noise when given
+        (else the filter's own)."""
         if self.t is None or t <= self.t:
             return
         dt = t - self.t
         f = np.array([[1.0, dt], [0.0, 1.0]])
-        q = self._q * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
+        density = self._q if accel_noise is None else accel_noise**2
+        q = density * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
         self.x = f @ self.x
         self.p = f @ self.p @ f.T + q
         self.t = t

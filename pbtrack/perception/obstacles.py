@@ -103,7 +103,7 @@ def circles_from_points(
     sensor: tuple[float, float],
     gap: float = 0.3,
     max_fit_radius: float = 2.0,
-    max_segment: float = 2.0,
+    max_segment: float = 0.5,
 ) -> list[Circle]:
     """Circles B_i from lidar hit points in scan order (vision mode).
 
@@ -126,7 +126,9 @@ def circles_from_points(
             nearest = float(np.min(np.hypot(cluster[:, 0] - sensor[0], cluster[:, 1] - sensor[1])))
             beyond = math.hypot(cx - sensor[0], cy - sensor[1]) > nearest
             if radius <= max_fit_radius and residual < 0.05 and beyond:
-                circles.append(Circle(cx, cy, radius))
+                # enclose every return: a box's corner can pass for an arc
+                reach = float(np.max(np.hypot(cluster[:, 0] - cx, cluster[:, 1] - cy)))
+                circles.append(Circle(cx, cy, max(radius, reach)))
                 continue
         circles.extend(_enclosing_pieces(cluster, max_segment))
     return circles

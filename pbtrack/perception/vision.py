@@ -10,6 +10,7 @@ every control tick, coasting between frames and through missed detections.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,11 @@ GATE_SIGMAS = 6.0
 prediction is rejected (not the goal)."""
 RANGE_ACCEL_NOISE = 0.5
 """Process noise of the range filter [m/s²/√Hz]."""
+RELATIVE_ACCEL_NOISE = 1.0
+"""Process noise of the goal's acceleration relative to the robot, across the LOS
+[m/s²/√Hz]; divided by the range, it adds to ``perception.los_accel_noise``."""
+SIGHTING_WINDOW = 2.0
+"""The goal's world velocity is fitted to its measured positions over this long [s]."""
 
 
 def range_noise(range_: float) -> float:
@@ -85,6 +91,9 @@ class VisionPerception:
         self.last_detection_time: float | None = None
         self.last_seen: tuple[float, float] | None = None
         """Where the goal was last measured [m]."""
+        self.cue: tuple[float, float] | None = None
+        """Where the goal is said to start [m], searched for until it is first seen."""
+        self._sightings: deque[tuple[float, float, float]] = deque()
         self._measured_centre = (math.nan, math.nan)
         self.frames: list[FrameRecord] = []
         self.last_frame: Frame | None = None
@@ -97,18 +106,41 @@ class VisionPerception:
         azimuth = math.atan2(y - camera_position[1], x - camera_position[0])
         self.pan = wrap_to_pi(azimuth - state.yaw)
 
-    def point(self, state: BaseState, sweep: bool) -> None:
-        """Move the pan head one control tick toward the estimated goal, or sweep."""
+    def point(
+        self, state: BaseState, sweep: bool, target: tuple[float, float] | None = None
+    ) -> None:
+        """Move the pan head one control tick toward ``target`` [m] (the estimated goal when
+        None), or sweep."""
         step = self._scenario.camera.pan_rate * self._dt
-        if sweep or not self._los.initialised:
+        if target is None and self._los.initialised:
+            target = (
+                state.x + self._range.value * math.cos(self._los.value),
+                state.y + self._range.value * math.sin(self._los.value),
+            )
+        if sweep or target is None:
             self.pan += 0.5 * step
             return
-        goal_x = state.x + self._range.value * math.cos(self._los.value)
-        goal_y = state.y + self._range.value * math.sin(self._los.value)
+        goal_x, goal_y = target
         camera_position, _ = self.camera.pose()
         azimuth = math.atan2(goal_y - camera_position[1], goal_x - camera_position[0])
         error = wrap_to_pi(azimuth - state.yaw - self.pan)
         self.pan += max(-step, min(step, error))
+
+    def predicted_goal(self, t: float) -> tuple[float, float] | None:
+        """Where the goal should be at ``t`` [m], for the search: its last measured position
+        moved on at the world velocity fitted over the last ``SIGHTING_WINDOW`` of sightings
+        (held still if they span under a quarter of it); the cue if it was never seen."""
+        sightings = self._sightings
+        if not sightings:
+            return self.cue
+        t_last, x_last, y_last = sightings[-1]
+        if sightings[-1][0] - sightings[0][0] < 0.25 * SIGHTING_WINDOW:
+            return x_last, y_last
+        ts, xs, ys = (np.array(column) for column in zip(*sightings, strict=True))
+        ts = ts - t_last
+        vx, vy = (float(np.polyfit(ts, values, 1)[0]) for values in (xs, ys))
+        age = t - t_last
+        return x_last + vx * age, y_last + vy * age
 
     def time_since_detection(self, t: float) -> float:
         """Time since the goal was last seen [s] (since the start, if never)."""
@@ -117,7 +149,12 @@ class VisionPerception:
     # -- one control tick ----------------------------------------------------------------
     def observe(self, tick: int, t: float, state: BaseState, goal: GoalState) -> LosEstimate | None:
         """σ̂, σ̂̇, r̂ at time ``t``; None until the goal has been seen once."""
-        self._los.predict(t)
+        # σ̈ is the two bodies' relative lateral acceleration over the range: near the goal
+        # the LOS can turn fast, and the filter must expect it (or its gate rejects the goal)
+        near = (
+            RELATIVE_ACCEL_NOISE / max(self._range.value, 0.5) if self._range.initialised else 0.0
+        )
+        self._los.predict(t, math.hypot(self._scenario.perception.los_accel_noise, near))
         self._range.predict(t)
         accepted = False
         if tick % self.frame_every == 0:
@@ -156,6 +193,7 @@ class VisionPerception:
                 los_measured, range_depth, range_size = measured
                 self.last_detection_time = t
                 self.last_seen = self._measured_centre
+                self._remember(t, *self._measured_centre)
                 # a blob taken that is not on the goal (a partly hidden goal still counts)
                 offset = math.hypot(candidate.u - truth_u, candidate.v - truth_v)
                 false_detection = not offset <= max(3.0, 1.5 * truth_radius)
@@ -182,6 +220,14 @@ class VisionPerception:
         )
         self.last_frame, self.last_detection = frame, detection if accepted else None
         return accepted
+
+    def _remember(self, t: float, x: float, y: float) -> None:
+        sightings = self._sightings
+        if sightings and t - sightings[-1][0] > self._scenario.perception.search_after:
+            sightings.clear()  # a new track: the old one says nothing of the goal's velocity
+        sightings.append((t, x, y))
+        while t - sightings[0][0] > SIGHTING_WINDOW:
+            sightings.popleft()
 
     def _fold_in(self, t: float, los_measured: float, range_measured: float) -> bool:
         noise = self._scenario.perception.los_noise

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -69,17 +70,10 @@ def vision_metrics(
     correct detection. Over all frames: false detections (a blob taken that was not the
     goal) and the longest time without a detection.
     """
-    tick_of = {t: i for i, t in enumerate(trajectory["t"].tolist())}
-    rows = np.array([tick_of[t] for t in frames["t"].tolist() if t in tick_of], dtype=int)
+    rows, visible, far, judged, los_error = _judged_frames(trajectory, frames)
     n = len(rows)
-    visible = frames["visible"][:n] > 0.5
-    far = trajectory["range_true"][rows] > VISION_MIN_RANGE
     good = frames["accepted"][:n] > 0.5
     false = frames["false_detection"][:n] > 0.5
-    judged = visible & far & np.isfinite(trajectory["los_est"][rows])
-    los_error = np.abs(
-        np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])[rows]))
-    )
     rate_error = (trajectory["los_rate_est"] - trajectory["los_rate_true"])[rows]
     range_error = (trajectory["range_est"] - trajectory["range_true"])[rows]
 
@@ -107,3 +101,36 @@ def vision_metrics(
         "frames_visible": int(np.sum(visible)),
         "longest_loss_s": float(np.max(gaps)) if len(gaps) else None,
     }
+
+
+def _judged_frames(
+    trajectory: dict[str, np.ndarray], frames: dict[str, np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The frames' trajectory rows; the visible, far and judged masks; |LOS error| [rad]."""
+    tick_of = {t: i for i, t in enumerate(trajectory["t"].tolist())}
+    rows = np.array([tick_of[t] for t in frames["t"].tolist() if t in tick_of], dtype=int)
+    n = len(rows)
+    visible = frames["visible"][:n] > 0.5
+    far = trajectory["range_true"][rows] > VISION_MIN_RANGE
+    judged = visible & far & np.isfinite(trajectory["los_est"][rows])
+    los_error = np.abs(
+        np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])[rows]))
+    )
+    return rows, visible, far, judged, los_error
+
+
+def los_error_by_range(
+    trajectory: dict[str, np.ndarray], frames: dict[str, np.ndarray], edges: list[float]
+) -> list[float | None]:
+    """LOS RMSE [°] of the judged frames (as in :func:`vision_metrics`) in each range bin
+    [edges[k], edges[k+1]) [m]; None for a bin without frames."""
+    rows, _, _, judged, los_error = _judged_frames(trajectory, frames)
+    ranges = trajectory["range_true"][rows][judged]
+    errors = los_error[judged]
+    out: list[float | None] = []
+    for low, high in itertools.pairwise(edges):
+        inside = (ranges >= low) & (ranges < high)
+        out.append(
+            math.degrees(float(np.sqrt(np.mean(errors[inside] ** 2)))) if inside.any() else None
+        )
+    return out

@@ -24,6 +24,7 @@ from pbtrack.perception.obstacles import (
     without_goal,
 )
 from pbtrack.sensors.lidar import Lidar
+from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
 
 ROBOT_RADIUS = math.hypot(0.99 / 2, 0.67 / 2)
@@ -37,7 +38,9 @@ class ObstacleSensing:
         scenario: Scenario,
         obstacles: Sequence[CylinderObstacle | BoxObstacle],
         rng: np.random.Generator,
+        stopwatch: Stopwatch | None = None,
     ) -> None:
+        self._watch = stopwatch or Stopwatch()
         self._scenario = scenario
         self._vision = scenario.perception.mode == "vision"
         self._every = scenario.world.control_hz // scenario.lidar.rate_hz
@@ -56,10 +59,12 @@ class ObstacleSensing:
         if tick % self._every:
             return False
         self.scans += 1
+        self._watch.lap("guidance")  # what ran before this scan
         if self._lidar is None:
             self.circles = self._oracle_circles
         else:
             scan = self._lidar.scan()
+            self._watch.lap("lidar")
             goal = None
             if estimate is not None:
                 goal = (
@@ -72,7 +77,9 @@ class ObstacleSensing:
                 goal,
                 self._scenario.goal.radius,
             )
+            self._watch.lap("obstacles")
             self._record_fit_errors(x, y)
+            self._watch.lap("evaluation")
         view_range = self._scenario.lidar.range
         self.views = [
             view_of(c.grown(self._inflate), x, y)
@@ -82,6 +89,7 @@ class ObstacleSensing:
         self.gammas, self.histogram = polar_histogram(
             self.views, view_range, self._scenario.avoidance.resolution
         )
+        self._watch.lap("obstacles")
         return True
 
     def _record_fit_errors(self, x: float, y: float) -> None:

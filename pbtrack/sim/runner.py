@@ -17,10 +17,11 @@ from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, GuidanceConfig, Scenario
 from pbtrack.errors import ScenarioError
 from pbtrack.goal.motion import GoalState
-from pbtrack.guidance.avoidance import Avoidance, Engagement, Switch
+from pbtrack.guidance.avoidance import Avoidance, Engagement, Switch, detour_speed_factor
 from pbtrack.guidance.closed_form import solve_through_point
 from pbtrack.guidance.controller import Mode, PNGuidance, clamp
-from pbtrack.guidance.search import search_command
+from pbtrack.guidance.safety import TwistGovernor
+from pbtrack.guidance.search import arrived, search_command
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
 from pbtrack.perception.vision import VisionPerception, frame_columns
@@ -144,14 +145,17 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
     goal = goal_motion.state(0.0)
     first = truth_sensor.observe(cfg_robot.x, cfg_robot.y, 0.0, 0.0, goal)
     guidance = PNGuidance(_guidance_config(scenario, first.range, first.los), cfg_robot.speed)
-    sensing = ObstacleSensing(world, scenario, obstacles, np.random.default_rng([scenario.seed, 1]))
+    sensing = ObstacleSensing(
+        world, scenario, obstacles, np.random.default_rng([scenario.seed, 1]), watch
+    )
     avoidance = (
-        Avoidance(scenario.avoidance, guidance.nav_constant, dt)
+        Avoidance(scenario.avoidance, guidance.nav_constant, dt, cfg_robot.speed)
         if scenario.avoidance.enabled and obstacles
         else None
     )
     yaw = guidance.aligned_heading(first.los) if cfg_robot.yaw == "aligned" else cfg_robot.yaw
     started = vision is None
+    was_searching = False
     if started:
         guidance.start(0.0, first.los, yaw)
     # PN from t0 means already moving at vR, as the paper assumes; otherwise start at rest.
@@ -161,15 +165,16 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         initial_pan = scenario.camera.initial_pan
         if initial_pan == "goal":
             vision.aim_at(base.state(), goal.x, goal.y)
+            vision.cue = (goal.x, goal.y)  # told where it starts, searched for until seen
         else:
             vision.pan = initial_pan
 
+    governor = TwistGovernor(scenario.avoidance.margin, cfg_robot.speed, dt)
     recorder = Recorder()
     contacts = ContactCounter()
     dynamic = cfg_robot.actuation == "dynamic"
     search_after = scenario.perception.search_after
     end_reason = "timeout"
-    search_started: float | None = None
     watch.lap("setup")
     for tick in range(last_tick + 1):
         t = tick * dt
@@ -191,15 +196,15 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
             estimate is None or vision.time_since_detection(t) > search_after
         )
         if searching:
-            search_started = t if search_started is None else search_started
+            if avoidance is not None:
+                avoidance.cancel()
             sensing.update(tick, state.x, state.y, None)
+            search_target = vision.predicted_goal(t)
             speed_cmd, yaw_rate = search_command(
-                t - search_started - search_after,
-                scenario.camera.pan_rate,
                 state.x,
                 state.y,
                 state.yaw,
-                vision.last_seen if vision is not None else None,
+                search_target,
                 cfg_robot.speed,
                 scenario.guidance.heading_gain,
                 sensing.views,
@@ -209,12 +214,14 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
             mode, heading_cmd = Mode.SEARCH, math.nan
             n_now, c_now = guidance.nav_constant, guidance.c
         else:
-            search_started = None
             assert estimate is not None
             if not started:
                 guidance.start(t, estimate.los, state.yaw)
                 started = True
+            elif was_searching:
+                guidance.resume(estimate.los, state.yaw)
             command = guidance.step(t, estimate.los, estimate.los_rate, state.yaw)
+            speed_cmd = command.speed
             mode, heading_cmd = command.mode, command.heading
             n_now, c_now = command.nav_constant, command.c
             yaw_rate_cmd = command.yaw_rate
@@ -234,20 +241,26 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
                 )
                 if override is not None:
                     heading_cmd, n_now, c_now = override
-                    yaw_rate_cmd = n_now * estimate.los_rate + scenario.guidance.heading_gain * (
+                    yaw_rate_cmd = avoidance.command_rate + scenario.guidance.heading_gain * (
                         wrap_to_pi(heading_cmd - state.yaw)
                     )
                     if avoidance.active:
                         mode = Mode.AVOID
+                        speed_cmd = command.speed * detour_speed_factor(avoidance.lag)
                     else:  # passed: navigation resumes with (42)'s c
                         guidance.set_constants(n_now, c_now)
-            speed_cmd, yaw_rate = command.speed, clamp(yaw_rate_cmd, cfg_robot.max_yaw_rate)
+            yaw_rate = clamp(yaw_rate_cmd, cfg_robot.max_yaw_rate)
+        if sensing.circles:
+            speed_cmd, yaw_rate = governor(
+                speed_cmd, yaw_rate, state.x, state.y, state.yaw, sensing.circles
+            )
+        was_searching = searching
         watch.lap("guidance")
         if vision is not None:
-            # Lost: first keep looking where the filter predicts the goal (it may only be
-            # hidden), then sweep.
-            sweep = vision.time_since_detection(t) > 2.0 * search_after
-            vision.point(state, sweep=searching and sweep)
+            if searching:  # look where the goal should be; sweep once there
+                vision.point(state, arrived(state.x, state.y, search_target), search_target)
+            else:
+                vision.point(state, sweep=False)
             if tick % vision.frame_every == 0 and vision.last_frame is not None:
                 watch.lap("perception")
                 for sink in sinks:
@@ -313,6 +326,7 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         metrics["time_in_avoidance"] = float(np.sum(in_avoidance) * dt)
         metrics["avoidance_switches"] = 0 if avoidance is None else len(avoidance.switches)
         metrics["scans"] = sensing.scans
+        metrics["back_offs"] = governor.back_offs
         metrics.update(sensing.fit_metrics())
     metrics["stage_seconds"] = dict(sorted(watch.totals.items(), key=lambda kv: -kv[1]))
     return RunResult(

@@ -198,9 +198,15 @@ class World:
         return vx * math.cos(yaw) + vy * math.sin(yaw), wz
 
     def obstacles_in_contact(self) -> set[int]:
-        """Indices (into the scenario's obstacle list) of obstacles touching the robot now."""
+        """Indices (into the scenario's obstacle list) of obstacles touching the robot now.
+
+        PyBullet also reports contact points a little apart (within its contact threshold,
+        for the solver's sake); only those at zero distance or less are touching.
+        """
         touching = {
-            p[2] for p in pb.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client)
+            p[2]
+            for p in pb.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client)
+            if p[8] <= 0.0
         }
         return {i for i, body in enumerate(self.obstacle_ids) if body in touching}
 

@@ -78,7 +78,7 @@ def test_a_wall_becomes_several_circles_not_one_huge_one():
     assert ys[0] == pytest.approx(-3.8) and ys[-1] == pytest.approx(3.8)
     points = np.column_stack([np.full(41, 9.8), np.linspace(-4.0, 4.0, 41)])
     pieces = circles_from_points(points, (0.0, 0.0))
-    assert len(pieces) == 4 and all(c.radius <= 1.05 for c in pieces)
+    assert len(pieces) == 16 and all(c.radius <= 0.26 for c in pieces)
     assert circles_from_geometry([CylinderObstacle(**CYLINDER)]) == [Circle(5.0, 0.0, 0.5)]
 
 
@@ -165,3 +165,25 @@ def test_clear_heading_steps_past_overlapping_cones():
     left = clear_heading(0.0, views, "left", math.radians(5))
     assert not any(on_collision_course(left, v) for v in views)
     assert math.degrees(left) == pytest.approx(math.degrees(views[2].beta2) + 5.0)
+
+
+def _side_for(obstacle_range):
+    """The side chosen for a C_i of radius 1.5 at bearing 20°, with the command at 30° (left
+    of its centre) and the goal's LOS at −30° (nearer the right tangent)."""
+    bearing = math.radians(20.0)
+    circle = Circle(obstacle_range * math.cos(bearing), obstacle_range * math.sin(bearing), 1.5)
+    view = view_of(circle, 0.0, 0.0)
+    gammas, h = polar_histogram([view], 8.0, math.radians(1.0))
+    avoid = Avoidance(AvoidanceConfig(), nominal_n=3.0, control_dt=1 / 60, cruise_speed=1.0)
+    los, c = math.radians(-30.0), math.radians(120.0)  # 3σ + c = 30°
+    out = avoid.step(0.0, los, 0.0, math.radians(30.0), 3.0, c, [view], gammas, h, (0.0, 0.0))
+    assert out is not None and avoid.active
+    return avoid.side
+
+
+def test_a_side_the_robot_cannot_turn_to_in_time_is_ruled_out():
+    # 3.5 m of room: the turn to the right tangent (32.5°, 0.57 s at 1 rad/s) fits, and the
+    # right is nearer the goal's direction
+    assert _side_for(5.0) == "right"
+    # 0.5 m of room: that turn (63.6°, 1.1 m at 1 m/s) sweeps across the obstacle too late
+    assert _side_for(2.0) == "left"

@@ -1,0 +1,153 @@
+"""The speed harness: each configuration's run against PyBullet's own floor.
+
+Run: ``python benchmarks/run.py [--repeats 5] [--out bench.json]``. Not part of the tests.
+
+For each configuration it runs the episode, recording every ``getCameraImage``,
+``rayTestBatch`` and ``stepSimulation`` call the run makes on its world (arguments
+included). Then, in the same process and on the same world, it replays **the floor**:
+exactly those calls, with nothing else. The floor is what PyBullet itself costs; the rest
+of the run's wall time is pbtrack's overhead. Printed per configuration (median over the
+repetitions, after one warm-up run): realtime factor, wall time of run and floor, their
+ratio, and the run's per-stage cost per control tick. Everything goes to a JSON file too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from pbtrack.config.load import load_scenario
+from pbtrack.sim.runner import run_scenario
+from pbtrack.world import World
+from pbtrack.world.bullet import pb
+
+SHORT = {"world.duration": 25.0}
+"""The chases are cut to 25 s (before capture), so that each repetition is the same work."""
+CONFIGURATIONS = (
+    ("chase_vision 160×120", "chase_vision", {**SHORT, "camera.width": 160, "camera.height": 120}),
+    ("chase_vision 320×240", "chase_vision", SHORT),
+    ("chase_vision 640×480", "chase_vision", {**SHORT, "camera.width": 640, "camera.height": 480}),
+    ("clutter_random, 360 rays", "clutter_random", {**SHORT, "lidar.rays": 360}),
+    ("kinematic + oracle, no camera (Ex. 1)", "paper/ex1_stationary", {}),
+)
+STAGES = (
+    "render",
+    "detect",
+    "perception",
+    "lidar",
+    "obstacles",
+    "guidance",
+    "physics",
+    "world",
+    "record",
+    "evaluation",
+)
+"""The run's stages as its stopwatch names them (``perception`` is the filtering)."""
+FLOOR_CALLS = ("getCameraImage", "rayTestBatch", "stepSimulation")
+
+
+class CallLog:
+    """Records the floor's PyBullet calls made on one client while it is installed."""
+
+    def __init__(self, client: int) -> None:
+        self.client = client
+        self.calls: list[tuple[Callable[..., Any], tuple[Any, ...], dict[str, Any]]] = []
+        self._originals = {name: getattr(pb, name) for name in FLOOR_CALLS}
+
+    def __enter__(self) -> CallLog:
+        for name, original in self._originals.items():
+            setattr(pb, name, self._wrap(original))
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for name, original in self._originals.items():
+            setattr(pb, name, original)
+
+    def _wrap(self, original: Callable[..., Any]) -> Callable[..., Any]:
+        def recorded(*args: Any, **kwargs: Any) -> Any:
+            if kwargs.get("physicsClientId", 0) == self.client:
+                self.calls.append((original, args, kwargs))
+            return original(*args, **kwargs)
+
+        return recorded
+
+    def counts(self) -> dict[str, int]:
+        names = {original: name for name, original in self._originals.items()}
+        counts = dict.fromkeys(FLOOR_CALLS, 0)
+        for original, _, _ in self.calls:
+            counts[names[original]] += 1
+        return counts
+
+    def replay(self) -> float:
+        """Make the same calls again, back to back; their wall time [s]."""
+        start = time.perf_counter()
+        for original, args, kwargs in self.calls:
+            original(*args, **kwargs)
+        return time.perf_counter() - start
+
+
+def measure(world: World, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    scenario = load_scenario(name, overrides)
+    with CallLog(world.client) as log:
+        metrics = run_scenario(scenario, world).metrics
+    floor = log.replay()
+    ticks = metrics["ticks"]
+    return {
+        "realtime_factor": metrics["realtime_factor"],
+        "run_s": metrics["wall_time_s"],
+        "floor_s": floor,
+        "ratio": metrics["wall_time_s"] / floor,
+        "calls": log.counts(),
+        "per_tick_ms": {s: 1e3 * metrics["stage_seconds"].get(s, 0.0) / ticks for s in STAGES},
+        "ticks": ticks,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--out", default="bench.json")
+    parser.add_argument("--only", help="run only configurations whose label contains this")
+    args = parser.parse_args()
+    results: dict[str, Any] = {}
+    print(
+        "| configuration | realtime factor | run [s] | floor [s] | run / floor | "
+        + " | ".join(STAGES)
+        + " [ms/tick] |"
+    )
+    print("|---" * (5 + len(STAGES)) + "|")
+    with World() as world:
+        for label, name, overrides in CONFIGURATIONS:
+            if args.only and args.only not in label:
+                continue
+            measure(world, name, overrides)  # warm-up: caches, the dynamic base's track
+            runs = [measure(world, name, overrides) for _ in range(args.repeats)]
+            median = {
+                key: statistics.median(r[key] for r in runs)
+                for key in ("realtime_factor", "run_s", "floor_s", "ratio")
+            }
+            stages = {s: statistics.median(r["per_tick_ms"][s] for r in runs) for s in STAGES}
+            results[label] = {
+                **median,
+                "per_tick_ms": stages,
+                "calls": runs[0]["calls"],
+                "repeats": runs,
+            }
+            print(
+                f"| {label} | {median['realtime_factor']:.1f} | {median['run_s']:.3f} | "
+                f"{median['floor_s']:.3f} | {median['ratio']:.3f} | "
+                + " | ".join(f"{stages[s]:.3f}" for s in STAGES)
+                + " |",
+                flush=True,
+            )
+    Path(args.out).write_text(json.dumps(results, indent=1))
+    print(f"\nwritten: {args.out}")
+
+
+if __name__ == "__main__":
+    main()

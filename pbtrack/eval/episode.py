@@ -1,0 +1,92 @@
+"""One episode, run in a worker process (a local pool's or a Ray worker's).
+
+Each worker process keeps one PyBullet world and rebuilds it for every episode, so memory
+does not grow with the number of episodes (PyBullet does not free shapes on reset). An
+episode that raises is returned as failed, with its error: it never stops the suite.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+import traceback
+from typing import Any
+
+from pbtrack.config.load import load_scenario
+from pbtrack.sim.metrics import los_error_by_range
+from pbtrack.sim.runner import run_scenario
+from pbtrack.world import World
+
+METRICS = (
+    "captured",
+    "end_reason",
+    "capture_time",
+    "sim_time",
+    "min_range",
+    "final_range",
+    "path_length",
+    "collisions",
+    "min_clearance",
+    "los_rmse_deg",
+    "los_p95_deg",
+    "detection_rate",
+    "false_detections",
+    "longest_loss_s",
+    "final_los_deg",
+    "time_in_avoidance",
+    "avoidance_switches",
+    "back_offs",
+    "circle_fit_centre_rmse",
+    "circle_fit_radius_rmse",
+)
+"""What an episode's record keeps of its run's metrics. All are deterministic: the same
+episode gives the same values on any executor. Wall time is kept apart, under ``timing``."""
+RANGE_EDGES = [2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0]
+"""Range bins of ``los_error_by_range`` [m]."""
+
+
+@functools.cache
+def _world() -> World:
+    """This process's one world (each worker process is a separate interpreter)."""
+    return World()
+
+
+def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run the episode ``spec`` (an :class:`~pbtrack.eval.suite.Episode`'s ``spec()``) and
+    return its record: the spec, ``status`` (``ok`` or ``failed``), ``metrics`` or
+    ``error``, and ``timing``."""
+    started = time.perf_counter()
+    record: dict[str, Any] = dict(spec)
+    try:
+        scenario = load_scenario(spec["base"], spec["overrides"], seed=spec["seed"])
+        result = run_scenario(scenario, _world())
+        metrics = {key: _plain(result.metrics.get(key)) for key in METRICS}
+        if result.frames is not None:
+            metrics["los_error_by_range"] = [
+                _plain(v) for v in los_error_by_range(result.trajectory, result.frames, RANGE_EDGES)
+            ]
+        record.update(status="ok", metrics=metrics)
+        timing = {
+            "wall_time_s": result.metrics["wall_time_s"],
+            "realtime_factor": result.metrics["realtime_factor"],
+        }
+    except Exception as exc:  # recorded, and the suite goes on
+        record.update(
+            status="failed",
+            error=f"{type(exc).__name__}: {exc}",
+            traceback=traceback.format_exc(limit=8)[-4000:],
+        )
+        timing = {}
+    timing["episode_s"] = time.perf_counter() - started
+    record["timing"] = timing
+    return record
+
+
+def _plain(value: Any) -> Any:
+    """A JSON-safe value: numpy scalars as Python numbers, non-finite floats as None."""
+    if hasattr(value, "item"):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

@@ -1,0 +1,316 @@
+"""Reports of a suite, from ``results.jsonl`` alone: ``summary.md``, ``summary.csv`` and plots.
+
+Per cell (a block and one level of each of its factors): episodes, failures, capture rate
+with a 95 % Wilson interval, median and 90th-percentile capture time over the episodes
+that caught the goal, median LOS RMSE, mean detection rate, collisions and the smallest
+clearance.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.stats import binomtest
+
+from pbtrack.eval.episode import RANGE_EDGES
+from pbtrack.output.files import save_figure, write_text
+
+PERCEPTION, ACTUATION, NAV_CONSTANT, MANOEUVRE = (
+    "perception.mode",
+    "robot.actuation",
+    "guidance.N",
+    "manoeuvre",
+)
+
+
+@dataclass(frozen=True)
+class CellRow:
+    block: str
+    cell: dict[str, str]
+    episodes: int
+    failed: int
+    captured: int
+    capture_rate: float | None
+    ci_low: float | None
+    ci_high: float | None
+    capture_time_median: float | None  # [s]
+    capture_time_p90: float | None  # [s]
+    los_rmse_deg: float | None  # median over the episodes
+    detection_rate: float | None  # mean over the episodes
+    collisions: int  # contact events, all episodes together
+    episodes_with_collision: int
+    min_clearance: float | None  # [m], smallest over the episodes
+
+
+def summarise(records: Sequence[dict[str, Any]]) -> list[CellRow]:
+    """One row per cell, in the order cells first appear."""
+    groups: dict[tuple[str, tuple[tuple[str, str], ...]], list[dict[str, Any]]] = defaultdict(list)
+    for record in records:
+        groups[(record["block"], tuple(record["cell"].items()))].append(record)
+    return [_row(block, dict(cell), group) for (block, cell), group in groups.items()]
+
+
+def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellRow:
+    ok = [r["metrics"] for r in group if r["status"] == "ok"]
+    n, caught = len(ok), sum(bool(m["captured"]) for m in ok)
+    times = np.array([m["capture_time"] for m in ok if m["captured"]], dtype=float)
+    rmse = [m["los_rmse_deg"] for m in ok if m.get("los_rmse_deg") is not None]
+    detection = [m["detection_rate"] for m in ok if m.get("detection_rate") is not None]
+    clearances = [m["min_clearance"] for m in ok if m.get("min_clearance") is not None]
+    low = high = None
+    if n:
+        interval = binomtest(caught, n).proportion_ci(confidence_level=0.95, method="wilson")
+        low, high = float(interval.low), float(interval.high)
+    return CellRow(
+        block=block,
+        cell=cell,
+        episodes=n,
+        failed=len(group) - n,
+        captured=caught,
+        capture_rate=caught / n if n else None,
+        ci_low=low,
+        ci_high=high,
+        capture_time_median=float(np.median(times)) if len(times) else None,
+        capture_time_p90=float(np.percentile(times, 90)) if len(times) else None,
+        los_rmse_deg=float(np.median(rmse)) if rmse else None,
+        detection_rate=float(np.mean(detection)) if detection else None,
+        collisions=int(sum(m.get("collisions") or 0 for m in ok)),
+        episodes_with_collision=sum(bool(m.get("collisions")) for m in ok),
+        min_clearance=min(clearances) if clearances else None,
+    )
+
+
+def factor_names(rows: Sequence[CellRow]) -> list[str]:
+    names: list[str] = []
+    for row in rows:
+        names += [f for f in row.cell if f not in names]
+    return names
+
+
+def write_reports(
+    out: Path,
+    records: Sequence[dict[str, Any]],
+    title: str = "",
+    description: str = "",
+    command: str = "",
+) -> list[Path]:
+    """Write ``summary.md``, ``summary.csv`` and the plots into ``out``; their paths."""
+    rows = summarise(records)
+    written = [out / "summary.md", out / "summary.csv"]
+    write_text(written[0], summary_markdown(rows, records, title, description, command))
+    write_text(written[1], summary_csv(rows))
+    for name, plot in (
+        ("capture_vs_N.png", plot_capture_vs_n),
+        ("vision_vs_oracle.png", plot_vision_vs_oracle),
+        ("los_error_vs_range.png", plot_error_vs_range),
+    ):
+        if plot(out / name, rows, records):
+            written.append(out / name)
+    return written
+
+
+# -- tables -------------------------------------------------------------------------------
+def _fmt(value: float | None, digits: int = 2, percent: bool = False) -> str:
+    if value is None:
+        return "—"
+    return f"{100 * value:.0f} %" if percent else f"{value:.{digits}f}"
+
+
+def summary_markdown(
+    rows: Sequence[CellRow],
+    records: Sequence[dict[str, Any]],
+    title: str,
+    description: str,
+    command: str,
+) -> str:
+    factors = factor_names(rows)
+    failed = sum(r.failed for r in rows)
+    lines = [f"# {title or 'Evaluation'}", ""]
+    if description:
+        lines += [description.strip(), ""]
+    if command:
+        lines += ["Made by:", "", "```", command, "```", ""]
+    seconds = sum((r.get("timing") or {}).get("episode_s", 0.0) for r in records)
+    lines += [
+        f"{len(records)} episodes in {len(rows)} cells, {failed} failed; "
+        f"{seconds / 60:.1f} episode-minutes of compute.",
+        "",
+        "| block | " + " | ".join(factors) + " | episodes | caught | capture rate (95 % CI) "
+        "| capture time median / p90 [s] | LOS RMSE [°] | detection rate | collisions "
+        "| min clearance [m] |",
+        "|---" * (len(factors) + 9) + "|",
+    ]
+    for row in rows:
+        rate = (
+            "—"
+            if row.capture_rate is None
+            else f"{_fmt(row.capture_rate, percent=True)} "
+            f"({_fmt(row.ci_low, percent=True)}–{_fmt(row.ci_high, percent=True)})"
+        )
+        levels = [row.cell.get(f, "") for f in factors]
+        episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
+        times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
+        collisions = f"{row.collisions} in {row.episodes_with_collision}" if row.collisions else "0"
+        lines.append(
+            f"| {row.block} | "
+            + " | ".join(levels)
+            + f" | {episodes} | {row.captured} | {rate} | {times} | "
+            f"{_fmt(row.los_rmse_deg, 3)} | {_fmt(row.detection_rate, 3)} | {collisions} | "
+            f"{_fmt(row.min_clearance, 2)} |"
+        )
+    lines += [
+        "",
+        "Capture rate: caught / episodes that ran, with a Wilson 95 % interval. Capture "
+        "times over the episodes that caught the goal. LOS RMSE (median over episodes) and "
+        "detection rate (mean) are measured against ground truth while the goal is visible "
+        "and more than 2 m away; under `oracle` they are 0 and 1 by construction. "
+        "Collisions: contact events, and in how many episodes.",
+    ]
+    failures = [r for r in records if r["status"] != "ok"]
+    if failures:
+        lines += ["", "## Failed episodes", ""]
+        lines += [f"- `{r['id']}`: {r.get('error', '?')}" for r in failures[:50]]
+    return "\n".join(lines) + "\n"
+
+
+def summary_csv(rows: Sequence[CellRow]) -> str:
+    factors = factor_names(rows)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    fields = [k for k in asdict(rows[0]) if k != "cell"] if rows else []
+    writer.writerow(["block", *factors, *fields[1:]])
+    for row in rows:
+        values = asdict(row)
+        writer.writerow(
+            [row.block, *(row.cell.get(f, "") for f in factors)]
+            + ["" if values[k] is None else values[k] for k in fields[1:]]
+        )
+    return buffer.getvalue()
+
+
+# -- plots --------------------------------------------------------------------------------
+def _label(cell: dict[str, str], leave_out: set[str]) -> str:
+    return ", ".join(v for k, v in cell.items() if k not in leave_out) or "all"
+
+
+def plot_capture_vs_n(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
+    """Capture rate (with its interval) and median capture time against N, one panel pair
+    per manoeuvre, one line per combination of the other factors."""
+    rows = [r for r in rows if NAV_CONSTANT in r.cell and r.episodes]
+    if not rows:
+        return False
+    panels = sorted({r.cell.get(MANOEUVRE, "") for r in rows})
+    fig, axes = plt.subplots(
+        2, len(panels), figsize=(4.2 * len(panels), 6.5), squeeze=False, sharex=True
+    )
+    for j, panel in enumerate(panels):
+        lines: dict[str, list[CellRow]] = defaultdict(list)
+        for r in rows:
+            if r.cell.get(MANOEUVRE, "") == panel:
+                lines[_label(r.cell, {NAV_CONSTANT, MANOEUVRE})].append(r)
+        for label, members in sorted(lines.items()):
+            members.sort(key=lambda r: float(r.cell[NAV_CONSTANT]))
+            n = [float(r.cell[NAV_CONSTANT]) for r in members]
+            rate = np.array([r.capture_rate for r in members], dtype=float)
+            err = np.array(
+                [[r.capture_rate - r.ci_low, r.ci_high - r.capture_rate] for r in members],  # type: ignore[operator]
+                dtype=float,
+            ).T
+            axes[0, j].errorbar(n, rate, yerr=err, marker="o", capsize=3, label=label)
+            times = [
+                np.nan if r.capture_time_median is None else r.capture_time_median for r in members
+            ]
+            axes[1, j].plot(n, times, marker="o", label=label)
+        axes[0, j].set_title(panel or "capture")
+        axes[0, j].set_ylim(-0.05, 1.05)
+        axes[0, j].set_ylabel("capture rate")
+        axes[1, j].set_ylabel("median capture time [s]")
+        axes[1, j].set_xlabel("N")
+        for ax in axes[:, j]:
+            ax.grid(alpha=0.3)
+    axes[0, -1].legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    save_figure(path, fig, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def plot_vision_vs_oracle(path: Path, _: Any, records: Sequence[dict[str, Any]]) -> bool:
+    """Capture time under vision against oracle, episode by episode (same cell otherwise,
+    same seed)."""
+    by_key: dict[tuple[Any, ...], dict[str, dict[str, Any]]] = defaultdict(dict)
+    for r in records:
+        if r["status"] != "ok" or PERCEPTION not in r["cell"]:
+            continue
+        others = tuple((k, v) for k, v in r["cell"].items() if k != PERCEPTION)
+        by_key[(r["block"], others, r["seed"])][r["cell"][PERCEPTION]] = r["metrics"]
+    pairs = [(p["oracle"], p["vision"], key) for key, p in by_key.items() if len(p) == 2]
+    if not pairs:
+        return False
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    groups: dict[str, list[tuple[float, float]]] = defaultdict(list)
+    lost = 0
+    for oracle, vision, key in pairs:
+        if oracle["captured"] and vision["captured"]:
+            actuation = dict(key[1]).get(ACTUATION, "")
+            groups[actuation].append((oracle["capture_time"], vision["capture_time"]))
+        elif oracle["captured"] != vision["captured"]:
+            lost += 1
+    top = 1.0
+    for label, points in sorted(groups.items()):
+        xy = np.array(points)
+        ax.scatter(xy[:, 0], xy[:, 1], s=14, alpha=0.7, label=label or None)
+        top = max(top, float(xy.max()))
+    ax.plot([0, top], [0, top], color="0.5", lw=1, ls="--", label="equal")
+    ax.set_xlabel("capture time, oracle [s]")
+    ax.set_ylabel("capture time, vision [s]")
+    ax.set_title(f"{len(pairs)} paired episodes; caught by only one of the two: {lost}")
+    return _finish(path, fig, ax)
+
+
+def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -> bool:
+    """The vision LOS error against the range to the goal: per range bin, the median over
+    episodes of each episode's RMSE in that bin, with the interquartile band."""
+    groups: dict[str, list[list[float | None]]] = defaultdict(list)
+    for r in records:
+        bins = (r.get("metrics") or {}).get("los_error_by_range")
+        if r["status"] == "ok" and bins:
+            groups[r["cell"].get(ACTUATION, "")].append(bins)
+    if not groups:
+        return False
+    centres = [0.5 * (a + b) for a, b in itertools.pairwise(RANGE_EDGES)]
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for label, episodes in sorted(groups.items()):
+        values = np.array([[np.nan if v is None else v for v in e] for e in episodes])
+        has = ~np.all(np.isnan(values), axis=0)
+        x = np.array(centres)[has]
+        quartiles = np.nanpercentile(values[:, has], [25, 50, 75], axis=0)
+        ax.plot(
+            x, quartiles[1], marker="o", label=f"{label or 'vision'} ({len(episodes)} episodes)"
+        )
+        ax.fill_between(x, quartiles[0], quartiles[2], alpha=0.2)
+    ax.set_xlabel("range to the goal [m]")
+    ax.set_ylabel("LOS RMSE [°]")
+    ax.set_title("Vision LOS error against range")
+    return _finish(path, fig, ax)
+
+
+def _finish(path: Path, fig: Any, ax: Any) -> bool:
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(path, fig, dpi=110)
+    plt.close(fig)
+    return True

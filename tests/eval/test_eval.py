@@ -1,0 +1,148 @@
+"""`pbtrack eval` end to end: executors agree, an interrupted suite resumes, failures are
+recorded and do not stop the suite, and the reports rebuild from results.jsonl alone."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import run_cli
+
+from pbtrack.eval.run import evaluate
+from pbtrack.eval.suite import load_suite
+
+TIMING_FREE = "metrics"  # what must agree between runs (wall time is kept apart)
+
+
+def lines(path):
+    text = path.read_text(encoding="utf-8")
+    assert text == "" or text.endswith("\n")
+    return [json.loads(line) for line in text.splitlines()]
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("local")
+    outcome = evaluate("smoke", out, workers=2)
+    return out, outcome
+
+
+def test_smoke_on_two_local_workers(local_run):
+    out, outcome = local_run
+    records = lines(out / "results.jsonl")
+    suite = load_suite("smoke")
+    assert sorted(r["id"] for r in records) == sorted(e.id for e in suite.episodes)
+    assert all(r["status"] == "ok" for r in records), [r.get("error") for r in records]
+    assert outcome.ran == 8 and outcome.failed == 0
+    for name in ("summary.md", "summary.csv", "capture_vs_N.png", "vision_vs_oracle.png"):
+        assert (out / name).stat().st_size > 0
+    rows = (out / "summary.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4  # a header and the four cells
+    caught = sum(r["metrics"]["captured"] for r in records)
+    assert caught == sum(int(row.split(",")[5]) for row in rows[1:])  # the "captured" column
+    vision = [r for r in records if r["cell"]["perception.mode"] == "vision"]
+    assert all(r["metrics"]["los_rmse_deg"] < 0.1 for r in vision)  # the vision issue's bound
+
+
+def test_ray_gives_the_same_metrics_per_episode(local_run, tmp_path):
+    pytest.importorskip("ray", reason="Ray cannot be installed on this platform")
+    out, _ = local_run
+    evaluate("smoke", tmp_path, workers=2, executor="ray")
+    local = {r["id"]: r[TIMING_FREE] for r in lines(out / "results.jsonl")}
+    ray = {r["id"]: r[TIMING_FREE] for r in lines(tmp_path / "results.jsonl")}
+    assert ray == local
+
+
+def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_path):
+    out = tmp_path / "eval"
+    results = out / "results.jsonl"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pbtrack", "eval", "smoke", "--out", str(out), "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline and process.poll() is None:
+        if results.exists() and len(results.read_text().splitlines()) >= 2:
+            break
+        time.sleep(0.05)
+    assert process.poll() is None, "the suite ended before it could be interrupted"
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "--resume" in stderr
+    partial = lines(results)  # every line whole
+    assert 2 <= len(partial) < 8
+    again = run_cli("eval", "smoke", "--out", str(out))  # without --resume: refused
+    assert again.returncode == 2 and "--resume" in again.stderr
+    outcome = evaluate("smoke", out, workers=2, resume=True)
+    assert outcome.skipped == len(partial) and outcome.ran == 8 - len(partial)
+    finished = lines(results)
+    ids = [r["id"] for r in finished]
+    assert len(ids) == len(set(ids)) == 8
+    reference = {r["id"]: r[TIMING_FREE] for r in lines(local_run[0] / "results.jsonl")}
+    assert {r["id"]: r[TIMING_FREE] for r in finished} == reference  # deterministic
+
+
+def test_an_episode_that_raises_is_recorded_and_the_suite_goes_on(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        """\
+seeds: 2
+set: {world.duration: 5.0}
+blocks:
+  - name: fine
+    base: chase_random
+  - name: crowded
+    base: chase_random
+    set:
+      obstacle_field: {count: 40, x: [3.0, 6.0], y: [3.0, 6.0], keep_clear: 1.0, spacing: 1.0}
+"""
+    )
+    out = tmp_path / "out"
+    done = run_cli("eval", str(suite), "--out", str(out), "--workers", "1")
+    assert done.returncode == 0, done.stderr
+    records = {r["id"]: r for r in lines(out / "results.jsonl")}
+    assert len(records) == 4
+    assert all(records[f"fine/seed={s}"]["status"] == "ok" for s in (0, 1))
+    for seed in (0, 1):
+        failed = records[f"crowded/seed={seed}"]
+        assert failed["status"] == "failed"
+        assert "could not place 40 obstacles" in failed["error"]
+    summary = (out / "summary.md").read_text()
+    assert "2 failed" in summary and "could not place" in summary
+    # the report rebuilds from results.jsonl alone
+    (out / "summary.md").unlink()
+    rebuilt = run_cli("report", str(out))
+    assert rebuilt.returncode == 0, rebuilt.stderr
+    assert (out / "summary.md").read_text() == summary
+
+
+def test_ray_missing_is_a_clear_message(tmp_path, monkeypatch):
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    (tmp_path / "ray").mkdir()
+    (tmp_path / "ray" / "__init__.py").write_text("raise ImportError('no ray here')\n")
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pbtrack",
+            "eval",
+            "smoke",
+            "--executor",
+            "ray",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 2
+    assert "pip install 'pbtrack[ray]'" in done.stderr and "Traceback" not in done.stderr

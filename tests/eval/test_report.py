@@ -1,0 +1,72 @@
+"""Summaries from records: counts, the Wilson interval by hand, and the results log."""
+
+import json
+import math
+
+import pytest
+
+from pbtrack.eval.report import summarise, summary_csv
+from pbtrack.eval.results import ResultsLog
+
+
+def _record(seed, captured, time=None, cell=None, status="ok", collisions=0):
+    metrics = {
+        "captured": captured,
+        "capture_time": time,
+        "los_rmse_deg": 0.01 * (seed + 1),
+        "detection_rate": 1.0,
+        "collisions": collisions,
+        "min_clearance": 0.5 + seed,
+    }
+    record = {
+        "id": f"b/x/seed={seed}",
+        "block": "b",
+        "cell": cell or {"x": "1"},
+        "seed": seed,
+        "status": status,
+    }
+    return record | ({"metrics": metrics} if status == "ok" else {"error": "ValueError: no"})
+
+
+def wilson(k, n, z=1.959963984540054):
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def test_a_cell_row_counts_and_its_interval_matches_wilsons_formula():
+    records = [
+        _record(0, True, 10.0),
+        _record(1, True, 20.0),
+        _record(2, False),
+        _record(3, True, 30.0, collisions=2),
+        _record(4, False),
+        _record(5, None, status="failed"),
+    ]
+    (row,) = summarise(records)
+    assert (row.episodes, row.failed, row.captured) == (5, 1, 3)
+    assert row.capture_rate == pytest.approx(0.6)
+    low, high = wilson(3, 5)
+    assert (row.ci_low, row.ci_high) == (pytest.approx(low), pytest.approx(high))
+    assert low == pytest.approx(0.2307, abs=1e-4) and high == pytest.approx(0.8824, abs=1e-4)
+    assert row.capture_time_median == 20.0
+    assert row.capture_time_p90 == pytest.approx(28.0)  # linear between 20 and 30
+    assert row.los_rmse_deg == pytest.approx(0.03)
+    assert (row.collisions, row.episodes_with_collision, row.min_clearance) == (2, 1, 0.5)
+    csv_text = summary_csv([row])
+    assert csv_text.splitlines()[0].startswith("block,x,episodes,failed,captured")
+
+
+def test_the_log_drops_a_line_cut_short_and_repairs_it(tmp_path):
+    path = tmp_path / "results.jsonl"
+    log = ResultsLog(path)
+    log.append({"id": "a", "status": "ok"})
+    log.append({"id": "b", "status": "ok"})
+    log.close()
+    with open(path, "a", encoding="utf-8") as f:
+        f.write('{"id": "c", "sta')  # a crash mid-write
+    assert [r["id"] for r in log.read()] == ["a", "b"]
+    assert log.repair() == 1
+    assert [json.loads(line)["id"] for line in path.read_text().splitlines()] == ["a", "b"]
+    assert log.repair() == 0
