@@ -101,7 +101,7 @@ def measure(world: World, name: str, overrides: dict[str, Any]) -> dict[str, Any
         "realtime_factor": metrics["realtime_factor"],
         "run_s": metrics["wall_time_s"],
         "floor_s": floor,
-        "ratio": metrics["wall_time_s"] / floor,
+        "ratio": metrics["wall_time_s"] / floor if log.calls else None,
         "calls": log.counts(),
         "per_tick_ms": {s: 1e3 * metrics["stage_seconds"].get(s, 0.0) / ticks for s in STAGES},
         "ticks": ticks,
@@ -128,9 +128,10 @@ def main() -> None:
             measure(world, name, overrides)  # warm-up: caches, the dynamic base's track
             runs = [measure(world, name, overrides) for _ in range(args.repeats)]
             median = {
-                key: statistics.median(r[key] for r in runs)
+                key: None if runs[0][key] is None else statistics.median(r[key] for r in runs)
                 for key in ("realtime_factor", "run_s", "floor_s", "ratio")
             }
+            ratio = "— (no floor calls)" if median["ratio"] is None else f"{median['ratio']:.3f}"
             stages = {s: statistics.median(r["per_tick_ms"][s] for r in runs) for s in STAGES}
             results[label] = {
                 **median,
@@ -140,7 +141,7 @@ def main() -> None:
             }
             print(
                 f"| {label} | {median['realtime_factor']:.1f} | {median['run_s']:.3f} | "
-                f"{median['floor_s']:.3f} | {median['ratio']:.3f} | "
+                f"{median['floor_s']:.3f} | {ratio} | "
                 + " | ".join(f"{stages[s]:.3f}" for s in STAGES)
                 + " |",
                 flush=True,

@@ -101,3 +101,20 @@ def test_vision_capture_time_is_within_10_percent_of_oracle(vision_runs, world):
         oracle = run_scenario(load_scenario(name, {"perception.mode": "oracle"}), world)
         ratio = vision_runs[name].metrics["capture_time"] / oracle.metrics["capture_time"]
         assert ratio == pytest.approx(1.0, abs=0.10)
+
+
+def test_the_detection_window_changes_nothing_but_the_cost(world):
+    # With one blob of the goal's colour in view, searching a window around the predicted
+    # blob finds the same pixels as searching the whole image: the same run, bit for bit.
+    runs = [
+        run_scenario(
+            load_scenario(
+                "chase_vision", {"world.duration": 12.0, "perception.detection_window": on}
+            ),
+            world,
+        )
+        for on in (True, False)
+    ]
+    windowed, whole = (r.trajectory for r in runs)
+    for column in ("robot_x", "robot_y", "los_est", "los_rate_est", "range_est"):
+        assert np.array_equal(windowed[column], whole[column], equal_nan=True), column

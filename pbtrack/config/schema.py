@@ -240,8 +240,11 @@ class PerceptionConfig(Section):
     """Standard deviation of one LOS measurement, for the filter [rad]."""
     los_accel_noise: Annotated[float, Field(strict=True, gt=0.0)] = 0.2
     """Process noise of the LOS filter: white LOS acceleration density [rad/s²/√Hz]."""
+    detection_window: StrictBool = True
+    """Look for the goal first in a window around its predicted pixel (4× its predicted
+    radius each way, at least 24 px), and in the whole image only if it is not there."""
     search_after: Annotated[float, Field(strict=True, gt=0.0)] = 1.5
-    """After this long without a detection the robot stops and searches [s]."""
+    """After this long without a detection the robot searches [s]."""
     lost_after: Annotated[float, Field(strict=True, gt=0.0)] = 30.0
     """After this long without a detection the run ends as ``lost`` [s]."""
 

@@ -15,7 +15,7 @@ from pbtrack.errors import ScenarioError
 from pbtrack.eval.executors import run_local, run_ray
 from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import ResultsLog
-from pbtrack.eval.suite import Suite, load_suite
+from pbtrack.eval.suite import Suite, bundled_suites, load_suite
 from pbtrack.output.files import atomic_open, write_json
 
 log = logging.getLogger(__name__)
@@ -71,7 +71,7 @@ def evaluate(
         manifest,
         {
             "suite": suite.name,
-            "source": suite.source,
+            "source": _portable(suite.source),
             "description": suite.description,
             "digest": suite.digest,
             "episodes": len(suite.episodes),
@@ -120,3 +120,12 @@ def evaluate(
         out, results.read(), f"Suite `{suite.name}`", suite.description, command
     )
     return EvalOutcome(suite, len(todo), len(done), failed, reports)
+
+
+def _portable(source: str) -> str:
+    """A bundled suite by its place in the repository, any other by its path as given."""
+    path = Path(source).resolve()
+    for name, bundled in bundled_suites().items():
+        if bundled.resolve() == path:
+            return f"scenarios/suites/{name}.yaml"
+    return source

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -170,15 +170,13 @@ class VisionPerception:
         frame = self.camera.render()
         watch.lap("render")
         predicted = self._predicted_pixel(frame, state)
-        candidates = detect_blobs(
-            frame.rgb,
-            self._thresholds,
-            self._scenario.perception.min_area,
-            predicted[:2] if predicted else None,
-            predicted[2] if predicted else None,
-            frame.depth,
-            self.camera.intrinsics.fx * self._scenario.goal.radius,
-        )
+        candidates = []
+        tracking = predicted is not None and self.time_since_detection(t) <= 0.5
+        if tracking and self._scenario.perception.detection_window:
+            assert predicted is not None
+            candidates = self._detect(frame, predicted, _window(frame, predicted))
+        if not candidates:
+            candidates = self._detect(frame, predicted, None)
         watch.lap("detect")
         truth_u, truth_v, visible, truth_radius = self._truth_in_image(frame, goal)
         watch.lap("evaluation")
@@ -228,6 +226,41 @@ class VisionPerception:
         sightings.append((t, x, y))
         while t - sightings[0][0] > SIGHTING_WINDOW:
             sightings.popleft()
+
+    def _detect(
+        self,
+        frame: Frame,
+        predicted: tuple[float, float, float] | None,
+        window: tuple[int, int, int, int] | None,
+    ) -> list[Detection]:
+        """Blobs in the whole frame, or in ``window`` (top, bottom, left, right) [px], in the
+        whole frame's pixel coordinates."""
+        top, bottom, left, right = window or (0, frame.rgb.shape[0], 0, frame.rgb.shape[1])
+        found = detect_blobs(
+            frame.rgb[top:bottom, left:right],
+            self._thresholds,
+            self._scenario.perception.min_area,
+            (predicted[0] - left, predicted[1] - top) if predicted else None,
+            predicted[2] if predicted else None,
+            frame.depth[top:bottom, left:right],
+            self.camera.intrinsics.fx * self._scenario.goal.radius,
+        )
+        if window is None:
+            return found
+        # a blob cut by the window's edge may be bigger than it looks: look at the whole frame
+        height, width = bottom - top, right - left
+        for d in found:
+            x, y, w, h = d.bbox
+            if x == 0 or y == 0 or x + w == width or y + h == height:
+                return []
+        shifted = []
+        for d in found:
+            rows, cols = d.rows + top, d.cols + left
+            bbox = (d.bbox[0] + left, d.bbox[1] + top, d.bbox[2], d.bbox[3])
+            # the centroid from the whole frame's coordinates, as a full-frame search gives it
+            u, v = float(cols.mean()), float(rows.mean())
+            shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=rows, cols=cols))
+        return shifted
 
     def _fold_in(self, t: float, los_measured: float, range_measured: float) -> bool:
         noise = self._scenario.perception.los_noise
@@ -296,6 +329,20 @@ class VisionPerception:
             frame.position.tolist(), centre.tolist(), physicsClientId=self._world.client
         )[0]
         return u, v, hit[0] in (-1, self._world.goal_id), radius
+
+
+def _window(frame: Frame, predicted: tuple[float, float, float]) -> tuple[int, int, int, int]:
+    """(top, bottom, left, right) [px] of the window around a predicted blob (u, v, radius)."""
+    u, v, radius = predicted
+    half = max(24, math.ceil(4.0 * radius))
+    height, width = frame.rgb.shape[:2]
+    top, left = max(0, int(v) - half), max(0, int(u) - half)
+    return (
+        top,
+        min(height, max(top + 1, int(v) + half + 1)),
+        left,
+        min(width, max(left + 1, int(u) + half + 1)),
+    )
 
 
 def frame_columns(frames: list[FrameRecord]) -> dict[str, np.ndarray]:
