@@ -19,10 +19,17 @@ from pbtrack.errors import ScenarioError
 
 def resolve_scenario_path(name_or_path: str) -> Path:
     """A scenario file given as a path, or as a bundled name such as ``paper/ex1_stationary``."""
+    return resolve_named_file(name_or_path, bundled_scenarios(), "scenario", "pbtrack scenarios")
+
+
+def resolve_named_file(
+    name_or_path: str, bundled: Mapping[str, Path], kind: str, lister: str
+) -> Path:
+    """A file given as a path, or by its name in ``bundled``; a clear error naming the
+    nearest bundled ``kind`` and the command ``lister`` that lists them otherwise."""
     path = Path(name_or_path)
     if path.is_file():
         return path
-    bundled = bundled_scenarios()
     key = name_or_path.removesuffix(".yaml")
     if key in bundled:
         return bundled[key]
@@ -33,7 +40,7 @@ def resolve_scenario_path(name_or_path: str) -> Path:
     raise ScenarioError(
         name_or_path,
         None,
-        f"no such file or bundled scenario{suggestion}; `pbtrack scenarios` lists them",
+        f"no such file or bundled {kind}{suggestion}; `{lister}` lists them",
     )
 
 

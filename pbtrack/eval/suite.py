@@ -30,6 +30,7 @@ from pbtrack.config.load import (
     describe_problem,
     load_scenario,
     read_scenario_mapping,
+    resolve_named_file,
     resolve_scenario_path,
 )
 from pbtrack.errors import ScenarioError
@@ -120,15 +121,7 @@ def bundled_suites() -> dict[str, Path]:
 
 
 def resolve_suite_path(name_or_path: str) -> Path:
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    bundled = bundled_suites()
-    key = name_or_path.removesuffix(".yaml")
-    if key in bundled:
-        return bundled[key]
-    names = ", ".join(bundled) or "none"
-    raise ScenarioError(name_or_path, None, f"no such file or bundled suite (bundled: {names})")
+    return resolve_named_file(name_or_path, bundled_suites(), "suite", "pbtrack suites")
 
 
 def load_suite(name_or_path: str) -> Suite:
