@@ -1,5 +1,6 @@
 """Cost of one lidar scan (rayTestBatch plus the obstacle model) at 90, 360 and 1080 rays,
-in the corridor scenario's world, and the circle-fit error there.
+on one thread and on all cores, in the corridor scenario's world, and the circle-fit error
+there.
 
 Run: ``python benchmarks/lidar.py [--scans 200]``. Not part of the test suite.
 """
@@ -15,7 +16,7 @@ import numpy as np
 
 from pbtrack.config.load import load_scenario
 from pbtrack.perception.obstacles import circles_from_points
-from pbtrack.sensors.lidar import Lidar
+from pbtrack.sensors.lidar import Lidar, set_ray_threads
 from pbtrack.world import World
 
 
@@ -24,12 +25,13 @@ def main() -> None:
     parser.add_argument("--scans", type=int, default=200)
     args = parser.parse_args()
     print(
-        "| rays | rayTestBatch + noise [ms] | clustering and circle fits [ms] | "
+        "| rays | threads | rayTestBatch + noise [ms] | clustering and circle fits [ms] | "
         "centre error [cm] median / max | radius error [cm] median / max |"
     )
-    print("|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|")
     with World() as world:
-        for rays in (90, 360, 1080):
+        for rays, threads in ((r, t) for r in (90, 360, 1080) for t in (1, 0)):
+            set_ray_threads(threads)
             scenario = load_scenario("obstacles/corridor", {"lidar.rays": rays})
             world.build(scenario)
             lidar = Lidar(world, scenario.lidar, np.random.default_rng(0))
@@ -53,7 +55,8 @@ def main() -> None:
                         centre_err.append(100 * math.hypot(c.x - o.x, c.y - o.y))
                         radius_err.append(100 * abs(c.radius - o.radius))
             print(
-                f"| {rays} | {statistics.median(scan_ms):.3f} | {statistics.median(fit_ms):.3f} | "
+                f"| {rays} | {threads or 'all'} | {statistics.median(scan_ms):.3f} | "
+                f"{statistics.median(fit_ms):.3f} | "
                 f"{statistics.median(centre_err):.1f} / {max(centre_err):.1f} | "
                 f"{statistics.median(radius_err):.1f} / {max(radius_err):.1f} |"
             )

@@ -9,12 +9,15 @@ exactly those calls, with nothing else. The floor is what PyBullet itself costs;
 of the run's wall time is pbtrack's overhead. Printed per configuration (median over the
 repetitions, after one warm-up run): realtime factor, wall time of run and floor, their
 ratio, and the run's per-stage cost per control tick. Everything goes to a JSON file too.
+
+The ``render_window`` rows render only a window around the predicted blob while tracking
+(``camera.render_window``): they go below the whole-image floor, and their last column is
+their run's wall time over the floor of the same configuration with whole images.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import time
 from collections.abc import Callable
@@ -22,19 +25,30 @@ from pathlib import Path
 from typing import Any
 
 from pbtrack.config.load import load_scenario
+from pbtrack.output.files import write_json
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 from pbtrack.world.bullet import pb
 
-SHORT = {"world.duration": 25.0}
+SHORT = {"world.duration": 25.0, "camera.render_window": False}
 """The chases are cut to 25 s (before capture), so that each repetition is the same work."""
+WINDOW = {"camera.render_window": True}
+CLUTTER = {**SHORT, "lidar.rays": 360}
 CONFIGURATIONS = (
     ("chase_vision 160×120", "chase_vision", {**SHORT, "camera.width": 160, "camera.height": 120}),
     ("chase_vision 320×240", "chase_vision", SHORT),
     ("chase_vision 640×480", "chase_vision", {**SHORT, "camera.width": 640, "camera.height": 480}),
-    ("clutter_random, 360 rays", "clutter_random", {**SHORT, "lidar.rays": 360}),
+    ("clutter_random, 360 rays", "clutter_random", CLUTTER),
     ("kinematic + oracle, no camera (Ex. 1)", "paper/ex1_stationary", {}),
+    ("chase_vision 320×240, render_window", "chase_vision", {**SHORT, **WINDOW}),
+    ("clutter_random, 360 rays, render_window", "clutter_random", {**CLUTTER, **WINDOW}),
 )
+WHOLE_IMAGE = {
+    "chase_vision 320×240, render_window": "chase_vision 320×240",
+    "clutter_random, 360 rays, render_window": "clutter_random, 360 rays",
+}
+"""A below-the-floor configuration and the one whose floor (whole-image renders) it goes
+below: its run over that floor is the last column."""
 STAGES = (
     "render",
     "detect",
@@ -105,6 +119,7 @@ def measure(world: World, name: str, overrides: dict[str, Any]) -> dict[str, Any
         "calls": log.counts(),
         "per_tick_ms": {s: 1e3 * metrics["stage_seconds"].get(s, 0.0) / ticks for s in STAGES},
         "ticks": ticks,
+        "render_fraction": metrics.get("render_fraction"),
     }
 
 
@@ -118,9 +133,9 @@ def main() -> None:
     print(
         "| configuration | realtime factor | run [s] | floor [s] | run / floor | "
         + " | ".join(STAGES)
-        + " [ms/tick] |"
+        + " [ms/tick] | render fraction | run / whole-image floor |"
     )
-    print("|---" * (5 + len(STAGES)) + "|")
+    print("|---" * (7 + len(STAGES)) + "|")
     with World() as world:
         for label, name, overrides in CONFIGURATIONS:
             if args.only and args.only not in label:
@@ -133,9 +148,14 @@ def main() -> None:
             }
             ratio = "— (no floor calls)" if median["ratio"] is None else f"{median['ratio']:.3f}"
             stages = {s: statistics.median(r["per_tick_ms"][s] for r in runs) for s in STAGES}
+            against = results.get(WHOLE_IMAGE.get(label, ""))
+            below = median["run_s"] / against["floor_s"] if against else None
+            fraction = runs[0]["render_fraction"]
             results[label] = {
                 **median,
                 "per_tick_ms": stages,
+                "render_fraction": fraction,
+                "run_over_whole_image_floor": below,
                 "calls": runs[0]["calls"],
                 "repeats": runs,
             }
@@ -143,10 +163,11 @@ def main() -> None:
                 f"| {label} | {median['realtime_factor']:.1f} | {median['run_s']:.3f} | "
                 f"{median['floor_s']:.3f} | {ratio} | "
                 + " | ".join(f"{stages[s]:.3f}" for s in STAGES)
-                + " |",
+                + f" | {'' if fraction is None else f'{fraction:.3f}'}"
+                + f" | {'' if below is None else f'{below:.3f}'} |",
                 flush=True,
             )
-    Path(args.out).write_text(json.dumps(results, indent=1))
+    write_json(Path(args.out), results)
     print(f"\nwritten: {args.out}")
 
 

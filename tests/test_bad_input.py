@@ -76,6 +76,11 @@ CASES = {
         ["robot.actuation", "teleport"],
     ),
     "negative seed": (GOOD, ["--seed", "-3"], ["seed", "≥ 0"]),
+    "window render without the detection window": (
+        GOOD + "perception: {detection_window: false}\n",
+        [],
+        ["camera.render_window", "perception.detection_window"],
+    ),
 }
 
 

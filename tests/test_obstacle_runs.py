@@ -10,6 +10,8 @@ from pbtrack.assets import bundled_scenarios
 from pbtrack.config.load import load_scenario
 from pbtrack.paper import experiment_runs
 from pbtrack.sim.runner import run_scenario
+from pbtrack.world.bullet import pb
+from pbtrack.world.world import CLEARANCE_HORIZON
 
 OBSTACLE_SCENARIOS = [
     name
@@ -75,3 +77,33 @@ def test_obstacle_scenario_has_no_collision_and_catches(world, name, actuation, 
     assert result.metrics["collisions"] == 0
     assert result.metrics["min_clearance"] is None or result.metrics["min_clearance"] > 0.0
     assert result.metrics["captured"], result.metrics["end_reason"]
+
+
+def test_the_culled_clearance_is_the_nearest_of_all_obstacles(world):
+    # World.clearance asks PyBullet about the obstacles that could be nearest only; the
+    # answer must be the brute-force one over every obstacle, touching ones included.
+    scenario = load_scenario("obstacles/corridor")
+    world.build(scenario)
+    pillar = next(o for o in scenario.obstacles if o.type == "cylinder")
+    poses = [
+        (x, y, yaw) for x in np.linspace(-2.0, 24.0, 14) for y in (-1.0, 0.3) for yaw in (0.0, 2.0)
+    ]
+    poses.append((pillar.x - pillar.radius - 0.3, pillar.y, 0.0))  # into the pillar
+    for x, y, yaw in poses:
+        world.set_robot_pose(x, y, yaw)
+        every = [
+            min(
+                (
+                    p[8]
+                    for p in pb.getClosestPoints(
+                        world.robot_id, body, CLEARANCE_HORIZON, physicsClientId=world.client
+                    )
+                ),
+                default=math.inf,
+            )
+            for body in world.obstacle_ids
+        ]
+        nearest, touching = world.clearance()
+        assert nearest == min(every)
+        assert touching == {i for i, d in enumerate(every) if d <= 0.0}
+    assert touching and nearest < 0.0  # the last pose overlaps the pillar

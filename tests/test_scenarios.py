@@ -3,6 +3,8 @@
 Vision scenarios run as written (all on the dynamic robot); the others on both bases.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -109,7 +111,12 @@ def test_the_detection_window_changes_nothing_but_the_cost(world):
     runs = [
         run_scenario(
             load_scenario(
-                "chase_vision", {"world.duration": 12.0, "perception.detection_window": on}
+                "chase_vision",
+                {
+                    "world.duration": 12.0,
+                    "perception.detection_window": on,
+                    "camera.render_window": False,
+                },
             ),
             world,
         )
@@ -118,3 +125,43 @@ def test_the_detection_window_changes_nothing_but_the_cost(world):
     windowed, whole = (r.trajectory for r in runs)
     for column in ("robot_x", "robot_y", "los_est", "los_rate_est", "range_est"):
         assert np.array_equal(windowed[column], whole[column], equal_nan=True), column
+
+
+def test_rendering_only_the_window_sees_what_the_whole_image_sees(world):
+    # The window's pixels are the whole image's (tests/sensors/test_camera.py); its depths
+    # differ in the rasteriser's last bits, so the runs part by little, not bit for bit.
+    whole, narrow = (
+        run_scenario(
+            load_scenario("chase_vision", {"world.duration": 20.0, "camera.render_window": on}),
+            world,
+        )
+        for on in (False, True)
+    )
+    assert whole.metrics["render_fraction"] == 1.0
+    # a window of at least 49 × 49 px of 320 × 240 while tracking; the whole image to acquire
+    assert 0.03 < narrow.metrics["render_fraction"] < 0.1
+    assert narrow.metrics["detection_rate"] == whole.metrics["detection_rate"] == 1.0
+    assert narrow.metrics["false_detections"] == whole.metrics["false_detections"] == 0
+    assert narrow.metrics["los_rmse_deg"] == pytest.approx(whole.metrics["los_rmse_deg"], rel=0.1)
+    a, b = whole.trajectory, narrow.trajectory
+    assert np.max(np.hypot(a["robot_x"] - b["robot_x"], a["robot_y"] - b["robot_y"])) < 0.01
+    assert np.max(np.abs(a["los_est"] - b["los_est"])) < math.radians(0.2)
+
+
+def test_a_video_of_a_windowed_run_shows_the_whole_view_and_changes_nothing(world):
+    scenario = load_scenario("chase_vision", {"world.duration": 6.0, "camera.render_window": True})
+
+    class Sink:
+        def __init__(self):
+            self.shapes = set()
+
+        def write(self, t, vision, state, goal, estimate):
+            self.shapes.add(vision.last_frame.rgb.shape)
+
+    sink = Sink()
+    recorded = run_scenario(scenario, world, [sink])
+    plain = run_scenario(scenario, world)
+    assert sink.shapes == {(240, 320, 3)}
+    assert recorded.metrics["render_fraction"] < 0.2
+    for column in ("robot_x", "robot_y", "los_est", "range_est"):
+        assert np.array_equal(recorded.trajectory[column], plain.trajectory[column]), column

@@ -218,6 +218,11 @@ class CameraConfig(Section):
     """Frame rate [Hz]; must divide world.control_hz."""
     renderer: Literal["tiny", "egl"] = "tiny"
     """``tiny``: PyBullet's CPU TinyRenderer; ``egl``: its EGL plugin (GPU), where available."""
+    render_window: StrictBool = True
+    """While tracking, render only the detection window around the predicted blob (see
+    ``perception.detection_window``), and the whole image only when the goal is not found
+    there. TinyRenderer's cost falls with the pixel count; the window's pixels are the whole
+    image's. Needs ``perception.detection_window``."""
     pan_rate: PositiveFloat = 3.0
     """Fastest pan-joint rate [rad/s]."""
     initial_pan: Angle | Literal["goal"] = "goal"
@@ -358,6 +363,8 @@ class Scenario(Section):
                 f"must divide world.control_hz ({self.world.control_hz}) "
                 f"(got {self.camera.rate_hz})",
             )
+        if self.camera.render_window and not self.perception.detection_window:
+            raise _KeyedError("camera.render_window", "needs perception.detection_window: true")
         return self
 
     name: str = ""

@@ -14,6 +14,7 @@ import traceback
 from typing import Any
 
 from pbtrack.config.load import load_scenario
+from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.metrics import los_error_by_range
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
@@ -33,6 +34,7 @@ METRICS = (
     "detection_rate",
     "false_detections",
     "longest_loss_s",
+    "render_fraction",
     "final_los_deg",
     "time_in_avoidance",
     "avoidance_switches",
@@ -49,6 +51,7 @@ RANGE_EDGES = [2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0]
 @functools.cache
 def _world() -> World:
     """This process's one world (each worker process is a separate interpreter)."""
+    set_ray_threads(1)  # the workers use the cores already
     return World()
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import leastsq
 
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle
 
@@ -81,7 +81,8 @@ def fit_circle(points: np.ndarray) -> tuple[float, float, float, float]:
 
     The algebraic (Kåsa) fit starts a geometric fit, which minimises the points' distances
     to the circle: the algebraic one alone shrinks circles seen over a short arc, as a lidar
-    sees them.
+    sees them. The geometric fit is MINPACK's Levenberg–Marquardt with the analytic
+    Jacobian, through ``leastsq``: a quarter of ``least_squares``' cost for this small problem.
     """
     x, y = points[:, 0], points[:, 1]
     a = np.column_stack([x, y, np.ones(len(x))])
@@ -92,8 +93,17 @@ def fit_circle(points: np.ndarray) -> tuple[float, float, float, float]:
     def residuals(params: np.ndarray) -> np.ndarray:
         return np.hypot(x - params[0], y - params[1]) - params[2]
 
-    fit = least_squares(residuals, start, method="lm") if len(points) > 3 else None
-    cx, cy, radius = fit.x if fit is not None and fit.success else start
+    def jacobian(params: np.ndarray) -> np.ndarray:
+        distance = np.maximum(np.hypot(x - params[0], y - params[1]), 1e-12)
+        return np.column_stack(
+            [(params[0] - x) / distance, (params[1] - y) / distance, np.full(len(x), -1.0)]
+        )
+
+    cx, cy, radius = start
+    if len(points) > 3:
+        solution, status = leastsq(residuals, start, Dfun=jacobian)
+        if status in (1, 2, 3, 4):  # MINPACK's success codes
+            cx, cy, radius = solution
     residual = float(np.sqrt(np.mean(residuals(np.array([cx, cy, radius])) ** 2)))
     return float(cx), float(cy), abs(float(radius)), residual
 

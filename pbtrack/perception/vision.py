@@ -22,7 +22,7 @@ from pbtrack.goal.motion import GoalState
 from pbtrack.perception.blob import Detection, HsvThresholds, detect_blobs
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman
-from pbtrack.sensors.camera import Camera, Frame
+from pbtrack.sensors.camera import Camera, Frame, Intrinsics, Window
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
 from pbtrack.world.bullet import pb
@@ -64,6 +64,7 @@ class FrameRecord:
     los_measured: float  # [rad]
     range_true: float  # [m]
     pan: float  # pan-joint angle [rad]
+    rendered: float  # pixels rendered for detection, over the whole image's
 
 
 COLUMNS = tuple(FrameRecord.__slots__)
@@ -98,6 +99,9 @@ class VisionPerception:
         self.frames: list[FrameRecord] = []
         self.last_frame: Frame | None = None
         self.last_detection: Detection | None = None
+        self.whole_frames = False
+        """Keep the whole image in ``last_frame`` (for a video) even when only a window of
+        it was rendered for detection."""
 
     # -- the pan head --------------------------------------------------------------------
     def aim_at(self, state: BaseState, x: float, y: float) -> None:
@@ -167,15 +171,24 @@ class VisionPerception:
         watch = self._stopwatch
         watch.lap("perception")
         self.camera.set_pan(self.pan)
-        frame = self.camera.render()
-        watch.lap("render")
-        predicted = self._predicted_pixel(frame, state)
-        candidates = []
+        pose = self.camera.pose()
+        predicted = self._predicted_pixel(pose, state)
         tracking = predicted is not None and self.time_since_detection(t) <= 0.5
+        window = None
         if tracking and self._scenario.perception.detection_window:
             assert predicted is not None
-            candidates = self._detect(frame, predicted, _window(frame, predicted))
+            window = _window(self.camera.intrinsics, predicted)
+        narrow = window is not None and self._scenario.camera.render_window
+        frame = self.camera.render(window if narrow else None, pose)
+        watch.lap("render")
+        rendered = frame.rgb.shape[0] * frame.rgb.shape[1]
+        candidates = self._detect(frame, predicted, window) if window else []
         if not candidates:
+            if not frame.whole:  # not in the window: render the whole image
+                watch.lap("detect")
+                frame = self.camera.render(None, pose)
+                watch.lap("render")
+                rendered += frame.rgb.shape[0] * frame.rgb.shape[1]
             candidates = self._detect(frame, predicted, None)
         watch.lap("detect")
         truth_u, truth_v, visible, truth_radius = self._truth_in_image(frame, goal)
@@ -214,8 +227,13 @@ class VisionPerception:
                 los_measured,
                 range_true,
                 self.pan,
+                rendered / (self.camera.intrinsics.width * self.camera.intrinsics.height),
             )
         )
+        if self.whole_frames and not frame.whole:  # for the video: what the camera sees
+            watch.lap("evaluation")
+            frame = self.camera.render(None, pose)
+            watch.lap("video")
         self.last_frame, self.last_detection = frame, detection if accepted else None
         return accepted
 
@@ -231,35 +249,38 @@ class VisionPerception:
         self,
         frame: Frame,
         predicted: tuple[float, float, float] | None,
-        window: tuple[int, int, int, int] | None,
+        window: Window | None,
     ) -> list[Detection]:
-        """Blobs in the whole frame, or in ``window`` (top, bottom, left, right) [px], in the
-        whole frame's pixel coordinates."""
-        top, bottom, left, right = window or (0, frame.rgb.shape[0], 0, frame.rgb.shape[1])
+        """Blobs in the whole frame, or in ``window`` (top, bottom, left, right) [px] of it,
+        in the whole image's pixel coordinates."""
+        top, bottom, left, right = window or frame.window
+        rows = slice(top - frame.window[0], bottom - frame.window[0])
+        cols = slice(left - frame.window[2], right - frame.window[2])
         found = detect_blobs(
-            frame.rgb[top:bottom, left:right],
+            frame.rgb[rows, cols],
             self._thresholds,
             self._scenario.perception.min_area,
             (predicted[0] - left, predicted[1] - top) if predicted else None,
             predicted[2] if predicted else None,
-            frame.depth[top:bottom, left:right],
+            frame.depth[rows, cols],
             self.camera.intrinsics.fx * self._scenario.goal.radius,
         )
-        if window is None:
+        if window is None and frame.whole:
             return found
-        # a blob cut by the window's edge may be bigger than it looks: look at the whole frame
-        height, width = bottom - top, right - left
-        for d in found:
-            x, y, w, h = d.bbox
-            if x == 0 or y == 0 or x + w == width or y + h == height:
-                return []
+        # a blob cut by the window's edge may be bigger than it looks: look at the whole image
+        if window is not None:
+            height, width = bottom - top, right - left
+            for d in found:
+                x, y, w, h = d.bbox
+                if x == 0 or y == 0 or x + w == width or y + h == height:
+                    return []
         shifted = []
         for d in found:
-            rows, cols = d.rows + top, d.cols + left
+            in_rows, in_cols = d.rows + top, d.cols + left
             bbox = (d.bbox[0] + left, d.bbox[1] + top, d.bbox[2], d.bbox[3])
-            # the centroid from the whole frame's coordinates, as a full-frame search gives it
-            u, v = float(cols.mean()), float(rows.mean())
-            shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=rows, cols=cols))
+            # the centroid from the whole image's coordinates, as a whole-image search gives it
+            u, v = float(in_cols.mean()), float(in_rows.mean())
+            shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
         return shifted
 
     def _fold_in(self, t: float, los_measured: float, range_measured: float) -> bool:
@@ -286,7 +307,7 @@ class VisionPerception:
         ray = frame.rotation @ intrinsics.ray(detection.u, detection.v)
         direction = ray / np.linalg.norm(ray)
         # nearest surface along the optical axis, converted to distance along the centre ray
-        surface_depth = float(np.min(frame.depth[detection.rows, detection.cols]))
+        surface_depth = float(np.min(frame.depth_at(detection.rows, detection.cols)))
         distance = surface_depth * float(np.linalg.norm(intrinsics.ray(detection.u, detection.v)))
         centre = frame.position + direction * (distance + radius)
         range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
@@ -294,18 +315,23 @@ class VisionPerception:
         los = math.atan2(centre[1] - state.y, centre[0] - state.x)  # (9)
         return los, math.hypot(centre[0] - state.x, centre[1] - state.y), range_size
 
-    def _predicted_pixel(self, frame: Frame, state: BaseState) -> tuple[float, float, float] | None:
-        """Where the filter expects the goal in this frame: (u, v, radius) [px]."""
+    def _predicted_pixel(
+        self, pose: tuple[np.ndarray, np.ndarray], state: BaseState
+    ) -> tuple[float, float, float] | None:
+        """Where the filter expects the goal from the camera at ``pose``: (u, v, radius) [px]."""
         if not self._los.initialised:
             return None
         r, los = self._range.value, self._los.value
         point = np.array(
             [state.x + r * math.cos(los), state.y + r * math.sin(los), self._scenario.goal.radius]
         )
-        return self._project(frame, point)
+        return self._project(pose, point)
 
-    def _project(self, frame: Frame, point: np.ndarray) -> tuple[float, float, float] | None:
-        local = frame.rotation.T @ (point - frame.position)
+    def _project(
+        self, pose: tuple[np.ndarray, np.ndarray], point: np.ndarray
+    ) -> tuple[float, float, float] | None:
+        position, rotation = pose
+        local = rotation.T @ (point - position)
         if local[2] <= self._scenario.camera.near:
             return None
         k = self.camera.intrinsics
@@ -317,7 +343,7 @@ class VisionPerception:
 
     def _truth_in_image(self, frame: Frame, goal: GoalState) -> tuple[float, float, bool, float]:
         centre = np.array([goal.x, goal.y, self._scenario.goal.radius])
-        projected = self._project(frame, centre)
+        projected = self._project((frame.position, frame.rotation), centre)
         if projected is None:
             return math.nan, math.nan, False, 0.0
         u, v, radius = projected
@@ -331,12 +357,13 @@ class VisionPerception:
         return u, v, hit[0] in (-1, self._world.goal_id), radius
 
 
-def _window(frame: Frame, predicted: tuple[float, float, float]) -> tuple[int, int, int, int]:
+def _window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Window:
     """(top, bottom, left, right) [px] of the window around a predicted blob (u, v, radius)."""
     u, v, radius = predicted
     half = max(24, math.ceil(4.0 * radius))
-    height, width = frame.rgb.shape[:2]
-    top, left = max(0, int(v) - half), max(0, int(u) - half)
+    height, width = intrinsics.height, intrinsics.width
+    top = min(height - 1, max(0, int(v) - half))
+    left = min(width - 1, max(0, int(u) - half))
     return (
         top,
         min(height, max(top + 1, int(v) + half + 1)),

@@ -60,14 +60,30 @@ class Intrinsics:
         return np.array([(u - self.cx) / self.fx, (v - self.cy) / self.fy, 1.0])
 
 
+Window = tuple[int, int, int, int]
+"""A rectangle of the image: (top, bottom, left, right) [px], bottom and right excluded."""
+
+
 @dataclass(frozen=True)
 class Frame:
-    """One rendered camera frame and the camera's pose when it was taken."""
+    """One rendered camera frame, or the part of it inside ``window``, and the camera's pose
+    when it was taken."""
 
-    rgb: np.ndarray  # (H, W, 3) uint8
-    depth: np.ndarray  # (H, W) float32, along the optical axis [m]
+    rgb: np.ndarray  # (h, w, 3) uint8: the window's pixels
+    depth: np.ndarray  # (h, w) float32, along the optical axis [m]
     position: np.ndarray  # optical centre in the world [m]
     rotation: np.ndarray  # world-from-optical rotation (3 × 3)
+    window: Window  # where these pixels lie in the whole image
+
+    @property
+    def whole(self) -> bool:
+        """Whether this is the whole image."""
+        top, left = self.window[0], self.window[2]
+        return top == 0 and left == 0 and self.rgb.shape[:2] == (self.window[1], self.window[3])
+
+    def depth_at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Depth [m] at pixels given in the whole image's coordinates."""
+        return self.depth[rows - self.window[0], cols - self.window[2]]
 
 
 class Camera:
@@ -111,31 +127,66 @@ class Camera:
         link_rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
         return np.array(state[4]), link_rotation @ _LINK_FROM_OPTICAL
 
-    def render(self) -> Frame:
-        """Render RGB and depth from the camera's current pose."""
-        position, rotation = self.pose()
+    def render(
+        self,
+        window: Window | None = None,
+        pose: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Frame:
+        """Render RGB and depth from the camera's pose (now, unless given), of the whole
+        image or of ``window`` only.
+
+        A window is rendered through an off-centre frustum cut from the whole image's, at the
+        same pixel pitch: TinyRenderer gives the pixels the whole image has there (tested; a
+        rare pixel differs by one level in its shading), at a cost that falls with their
+        number.
+        """
+        position, rotation = pose or self.pose()
         forward, up = rotation[:, 2], -rotation[:, 1]
+        client = self._world.client
         view = pb.computeViewMatrix(
-            position.tolist(),
-            (position + forward).tolist(),
-            up.tolist(),
-            physicsClientId=self._world.client,
+            position.tolist(), (position + forward).tolist(), up.tolist(), physicsClientId=client
         )
         c = self.config
+        if window is None:
+            window = (0, c.height, 0, c.width)
+            projection = self._projection
+        else:
+            projection = self._window_projection(window)
+        top, bottom, left, right = window
+        width, height = right - left, bottom - top
         _, _, rgba, depth_buffer, _ = pb.getCameraImage(
-            c.width,
-            c.height,
+            width,
+            height,
             view,
-            self._projection,
+            projection,
             shadow=0,
             renderer=self._renderer,
             flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=client,
+        )
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
+        depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
+        return Frame(rgb, depth, position, rotation, window)
+
+    def _window_projection(self, window: Window) -> tuple[float, ...]:
+        """The projection of the whole image's frustum cut down to ``window``."""
+        top, bottom, left, right = window
+        k, c = self.intrinsics, self.config
+        # The window's edges sit where the whole image's columns ``left`` and ``right`` and rows
+        # ``top`` and ``bottom`` begin, at the same pitch: its pixel j is the whole image's
+        # pixel left + j, whether a renderer samples a pixel's corner (TinyRenderer) or its
+        # centre (OpenGL). Rows count down, OpenGL's y points up.
+        across, down = c.near / k.fx, c.near / k.fy
+        return pb.computeProjectionMatrix(
+            across * (left - 0.5 * k.width),
+            across * (right - 0.5 * k.width),
+            down * (0.5 * k.height - bottom),
+            down * (0.5 * k.height - top),
+            c.near,
+            c.far,
             physicsClientId=self._world.client,
         )
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(c.height, c.width, 4)[:, :, :3]
-        buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(c.height, c.width)
-        depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
-        return Frame(rgb, depth, position, rotation)
 
 
 def load_egl(world: World) -> None:

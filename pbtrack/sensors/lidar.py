@@ -13,6 +13,16 @@ from pbtrack.world.bullet import pb
 
 OPTICAL_HEIGHT = 0.03
 """The scan plane's height above the lidar link's origin [m] (the middle of its housing)."""
+_ray_threads = 0
+
+
+def set_ray_threads(threads: int) -> None:
+    """Threads for ``rayTestBatch`` in this process: 0 (the default) for all cores, 1 where
+    other processes already use them (an evaluation's workers). The returns are the same
+    either way (tested); only the time differs: a 360-ray scan in the corridor scenario costs
+    about 1.0 ms on one thread and 0.7 ms on this project's 2 cores (``benchmarks/lidar.py``)."""
+    global _ray_threads
+    _ray_threads = threads
 
 
 @dataclass(frozen=True)
@@ -61,14 +71,13 @@ class Lidar:
         angles = yaw + self._offsets
         reach = self.config.range
         z += OPTICAL_HEIGHT
-        starts = np.column_stack(
-            [np.full(len(angles), x), np.full(len(angles), y), np.full(len(angles), z)]
-        )
+        starts = np.empty((len(angles), 3))
+        starts[:] = (x, y, z)
         ends = np.column_stack(
             [x + reach * np.cos(angles), y + reach * np.sin(angles), np.full(len(angles), z)]
         )
         results = pb.rayTestBatch(
-            starts.tolist(), ends.tolist(), physicsClientId=self._world.client
+            starts, ends, numThreads=_ray_threads, physicsClientId=self._world.client
         )
         body = np.array([r[0] for r in results], dtype=int)
         fraction = np.array([r[2] for r in results])

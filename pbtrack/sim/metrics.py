@@ -68,7 +68,8 @@ def vision_metrics(
     more than :data:`VISION_MIN_RANGE` away: the LOS estimate's error (RMSE and 95th
     percentile), the LOS-rate error, the range error, and the share of those frames with a
     correct detection. Over all frames: false detections (a blob taken that was not the
-    goal) and the longest time without a detection.
+    goal), the longest time without a detection, and the mean share of the image rendered
+    for detection per frame (``camera.render_window``).
     """
     rows, visible, far, judged, los_error = _judged_frames(trajectory, frames)
     n = len(rows)
@@ -100,6 +101,7 @@ def vision_metrics(
         "frames": n,
         "frames_visible": int(np.sum(visible)),
         "longest_loss_s": float(np.max(gaps)) if len(gaps) else None,
+        "render_fraction": float(np.mean(frames["rendered"][:n])) if n else None,
     }
 
 

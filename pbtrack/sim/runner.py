@@ -141,6 +141,8 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
     vision = (
         VisionPerception(world, scenario, watch) if scenario.perception.mode == "vision" else None
     )
+    if vision is not None:
+        vision.whole_frames = bool(sinks)  # a video shows the whole view
 
     goal = goal_motion.state(0.0)
     first = truth_sensor.observe(cfg_robot.x, cfg_robot.y, 0.0, 0.0, goal)
@@ -187,10 +189,10 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         watch.lap("perception")
         min_clearance = math.inf
         if world.obstacle_ids:
-            clearances = world.obstacle_clearances()
-            min_clearance = min(clearances)
+            min_clearance, overlapping = world.clearance()
             if not dynamic:  # no contact solver runs: touching is overlapping
-                contacts.update({i for i, c in enumerate(clearances) if c <= 0.0})
+                contacts.update(overlapping)
+            watch.lap("evaluation")
 
         searching = vision is not None and (
             estimate is None or vision.time_since_detection(t) > search_after

@@ -10,6 +10,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from types import TracebackType
 
+import numpy as np
+
 from pbtrack.assets import urdf_path
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.world.bullet import pb
@@ -119,6 +121,17 @@ class World:
             )
         obstacles = scenario.obstacles if obstacles is None else obstacles
         self.obstacle_ids = [self._load_obstacle(o) for o in obstacles]
+        # for culling clearance queries: each obstacle's footprint circle, the robot's reach
+        self._obstacle_circles = np.array(
+            [(o.x, o.y, _footprint_radius(o)) for o in obstacles]
+        ).reshape(-1, 3)
+        # a sphere about the base that holds the robot's geometry however it tilts
+        base = np.array(pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)[0])
+        self._robot_reach = 0.0
+        for link in self.links.values():
+            low, high = (np.array(c) for c in pb.getAABB(self.robot_id, link, physicsClientId=cid))
+            farthest = np.maximum(np.abs(low - base), np.abs(high - base))
+            self._robot_reach = max(self._robot_reach, float(np.linalg.norm(farthest)))
 
     def _load_obstacle(self, obstacle: CylinderObstacle | BoxObstacle) -> int:
         if isinstance(obstacle, CylinderObstacle):
@@ -210,15 +223,39 @@ class World:
         }
         return {i for i, body in enumerate(self.obstacle_ids) if body in touching}
 
-    def obstacle_clearances(self) -> list[float]:
-        """Distance from the robot's geometry to each obstacle's surface [m], negative inside.
+    def clearance(self) -> tuple[float, set[int]]:
+        """Distance from the robot's geometry to the nearest obstacle's surface [m], negative
+        inside (``inf`` when none is within :data:`CLEARANCE_HORIZON`), and the indices of
+        the obstacles at zero distance or less.
 
-        Obstacles farther than :data:`CLEARANCE_HORIZON` read as ``inf``.
+        PyBullet is asked only about obstacles that could be the nearest or touching: in
+        order of a lower bound (centre distance less the obstacle's footprint radius and the
+        robot's reach), until the bound passes the nearest distance found.
         """
-        distances = []
-        for obstacle_id in self.obstacle_ids:
+        if not self.obstacle_ids:
+            return math.inf, set()
+        x, y = pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=self.client)[0][:2]
+        circles = self._obstacle_circles
+        bounds = np.hypot(circles[:, 0] - x, circles[:, 1] - y) - circles[:, 2] - self._robot_reach
+        nearest, touching = math.inf, set()
+        for index in np.argsort(bounds, kind="stable"):
+            if bounds[index] > max(nearest, 0.0) or bounds[index] > CLEARANCE_HORIZON:
+                break
             points = pb.getClosestPoints(
-                self.robot_id, obstacle_id, CLEARANCE_HORIZON, physicsClientId=self.client
+                self.robot_id,
+                self.obstacle_ids[index],
+                CLEARANCE_HORIZON,
+                physicsClientId=self.client,
             )
-            distances.append(min((p[8] for p in points), default=math.inf))
-        return distances
+            distance = min((p[8] for p in points), default=math.inf)
+            nearest = min(nearest, distance)
+            if distance <= 0.0:
+                touching.add(int(index))
+        return nearest, touching
+
+
+def _footprint_radius(obstacle: CylinderObstacle | BoxObstacle) -> float:
+    """Radius of the circle about an obstacle's centre that holds its footprint [m]."""
+    if isinstance(obstacle, CylinderObstacle):
+        return obstacle.radius
+    return math.hypot(obstacle.size[0], obstacle.size[1]) / 2

@@ -11,5 +11,6 @@ guidance: {law: pn, N: 3.0, c: 0.0}
 # The whole image is searched in every frame (no detection window around the predicted
 # blob), so that the box competes with the goal wherever both are in view.
 perception: {mode: vision, detection_window: false}
+camera: {render_window: false}
 obstacles:
   - {type: box, x: 21.0, y: 3.0, size: [1.2, 1.2, 1.2], color: [1.0, 0.25, 0.0]}

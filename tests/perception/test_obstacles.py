@@ -18,7 +18,7 @@ from pbtrack.perception.obstacles import (
     view_of,
     without_goal,
 )
-from pbtrack.sensors.lidar import Lidar
+from pbtrack.sensors.lidar import Lidar, set_ray_threads
 
 CYLINDER = {"type": "cylinder", "x": 5.0, "y": 0.0, "radius": 0.5, "height": 1.5}
 
@@ -51,6 +51,20 @@ def test_lidar_ranges_to_a_cylinder_match_the_geometry_within_the_noise(world):
         expected = along - math.sqrt(along**2 - (to_centre @ to_centre - 0.25))
         assert measured == pytest.approx(expected, abs=4 * 0.01)
     assert np.all(scan.ranges[~hits] == 8.0)
+
+
+def test_lidar_returns_do_not_depend_on_the_ray_threads(world):
+    try:
+        scans = []
+        for threads in (1, 0, 2):
+            set_ray_threads(threads)
+            scans.append(_lidar_scan(world, noise=0.0, rays=1080))
+    finally:
+        set_ray_threads(0)
+    assert scans[0].hit.sum() > 20
+    for other in scans[1:]:
+        assert np.array_equal(other.ranges, scans[0].ranges)
+        assert np.array_equal(other.body, scans[0].body)
 
 
 def test_a_cylinder_at_5_m_is_fitted_within_5_cm(world):
