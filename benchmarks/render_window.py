@@ -5,7 +5,8 @@ It runs the suite ``benchmarks/suites/render_window.yaml`` with ``pbtrack eval``
 finishes it, when ``--out`` already holds part of it), then prints, per block, off and on:
 episodes caught, capture time, LOS RMSE, detection rate, false detections, collisions,
 the smallest clearance, the share of the image rendered, and the realtime factor. The same
-seeds run in both, so the columns compare run for run. Writes ``render_window.json``.
+seeds run in both, so the columns compare run for run. Writes the table's figures to
+``render_window.json`` in ``--out``.
 """
 
 from __future__ import annotations
@@ -83,7 +84,7 @@ def main() -> None:
             f"{_cell(r['render_fraction_median'], 3)} | {_cell(r['realtime_factor_median'], 1)} | "
             f"{r['wall_time_s_sum']:.0f} |"
         )
-    write_json(Path("render_window.json"), rows)
+    write_json(args.out / "render_window.json", rows)
 
 
 if __name__ == "__main__":
