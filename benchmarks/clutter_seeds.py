@@ -13,6 +13,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 from pbtrack.config.load import load_scenario
+from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.runner import run_scenario
 
 KEYS = (
@@ -33,6 +34,7 @@ KEYS = (
 
 
 def one(seed: int) -> dict:
+    set_ray_threads(1)  # the pool's workers use the cores already
     scenario = load_scenario(
         "clutter_random",
         {"seed": seed, "robot.actuation": "dynamic", "perception.mode": "vision"},
