@@ -11,8 +11,10 @@ import argparse
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 from pbtrack.config.load import load_scenario
+from pbtrack.output.files import atomic_open
 from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.runner import run_scenario
 
@@ -70,7 +72,7 @@ def main() -> None:
         f"{len(collided)} with a collision, in {time.perf_counter() - start:.0f} s "
         f"with {args.workers} workers"
     )
-    with open(args.out, "w", encoding="utf-8") as f:
+    with atomic_open(Path(args.out)) as f:
         json.dump(rows, f, indent=1)
 
 

@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from pbtrack.output.files import write_json
+
 HERE = Path(__file__).resolve().parent
 SUITE = HERE / "suites" / "scaling.yaml"
 
@@ -115,7 +117,7 @@ def main() -> None:
         f"memory: {len(samples)} episodes in one worker: RSS {warm:.0f} MB after the 10th, "
         f"{last:.0f} MB after the last (growth {last - warm:+.1f} MB; peak {max(samples):.0f} MB)"
     )
-    Path(args.out).write_text(json.dumps(report, indent=1))
+    write_json(Path(args.out), report)
 
 
 if __name__ == "__main__":
