@@ -1,6 +1,8 @@
 """The speed harness: each configuration's run against PyBullet's own floor.
 
-Run: ``python benchmarks/run.py [--repeats 5] [--out bench.json]``. Not part of the tests.
+Run: ``python benchmarks/run.py [--repeats 5] [--out bench.json] [--only TEXT]``, or
+``python benchmarks/run.py --profile TEXT`` for a cProfile of the matching configurations.
+Not part of the tests.
 
 For each configuration it runs the episode, recording every ``getCameraImage``,
 ``rayTestBatch`` and ``stepSimulation`` call the run makes on its world (arguments
@@ -18,6 +20,8 @@ their run's wall time over the floor of the same configuration with whole images
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
 import statistics
 import time
 from collections.abc import Callable
@@ -123,12 +127,36 @@ def measure(world: World, name: str, overrides: dict[str, Any]) -> dict[str, Any
     }
 
 
+def profile(label_part: str, rows: int) -> None:
+    """Profile one run of each matching configuration with cProfile, after a warm-up run."""
+    with World() as world:
+        for label, name, overrides in CONFIGURATIONS:
+            if label_part not in label:
+                continue
+            scenario = load_scenario(name, overrides)
+            run_scenario(scenario, world)
+            profiler = cProfile.Profile()
+            profiler.enable()
+            run_scenario(scenario, world)
+            profiler.disable()
+            print(f"## {label}: the {rows} costliest functions by own time")
+            pstats.Stats(profiler).sort_stats("tottime").print_stats(rows)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--out", default="bench.json")
     parser.add_argument("--only", help="run only configurations whose label contains this")
+    parser.add_argument(
+        "--profile",
+        metavar="TEXT",
+        help="instead, profile the configurations whose label contains this (cProfile)",
+    )
     args = parser.parse_args()
+    if args.profile:
+        profile(args.profile, 30)
+        return
     results: dict[str, Any] = {}
     print(
         "| configuration | realtime factor | run [s] | floor [s] | run / floor | "
