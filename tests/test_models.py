@@ -4,6 +4,7 @@ import pybullet as pb
 import pytest
 
 from pbtrack.assets import urdf_dir, urdf_path
+from pbtrack.config.load import validate_scenario
 
 ALL_MODELS = sorted(p.relative_to(urdf_dir()).as_posix() for p in urdf_dir().rglob("*.urdf"))
 
@@ -73,3 +74,27 @@ def test_husky_has_huskys_dimensions(client):
     pan = pb.getJointInfo(body, joints["camera_pan_joint"], physicsClientId=client)
     assert pan[2] == pb.JOINT_REVOLUTE and pan[13] == pytest.approx((0.0, 0.0, 1.0))
     assert pan[8] > pan[9]  # no limits: a continuous joint
+
+
+def test_obstacle_models_take_each_builds_sizes(world):
+    # The obstacle models are rewritten under the same file names at every build: a cached
+    # file would give the first build's sizes to every later one.
+    for radius, box in ((0.3, (0.4, 1.0, 0.8)), (0.7, (1.6, 0.2, 1.2)), (0.3, (0.4, 1.0, 0.8))):
+        scenario = validate_scenario(
+            {
+                "obstacles": [
+                    {"type": "cylinder", "x": 5.0, "y": 0.0, "radius": radius, "height": 1.5},
+                    {"type": "box", "x": -5.0, "y": 0.0, "size": list(box)},
+                ],
+                "goal": {"x": 0.0, "y": 10.0},
+            },
+            "test",
+        )
+        world.build(scenario)
+        cylinder, block = (
+            pb.getAABB(body, -1, physicsClientId=world.client) for body in world.obstacle_ids
+        )
+        assert cylinder[1][0] - cylinder[0][0] == pytest.approx(2 * radius, abs=0.01)
+        assert cylinder[1][2] - cylinder[0][2] == pytest.approx(1.5, abs=0.01)
+        for axis in range(3):
+            assert block[1][axis] - block[0][axis] == pytest.approx(box[axis], abs=0.01)
