@@ -251,8 +251,9 @@ class VisionPerception:
         predicted: tuple[float, float, float] | None,
         window: Window | None,
     ) -> list[Detection]:
-        """Blobs in the whole frame, or in ``window`` (top, bottom, left, right) [px] of it,
-        in the whole image's pixel coordinates."""
+        """Blobs in the whole frame (``window`` None: only whole frames are searched so), or
+        in ``window`` (top, bottom, left, right) [px] of the frame, in the whole image's pixel
+        coordinates."""
         top, bottom, left, right = window or frame.window
         rows = slice(top - frame.window[0], bottom - frame.window[0])
         cols = slice(left - frame.window[2], right - frame.window[2])
@@ -265,15 +266,14 @@ class VisionPerception:
             frame.depth[rows, cols],
             self.camera.intrinsics.fx * self._scenario.goal.radius,
         )
-        if window is None and frame.whole:
+        if window is None:  # a whole frame: its coordinates are the whole image's
             return found
         # a blob cut by the window's edge may be bigger than it looks: look at the whole image
-        if window is not None:
-            height, width = bottom - top, right - left
-            for d in found:
-                x, y, w, h = d.bbox
-                if x == 0 or y == 0 or x + w == width or y + h == height:
-                    return []
+        height, width = bottom - top, right - left
+        for d in found:
+            x, y, w, h = d.bbox
+            if x == 0 or y == 0 or x + w == width or y + h == height:
+                return []
         shifted = []
         for d in found:
             in_rows, in_cols = d.rows + top, d.cols + left

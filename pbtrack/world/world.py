@@ -169,7 +169,7 @@ class World:
 
         One file per slot, rewritten at each build: a file per size, as random fields draw
         them, made this process's memory grow without bound (pathlib's interned names and
-        PyBullet's file cache; measured: 2.9 MB over 190 episodes, 0.1 MB now).
+        PyBullet's file cache; measured: 18 MB over 1000 episodes, flat now).
         """
         tree = self._model_templates.get(name)
         if tree is None:
