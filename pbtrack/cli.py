@@ -15,6 +15,8 @@ EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
+log = logging.getLogger("pbtrack")
+
 
 def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -22,21 +24,72 @@ def _build_parser() -> argparse.ArgumentParser:
         description="A PyBullet robot chases a moving goal by proportional navigation.",
     )
     parser.add_argument("--version", action="version", version=f"pbtrack {__version__}")
-    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="log what is done, step by step, and show the traceback of an internal error",
+    )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    run = commands.add_parser("run", help="run one scenario and write its outputs")
+    run = _command(
+        commands,
+        "run",
+        "run one scenario and write its outputs",
+        "Run one scenario to its end (capture, timeout, escape or loss) and write its output "
+        "folder: scenario.yaml, trajectory.csv, path.png, metrics.json (and frames.csv, "
+        "los.png in vision mode). The folder appears, under its name, only when complete.",
+    )
     run.add_argument("scenario", help="a scenario file, or a bundled name (`pbtrack scenarios`)")
-    run.add_argument("--out", type=Path, help="output folder (default: runs/NAME-TIMESTAMP)")
+    run.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, new or empty (default: runs/NAME-TIMESTAMP, numbered when taken)",
+    )
     run.add_argument("--seed", type=int, help="replace the scenario's seed")
     _add_set(run)
     run.add_argument("--video", action="store_true", help="write camera.mp4 and topdown.mp4")
     run.add_argument("--frames", action="store_true", help="write frames/NNNNNN.png")
 
-    commands.add_parser("scenarios", help="list the bundled scenarios")
+    _command(
+        commands,
+        "scenarios",
+        "list the bundled scenarios",
+        "List the bundled scenarios, one line each: the name `pbtrack run` takes, and what it is.",
+    )
 
-    paper = commands.add_parser("paper", help="reproduce the paper's experiments")
-    paper.add_argument("--out", type=Path, default=Path("runs/paper"), help="output folder")
+    validate = _command(
+        commands,
+        "validate",
+        "check a scenario or a suite without running it",
+        "Check a scenario file (or a suite: a file with `blocks`) and its overrides exactly as "
+        "`pbtrack run` or `pbtrack eval` would, without running anything. Exit 0 and one "
+        "line when it is valid, 2 and the problem otherwise.",
+    )
+    validate.add_argument("file", help="a scenario or suite file, or a bundled name")
+    _add_set(validate)
+
+    _command(
+        commands,
+        "schema",
+        "print the scenario JSON Schema",
+        "Print the JSON Schema of a scenario file, for editors that complete and check YAML "
+        "(e.g. `pbtrack schema > pbtrack.schema.json`, then "
+        "`# yaml-language-server: $schema=pbtrack.schema.json` at the top of a scenario).",
+    )
+
+    paper = _command(
+        commands,
+        "paper",
+        "reproduce the paper's experiments",
+        "Run the paper's experiments (Ex. 1-6), every variant of each, and write one folder "
+        "per run, one figure per experiment, paper.md and paper.json.",
+    )
+    paper.add_argument(
+        "--out",
+        type=Path,
+        help="output folder, new or empty (default: runs/paper-TIMESTAMP)",
+    )
     paper.add_argument(
         "--experiment",
         dest="experiments",
@@ -46,8 +99,13 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     _add_set(paper)
 
-    evaluate = commands.add_parser(
-        "eval", help="run a suite of episodes (scenario × factors × seeds) and summarise it"
+    evaluate = _command(
+        commands,
+        "eval",
+        "run a suite of episodes (scenario × factors × seeds) and summarise it",
+        "Run every episode of a suite on worker processes (or Ray), append each result to "
+        "results.jsonl the moment it finishes, and write summary.md, summary.csv and plots. "
+        "One `pbtrack eval` at a time writes to a folder; --resume finishes an interrupted one.",
     )
     evaluate.add_argument("suite", help="a suite file, or a bundled name (`pbtrack suites`)")
     evaluate.add_argument("--out", type=Path, help="output folder (default: runs/eval/SUITE)")
@@ -65,11 +123,28 @@ def _build_parser() -> argparse.ArgumentParser:
         "--retry-failed", action="store_true", help="with --resume, run failed episodes again"
     )
 
-    report = commands.add_parser("report", help="rebuild a suite's reports from results.jsonl")
+    report = _command(
+        commands,
+        "report",
+        "rebuild a suite's reports from results.jsonl",
+        "Rebuild summary.md, summary.csv and the plots of a `pbtrack eval` folder from its "
+        "results.jsonl.",
+    )
     report.add_argument("folder", type=Path, help="the folder that `pbtrack eval` wrote")
 
-    commands.add_parser("suites", help="list the bundled evaluation suites")
+    _command(
+        commands,
+        "suites",
+        "list the bundled evaluation suites",
+        "List the bundled evaluation suites with their episode counts.",
+    )
     return parser
+
+
+def _command(
+    commands: argparse._SubParsersAction, name: str, summary: str, description: str
+) -> argparse.ArgumentParser:
+    return commands.add_parser(name, help=summary, description=description)
 
 
 def _cpus() -> int:
@@ -89,6 +164,9 @@ def _add_set(parser: argparse.ArgumentParser) -> None:
     )
 
 
+EXIT_ENVIRONMENT = 1
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     logging.basicConfig(
@@ -97,44 +175,51 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     from pbtrack.errors import MissingExtraError, NotYetAvailableError, ScenarioError
 
+    commands = {
+        "run": _cmd_run,
+        "scenarios": _cmd_scenarios,
+        "validate": _cmd_validate,
+        "schema": _cmd_schema,
+        "paper": _cmd_paper,
+        "eval": lambda a: _cmd_eval(a, argv),
+        "report": _cmd_report,
+        "suites": _cmd_suites,
+    }
     try:
-        if args.command == "run":
-            return _cmd_run(args)
-        if args.command == "scenarios":
-            return _cmd_scenarios()
-        if args.command == "paper":
-            return _cmd_paper(args)
-        if args.command == "eval":
-            return _cmd_eval(args, argv)
-        if args.command == "report":
-            return _cmd_report(args)
-        if args.command == "suites":
-            return _cmd_suites()
+        return commands[args.command](args)
     except (ScenarioError, NotYetAvailableError, MissingExtraError) as exc:
-        print(f"pbtrack: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return _fail(str(exc), EXIT_BAD_INPUT)
+    except RecursionError:
+        return _fail("the input is nested too deeply to be read", EXIT_BAD_INPUT)
     except KeyboardInterrupt:
-        print("pbtrack: interrupted; files already written are complete", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _fail("interrupted; nothing half-written was left", EXIT_INTERRUPTED)
     except BrokenPipeError:  # the output was piped into something that stopped reading
         sys.stderr.close()
         return EXIT_OK
-    raise AssertionError(args.command)  # pragma: no cover (argparse requires a command)
+    except OSError as exc:  # the environment failed: disk full, permission denied, …
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(f"{where}{exc.strerror or exc}", EXIT_ENVIRONMENT)
+    except MemoryError:
+        return _fail("out of memory", EXIT_ENVIRONMENT)
+    except Exception as exc:  # a defect of pbtrack's: one line, the traceback with -v
+        if args.verbose:
+            raise
+        return _fail(
+            f"internal error: {type(exc).__name__}: {exc} (run with -v for the traceback, "
+            "and please report it)",
+            EXIT_ENVIRONMENT,
+        )
 
 
-def _default_out(name: str) -> Path:
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    base = Path("runs") / f"{name.replace('/', '_')}-{stamp}"
-    out, n = base, 1
-    while out.exists():
-        n += 1
-        out = base.with_name(f"{base.name}-{n}")
-    return out
+def _fail(message: str, status: int) -> int:
+    print(f"pbtrack: {' '.join(message.split())}", file=sys.stderr)
+    return status
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from pbtrack.config.load import load_scenario
     from pbtrack.errors import ScenarioError
+    from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.output.run_dir import write_run
     from pbtrack.output.video import Recording
     from pbtrack.sim.runner import goal_path, run_scenario
@@ -147,10 +232,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
             "--video and --frames record the onboard camera: they need 'vision' "
             "(add --set perception.mode=vision)",
         )
-    out = args.out or _default_out(scenario.name)
-    with Recording(out, scenario, goal_path(scenario), args.video, args.frames) as recording:
-        result = run_scenario(scenario, sinks=[recording] if args.video or args.frames else ())
-    write_run(out, result)
+    out = args.out if args.out is not None else default_folder(scenario.name)
+    log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
+    with StagedFolder(out, numbered=args.out is None) as folder:
+        staging = folder.staging
+        with Recording(
+            staging, scenario, goal_path(scenario), args.video, args.frames
+        ) as recording:
+            result = run_scenario(scenario, sinks=[recording] if args.video or args.frames else ())
+        write_run(staging, result)
     m = result.metrics
     if m["captured"]:
         outcome = f"caught the goal at t = {m['capture_time']:.2f} s"
@@ -162,12 +252,47 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(
         f"{scenario.name}: {outcome}; path {m['path_length']:.1f} m, final LOS "
         f"{m['final_los_deg']:.2f}°, {m['realtime_factor']:.3g}× real time\n"
-        f"outputs in {out}"
+        f"outputs in {folder.path}"
     )
     return EXIT_OK
 
 
-def _cmd_scenarios() -> int:
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from pbtrack.config.load import load_scenario, read_scenario_mapping, resolve_scenario_path
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.suite import bundled_suites, load_suite
+
+    name = args.file
+    suites = bundled_suites()
+    if not Path(name).is_file() and name.removesuffix(".yaml") in suites:
+        path = suites[name.removesuffix(".yaml")]
+    else:
+        path = resolve_scenario_path(name)
+    if "blocks" not in read_scenario_mapping(path):
+        scenario = load_scenario(name, args.overrides)
+        print(
+            f"{scenario.name}: a valid scenario ({scenario.perception.mode}, "
+            f"{scenario.robot.actuation}, {scenario.world.duration:g} s, seed {scenario.seed})"
+        )
+        return EXIT_OK
+    if args.overrides:
+        raise ScenarioError(name, None, "--set applies to scenarios; a suite has its own `set`")
+    suite = load_suite(str(path))
+    blocks = len({e.block for e in suite.episodes})
+    print(f"{suite.name}: a valid suite, {len(suite.episodes)} episodes in {blocks} block(s)")
+    return EXIT_OK
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    import json
+
+    from pbtrack.config.reference import json_schema
+
+    print(json.dumps(json_schema(), indent=2, ensure_ascii=False))
+    return EXIT_OK
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
     from pbtrack.assets import bundled_scenarios
     from pbtrack.config.load import load_scenario
 
@@ -183,23 +308,30 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from pbtrack.config.load import load_scenario, parse_override
+    from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.paper import EXPERIMENTS, experiment_runs, run_paper
 
     overrides = dict(parse_override(text) for text in args.overrides)
     names = args.experiments or [name for name, _ in EXPERIMENTS]
     total = sum(len(experiment_runs(load_scenario(name, overrides))) for name in names)
     started = time.perf_counter()
-    with tqdm(total=total, unit="run", disable=not sys.stderr.isatty()) as bar:
+    out = args.out if args.out is not None else default_folder("paper")
+    with (
+        StagedFolder(out, numbered=args.out is None) as folder,
+        tqdm(total=total, unit="run", disable=not sys.stderr.isatty()) as bar,
+    ):
 
         def progress(experiment: str, label: str) -> None:
             bar.set_postfix_str(f"{Path(experiment).name} {label}")
             bar.update()
+            log.info("%s: %s done", experiment, label)
 
-        rows = run_paper(args.out, overrides, names, on_run=progress)
+        rows = run_paper(folder.staging, overrides, names, on_run=progress)
+    assert folder.path is not None
     caught = sum(r.captured for r in rows)
     print(
         f"{len(rows)} runs, {caught} caught, in {time.perf_counter() - started:.1f} s\n"
-        f"report: {args.out / 'paper.md'}"
+        f"report: {folder.path / 'paper.md'}"
     )
     return EXIT_OK
 
@@ -255,11 +387,9 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    import json
-
     from pbtrack.errors import ScenarioError
     from pbtrack.eval.report import write_reports
-    from pbtrack.eval.results import ResultsLog
+    from pbtrack.eval.results import ResultsLog, read_manifest
 
     results = ResultsLog(args.folder / "results.jsonl")
     if not results.path.is_file():
@@ -268,16 +398,20 @@ def _cmd_report(args: argparse.Namespace) -> int:
         )
     records = results.read()
     manifest = args.folder / "suite.json"
-    meta = json.loads(manifest.read_text(encoding="utf-8")) if manifest.is_file() else {}
+    meta = read_manifest(manifest) if manifest.exists() else {}
     title = f"Suite `{meta['suite']}`" if "suite" in meta else "Evaluation"
     written = write_reports(
-        args.folder, records, title, meta.get("description", ""), meta.get("command", "")
+        args.folder,
+        records,
+        title,
+        str(meta.get("description", "")),
+        str(meta.get("command", "")),
     )
     print(f"{len(records)} episodes; wrote " + ", ".join(p.name for p in written))
     return EXIT_OK
 
 
-def _cmd_suites() -> int:
+def _cmd_suites(args: argparse.Namespace) -> int:
     from pbtrack.eval.suite import bundled_suites, load_suite
 
     for name in bundled_suites():

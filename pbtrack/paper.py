@@ -118,8 +118,21 @@ def check_run(
     )
 
 
-def _slug(label: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", label).strip("_") or "run"
+_SPELLED = {"π": "pi", "−": "-", "–": "-", "/": "_over_", "*": "x"}
+"""Characters of variant labels spelled out in folder names, so that "c = π/4" and
+"c = −π/4", or "N = 2" and "N/2", get folders of their own."""
+
+
+def _slug(label: str, taken: set[str]) -> str:
+    """A folder name for ``label``, unlike every name in ``taken`` (then added to it)."""
+    spelled = "".join(_SPELLED.get(ch, ch) for ch in label)
+    base = re.sub(r"[^A-Za-z0-9.+-]+", "_", spelled).strip("_.")[:80] or "run"
+    slug, n = base, 1
+    while slug in taken:
+        n += 1
+        slug = f"{base}-{n}"
+    taken.add(slug)
+    return slug
 
 
 def run_paper(
@@ -148,6 +161,7 @@ def run_paper(
             runs: list[tuple[str, dict[str, Any]]] = []
             obstacles: dict[object, None] = {}  # every run's obstacles, in order, once
             exp_rows: list[RunRow] = []
+            folders: set[str] = set()
             for label, variant in experiment_runs(base):
                 try:
                     scenario = load_scenario(name, {**variant, **overrides})
@@ -156,7 +170,7 @@ def run_paper(
                         exc.source, exc.key, f"{exc.problem} (in variant {label!r})"
                     ) from None
                 result = run_scenario(scenario, world)
-                folder = out_dir / Path(name).name / _slug(label)
+                folder = out_dir / Path(name).name / _slug(label, folders)
                 write_run(folder, result)
                 reference = None
                 if compare:

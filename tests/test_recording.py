@@ -1,7 +1,9 @@
 """--video and --frames: MP4s that read back with the expected frame count and size."""
 
+import csv
 import json
 
+import cv2
 import imageio_ffmpeg
 import numpy as np
 from conftest import run_cli
@@ -69,3 +71,30 @@ def test_egl_renderer_sees_the_goal_or_says_why_not(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["detection_rate"] >= 0.98
     assert metrics["los_rmse_deg"] <= 0.5
+
+
+def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):
+    """The headline run: near its end the goal is large and off-centre, and the detection
+    window touches the image's edges (at frame 412 it covers 319 of the 320 columns). Each
+    frame of the video and each PNG must still be the whole 320 × 240 view, and the video's
+    frames must be the PNGs' (a frame of another size would shear every later one)."""
+    out = tmp_path / "run"
+    done = run_cli("run", "chase_vision", "--video", "--frames", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    rows = np.genfromtxt(out / "frames.csv", delimiter=",", names=True)
+    assert np.any((rows["rendered"] > 0.5) & (rows["rendered"] < 1.0))  # edge-wide windows
+    pngs = sorted((out / "frames").glob("*.png"))
+    assert len(pngs) == len(rows)
+    reader = imageio_ffmpeg.read_frames(str(out / "camera.mp4"))
+    assert tuple(next(reader)["size"]) == (320, 240)
+    decoded = [np.frombuffer(f, np.uint8).reshape(240, 320, 3) for f in reader]
+    assert len(decoded) == len(pngs)
+    for png, frame in zip(pngs, decoded, strict=True):
+        image = cv2.cvtColor(cv2.imread(str(png)), cv2.COLOR_BGR2RGB)
+        assert image.shape == (240, 320, 3), png.name
+        assert np.abs(image.astype(int) - frame).mean() < 8.0, png.name  # H.264's loss only
+    # `detected` is 1 or 0 on the camera's frames and empty between them
+    with (out / "trajectory.csv").open() as f:
+        detected = [row["detected"] for row in csv.DictReader(f)]
+    assert sum(value != "nan" for value in detected) == len(rows)
+    assert set(detected) <= {"0.0", "1.0", "nan"}

@@ -7,67 +7,108 @@ episode is its scenario, overrides and seed, and runs the same anywhere.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import ctypes.util
 import logging
 import multiprocessing
+import os
 import signal
+import socket
+import threading
+import time
 from collections import Counter, deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from pbtrack.errors import MissingExtraError
+from pbtrack.errors import MissingExtraError, ScenarioError
 from pbtrack.eval.episode import run_episode
 
 log = logging.getLogger(__name__)
 
 OnRecord = Callable[[dict[str, Any]], None]
-DIED = "the worker process died while running this episode (twice)"
+DIED = "the worker process died while running this episode, alone, twice"
+PARENT_POLL = 0.5
+"""How often a worker looks whether its parent still lives [s]."""
 
 
 def failed_record(spec: dict[str, Any], error: str) -> dict[str, Any]:
     return {**spec, "status": "failed", "error": error, "timing": {}}
 
 
-def _worker_init() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+def _worker_init(parent: int) -> None:
+    """Ignore Ctrl-C (the parent's to handle) and end when the parent dies.
+
+    A parent killed with SIGKILL cannot stop its workers; each worker watches instead, with
+    the kernel's parent-death signal where there is one (Linux) and a thread that polls its
+    parent's id everywhere.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(Exception):
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:  # the parent died before the signal was asked for
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="pbtrack-parent-watch", daemon=True).start()
 
 
-def run_local(specs: Sequence[dict[str, Any]], workers: int, on_record: OnRecord) -> None:
-    """Run ``specs`` on ``workers`` processes (each keeps one PyBullet world).
+def run_local(
+    specs: Sequence[dict[str, Any]],
+    workers: int,
+    on_record: OnRecord,
+    task: Callable[[dict[str, Any]], dict[str, Any]] = run_episode,
+) -> None:
+    """Run ``specs`` on ``workers`` processes (each keeps one PyBullet world); ``task``
+    turns a spec into its record (an importable function: the workers are spawned).
 
-    A worker that dies (killed, out of memory) breaks the pool: a new pool takes over, and
-    the episodes that were in flight run again; one in flight at two such deaths is
-    recorded as failed. Ctrl-C stops the workers at once; finished episodes are already
-    recorded.
+    A worker that dies (killed, out of memory) breaks the pool, and which of the episodes
+    in flight killed it cannot be told: a new pool takes over, and those episodes run again
+    one at a time, each alone in a pool of one, so that a death is the episode's own. One
+    that dies alone twice is recorded as failed; the others are not charged. Ctrl-C stops
+    the workers at once; finished episodes are already recorded.
     """
     context = multiprocessing.get_context("spawn")  # no forked PyBullet or thread state
     todo = deque(specs)
+    suspects: deque[dict[str, Any]] = deque()
     deaths: Counter[str] = Counter()
-    while todo:
-        pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_worker_init)
+    while todo or suspects:
+        alone = bool(suspects)
+        queue = suspects if alone else todo
+        size = 1 if alone else workers
+        pool = ProcessPoolExecutor(
+            size, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
+        )
         running: dict[Future[dict[str, Any]], dict[str, Any]] = {}
         try:
-            while todo or running:
-                while todo and len(running) < 2 * workers:
-                    spec = todo.popleft()
-                    running[pool.submit(run_episode, spec)] = spec
+            while queue or running:
+                while queue and len(running) < 2 * size and not (alone and running):
+                    spec = queue.popleft()
+                    running[pool.submit(task, spec)] = spec
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
                 for future in finished:
                     record = future.result()  # raises BrokenProcessPool if a worker died
                     del running[future]
                     on_record(record)
         except BrokenProcessPool:
-            log.warning("a worker process died; %d episodes in flight go again", len(running))
+            log.warning("a worker process died; %d episode(s) in flight go again", len(running))
             for future, spec in running.items():
                 if future.done() and future.exception() is None:
                     on_record(future.result())
                     continue
-                deaths[spec["id"]] += 1
+                if alone:
+                    deaths[spec["id"]] += 1
                 if deaths[spec["id"]] >= 2:
                     on_record(failed_record(spec, DIED))
                 else:
-                    todo.appendleft(spec)
+                    suspects.append(spec)
         finally:
             _stop(pool)
 
@@ -83,6 +124,37 @@ def _stop(pool: ProcessPoolExecutor) -> None:
         process.join(timeout=5.0)
 
 
+RAY_CONNECT_TIMEOUT = 5.0
+"""How long to wait for a Ray cluster's address to answer [s]."""
+
+
+def check_reachable(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
+    """Fail in ``timeout`` seconds, with one line, when nothing listens at a Ray address
+    (``HOST:PORT`` or ``ray://HOST:PORT``; ``auto`` and ``local`` are Ray's to resolve):
+    Ray itself would retry for minutes, with only its own log lines to show."""
+    if address in ("auto", "local"):
+        return
+    target = address.split("://", 1)[-1]
+    host, sep, port_text = target.rpartition(":")
+    if not sep or not port_text.isdigit() or not host:
+        raise ScenarioError("--address", None, f"expected HOST:PORT (got {address!r})")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port_text)), timeout=timeout):
+            pass
+    except (OSError, ValueError) as exc:
+        reason = (
+            "no answer"
+            if isinstance(exc, TimeoutError)
+            else (getattr(exc, "strerror", None) or str(exc))
+        )
+        raise ScenarioError(
+            "--address",
+            None,
+            f"no Ray cluster answers at {address} ({reason} within {timeout:g} s); "
+            "start one with `ray start --head`, or leave --address out for a local Ray",
+        ) from None
+
+
 def run_ray(
     specs: Sequence[dict[str, Any]], workers: int, address: str | None, on_record: OnRecord
 ) -> None:
@@ -94,6 +166,8 @@ def run_ray(
         raise MissingExtraError(
             "--executor ray needs Ray, an optional extra: pip install 'pbtrack[ray]'"
         ) from None
+    if address:
+        check_reachable(address)
     # a running cluster takes its resources as they are; a local Ray gets ``workers`` CPUs
     local = {} if address else {"num_cpus": workers, "include_dashboard": False}
     ray.init(

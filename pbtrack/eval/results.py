@@ -8,12 +8,97 @@ removes it before a resumed suite appends again.
 
 from __future__ import annotations
 
+import fcntl
 import json
+import logging
 import os
 from pathlib import Path
+from types import TracebackType
 from typing import Any
 
+from pbtrack.errors import ScenarioError
 from pbtrack.output.files import write_text
+
+log = logging.getLogger(__name__)
+
+LOCK_NAME = ".lock"
+"""The file in a suite's folder that ``pbtrack eval`` holds locked while it writes there."""
+
+
+class FolderLock:
+    """An exclusive lock on a suite's folder, held by one ``pbtrack eval`` at a time.
+
+    ``flock`` on ``FOLDER/.lock``: the system releases it when the process ends, however it
+    ends, so a killed run never leaves a stale lock behind.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.path = folder / LOCK_NAME
+        self._fd: int | None = None
+
+    def __enter__(self) -> FolderLock:
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 64).decode("ascii", "replace").strip()
+            os.close(fd)
+            raise ScenarioError(
+                str(self.path.parent),
+                None,
+                "another `pbtrack eval` is writing to this folder"
+                + (f" (process {holder})" if holder else "")
+                + "; wait for it, or choose another --out",
+            ) from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self._fd = fd
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing releases the lock
+            self._fd = None
+
+
+def read_manifest(path: Path) -> dict[str, Any]:
+    """A suite folder's ``suite.json``; a clear error if it is missing or damaged."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(
+            str(path.parent),
+            None,
+            "holds no suite.json, so which suite its results belong to is unknown; "
+            "choose another --out",
+        ) from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ScenarioError(str(path), None, f"is damaged ({exc})") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(str(path), None, "is damaged (not a JSON object)")
+    return data
+
+
+_REQUIRED = {"id": str, "block": str, "cell": dict, "status": str}
+
+
+def _check_record(record: Any) -> str | None:
+    """What is wrong with a parsed line of results.jsonl, or None."""
+    if not isinstance(record, dict):
+        return "not a JSON object"
+    for key, kind in _REQUIRED.items():
+        if not isinstance(record.get(key), kind):
+            return f"no {key!r}" if key not in record else f"{key!r} is not a {kind.__name__}"
+    if record["status"] not in ("ok", "failed"):
+        return f"unknown status {record['status']!r}"
+    if record["status"] == "ok" and not isinstance(record.get("metrics"), dict):
+        return "an ok episode without 'metrics'"
+    return None
 
 
 class ResultsLog:
@@ -22,31 +107,45 @@ class ResultsLog:
         self._fd: int | None = None
 
     def read(self) -> list[dict[str, Any]]:
-        """The complete records, in the order written."""
-        return self._parse()[0]
+        """The complete records, in the order written (a cut-short last line left out).
+
+        Raises:
+            ScenarioError: a damaged line anywhere but last, naming its line number.
+        """
+        records, cut = self._parse()
+        if cut:
+            log.warning("%s: left out its last line, cut short", self.path)
+        return records
 
     def _parse(self) -> tuple[list[dict[str, Any]], bool]:
+        """The records, and whether the last line was cut short (by a crash mid-write)."""
         if not self.path.exists():
             return [], False
-        records, damaged = [], False
-        text = self.path.read_text(encoding="utf-8")
-        for line in text.splitlines(keepends=True):
+        lines = self.path.read_bytes().split(b"\n")
+        cut = lines.pop() != b""  # the text after the last newline: a line cut short
+        records = []
+        for number, line in enumerate(lines, 1):
             try:
-                if not line.endswith("\n"):
-                    raise ValueError("cut short")
-                records.append(json.loads(line))
-            except ValueError:
-                damaged = True  # only a last line cut short by a crash can be damaged
-        return records, damaged
+                record: Any = json.loads(line.decode("utf-8"))
+                problem = _check_record(record)
+            except ValueError as exc:  # UnicodeDecodeError and JSONDecodeError among them
+                problem = f"not valid JSON ({exc})"
+            if problem:
+                raise ScenarioError(
+                    f"{self.path}:{number}",
+                    None,
+                    f"a damaged line ({problem}); remove or repair it to go on",
+                )
+            records.append(record)
+        return records, cut
 
     def repair(self) -> int:
-        """Rewrite the file without a damaged last line; the number of lines dropped."""
-        records, damaged = self._parse()
-        if not damaged:
+        """Rewrite the file without a last line cut short; the number of lines dropped."""
+        records, cut = self._parse()
+        if not cut:
             return 0
-        lines = self.path.read_text(encoding="utf-8").splitlines(keepends=True)
         self.rewrite(records)
-        return len(lines) - len(records)
+        return 1
 
     def rewrite(self, records: list[dict[str, Any]]) -> None:
         """Replace the file's contents with ``records``, atomically."""

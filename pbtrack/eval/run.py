@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import logging
 import shutil
 from dataclasses import dataclass
@@ -12,9 +11,9 @@ from typing import Any
 from tqdm import tqdm
 
 from pbtrack.errors import ScenarioError
-from pbtrack.eval.executors import run_local, run_ray
+from pbtrack.eval.executors import check_reachable, run_local, run_ray
 from pbtrack.eval.report import write_reports
-from pbtrack.eval.results import ResultsLog
+from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import Suite, bundled_suites, load_suite
 from pbtrack.output.files import atomic_open, write_json
 
@@ -49,24 +48,48 @@ def evaluate(
             any results, without ``resume``).
     """
     suite = load_suite(suite_name)
+    if executor == "ray" and address:
+        check_reachable(address)
+    if out.exists() and not out.is_dir():
+        raise ScenarioError(str(out), None, "is a file, not a folder; choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    with FolderLock(out):
+        return _evaluate(
+            suite, out, workers, executor, address, resume, retry_failed, progress, command
+        )
+
+
+def _evaluate(
+    suite: Suite,
+    out: Path,
+    workers: int,
+    executor: str,
+    address: str | None,
+    resume: bool,
+    retry_failed: bool,
+    progress: bool,
+    command: str,
+) -> EvalOutcome:
     results = ResultsLog(out / "results.jsonl")
     manifest = out / "suite.json"
-    if results.path.exists() and not resume:
+    held = [p.name for p in out.iterdir() if p.name != LOCK_NAME]
+    if held and not resume:
         raise ScenarioError(
             str(out),
             None,
-            "already holds results.jsonl: add --resume to finish it, or choose another --out",
+            "already exists and is not empty: add --resume to finish the suite it holds, "
+            "or choose another --out",
         )
-    if resume and manifest.exists():
-        previous = json.loads(manifest.read_text(encoding="utf-8"))
+    if resume and held:
+        previous = read_manifest(manifest)
         if previous.get("digest") != suite.digest:
             raise ScenarioError(
                 str(out),
                 None,
-                f"holds results of another definition of the suite ({previous.get('suite')!r}, "
-                f"digest {previous.get('digest')}, now {suite.digest}); choose another --out",
+                f"holds results of another suite or another definition of it "
+                f"({previous.get('suite')!r}, digest {previous.get('digest')}, now "
+                f"{suite.digest}); choose another --out",
             )
-    out.mkdir(parents=True, exist_ok=True)
     write_json(
         manifest,
         {
@@ -82,8 +105,13 @@ def evaluate(
         shutil.copyfileobj(src, f)
     dropped = results.repair()
     if dropped:
-        log.warning("dropped %d line(s) cut short in %s", dropped, results.path)
+        log.warning("dropped a last line cut short in %s", results.path)
     records = results.read()
+    known = {e.id for e in suite.episodes}
+    if strangers := [r["id"] for r in records if r["id"] not in known]:
+        raise ScenarioError(
+            str(results.path), None, f"holds episodes not in this suite ({strangers[0]!r}, …)"
+        )
     if retry_failed and any(r["status"] != "ok" for r in records):
         records = [r for r in records if r["status"] == "ok"]
         results.rewrite(records)

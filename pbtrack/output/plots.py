@@ -116,6 +116,8 @@ def plot_paths(
                 textcoords="offset points",
             )
     first = runs[0][1]
+    if any(np.ptp(r[1]["goal_x"]) + np.ptp(r[1]["goal_y"]) > 1e-6 for r in runs):
+        ax.plot([], [], color="0.3", lw=1.0, ls="--", label="goal path (dashed)")
     ax.plot(
         first["goal_x"][0],
         first["goal_y"][0],

@@ -7,6 +7,7 @@ temporary name and renamed into place only when complete.
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 from pathlib import Path
@@ -30,6 +31,7 @@ class Mp4Writer:
 
     def __init__(self, path: Path, size: tuple[int, int], fps: float) -> None:
         self.path = path
+        self.size = size  # (width, height) [px]
         self.frames = 0
         path.parent.mkdir(parents=True, exist_ok=True)
         self._partial = path.with_name(f".{path.stem}.partial{path.suffix}")
@@ -47,6 +49,10 @@ class Mp4Writer:
         self._writer.send(None)
 
     def write(self, rgb: np.ndarray) -> None:
+        """Append one frame, which must be ``size`` (a frame of another size would shear
+        this one and shift every later one)."""
+        if rgb.shape != (self.size[1], self.size[0], 3):
+            raise ValueError(f"{self.path.name}: a {rgb.shape} frame in a {self.size} video")
         self._writer.send(np.ascontiguousarray(rgb))
         self.frames += 1
 
@@ -210,6 +216,7 @@ class Recording:
         self._camera = self._topdown_video = None
         self._topdown: TopDown | None = None
         self._frames_dir = out_dir / "frames" if frames else None
+        self._view = (scenario.camera.height, scenario.camera.width, 3)
         self._count = 0
         fps = scenario.camera.rate_hz
         self._hfov = scenario.camera.hfov
@@ -239,7 +246,10 @@ class Recording:
         if self._frames_dir is not None:
             final = self._frames_dir / f"{self._count:06d}.png"
             partial = self._frames_dir / f".{self._count:06d}.partial.png"
-            cv2.imwrite(str(partial), cv2.cvtColor(annotated, cv2.COLOR_RGB2BGR))
+            if annotated.shape != self._view:
+                raise ValueError(f"frame {self._count}: {annotated.shape}, not {self._view}")
+            if not cv2.imwrite(str(partial), cv2.cvtColor(annotated, cv2.COLOR_RGB2BGR)):
+                raise OSError(errno.EIO, "could not write the PNG frame", str(partial))
             os.replace(partial, final)
         self._count += 1
 

@@ -14,7 +14,7 @@ import numpy as np
 from pbtrack.config.schema import CameraConfig
 from pbtrack.errors import NotYetAvailableError
 from pbtrack.world import World
-from pbtrack.world.bullet import pb
+from pbtrack.world.bullet import pb, silenced
 
 # Optical frame axes expressed in the camera link's frame: x_opt = −y_link, y_opt = −z_link,
 # z_opt = x_link.
@@ -74,12 +74,13 @@ class Frame:
     position: np.ndarray  # optical centre in the world [m]
     rotation: np.ndarray  # world-from-optical rotation (3 × 3)
     window: Window  # where these pixels lie in the whole image
+    image_size: tuple[int, int]  # the whole image's (height, width) [px]
 
     @property
     def whole(self) -> bool:
-        """Whether this is the whole image."""
-        top, left = self.window[0], self.window[2]
-        return top == 0 and left == 0 and self.rgb.shape[:2] == (self.window[1], self.window[3])
+        """Whether this is the whole image (a window may touch every edge but one)."""
+        height, width = self.image_size
+        return self.window == (0, height, 0, width)
 
     def depth_at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Depth [m] at pixels given in the whole image's coordinates."""
@@ -167,7 +168,7 @@ class Camera:
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
-        return Frame(rgb, depth, position, rotation, window)
+        return Frame(rgb, depth, position, rotation, window, (c.height, c.width))
 
     def _window_projection(self, window: Window) -> tuple[float, ...]:
         """The projection of the whole image's frustum cut down to ``window``."""
@@ -200,11 +201,14 @@ def load_egl(world: World) -> None:
         import pkgutil
 
         egl = pkgutil.get_loader("eglRenderer")
-        plugin = (
-            pb.loadPlugin(egl.get_filename(), "_eglRendererPlugin", physicsClientId=world.client)
-            if egl is not None
-            else pb.loadPlugin("eglRendererPlugin", physicsClientId=world.client)
-        )
+        with silenced():  # the plugin prints its vendor on stdout
+            plugin = (
+                pb.loadPlugin(
+                    egl.get_filename(), "_eglRendererPlugin", physicsClientId=world.client
+                )
+                if egl is not None
+                else pb.loadPlugin("eglRendererPlugin", physicsClientId=world.client)
+            )
     except Exception as exc:  # pragma: no cover (depends on the machine's GPU stack)
         raise NotYetAvailableError(f"camera.renderer: 'egl' could not be loaded ({exc})") from None
     if plugin < 0:

@@ -28,7 +28,7 @@ COLUMNS = (
     "heading_cmd",  # Nσ̂ + c [rad]
     "N",
     "c",  # [rad]
-    "detected",  # 1 when the goal was sensed this tick
+    "detected",  # 1 / 0: the goal was / was not found; empty (NaN) on ticks without a frame
     "min_clearance",  # to the nearest obstacle surface [m]; inf without obstacles
 )
 """The columns of ``trajectory.csv``, in order. SI units, angles in radians."""

@@ -290,7 +290,7 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
             heading_cmd,
             n_now,
             c_now,
-            1.0 if estimate is not None and estimate.detected else 0.0,
+            _detected(estimate, vision is None or tick % vision.frame_every == 0),
             min_clearance,
         )
         if estimate is not None and not searching and estimate.range <= cfg_world.capture_radius:
@@ -340,6 +340,14 @@ def _run(scenario: Scenario, world: World, sinks: Sequence[FrameSink]) -> RunRes
         switches=tuple(avoidance.switches) if avoidance else (),
         engagement=avoidance.first if avoidance else None,
     )
+
+
+def _detected(estimate: LosEstimate | None, sensed: bool) -> float:
+    """``detected`` of a tick: 1 or 0 where the goal was looked for (every tick under the
+    oracle, camera frames under vision), NaN between camera frames."""
+    if not sensed:
+        return math.nan
+    return 1.0 if estimate is not None and estimate.detected else 0.0
 
 
 class ContactCounter:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
+from collections.abc import Iterator
 
 
 def _import_quietly():
@@ -33,3 +35,28 @@ def _import_quietly():
 
 
 pb = _import_quietly()
+
+
+@contextlib.contextmanager
+def silenced() -> Iterator[None]:
+    """Point file descriptors 1 and 2 at /dev/null meanwhile: PyBullet's EGL plugin prints
+    its vendor ("ven = …") and "Destroy EGL OpenGL window." from C code."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    try:
+        fds = [s.fileno() for s in (sys.__stdout__, sys.__stderr__) if s is not None]
+        saved = [os.dup(fd) for fd in fds]
+    except (OSError, ValueError):
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        for fd in fds:
+            os.dup2(devnull, fd)
+        yield
+    finally:
+        for fd, copy in zip(fds, saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import tempfile
@@ -14,7 +15,7 @@ import numpy as np
 
 from pbtrack.assets import urdf_path
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
-from pbtrack.world.bullet import pb
+from pbtrack.world.bullet import pb, silenced
 
 log = logging.getLogger(__name__)
 
@@ -57,7 +58,8 @@ class World:
     # -- lifetime ------------------------------------------------------------------------
     def close(self) -> None:
         if self.client >= 0:
-            pb.disconnect(physicsClientId=self.client)
+            with silenced() if self.memo.get("egl") else contextlib.nullcontext():
+                pb.disconnect(physicsClientId=self.client)
             self.client = -1
         self._tmp.cleanup()
 

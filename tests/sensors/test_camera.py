@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pbtrack.config.load import load_scenario
-from pbtrack.sensors.camera import Camera, load_egl
+from pbtrack.sensors.camera import Camera, Frame, load_egl
 from pbtrack.world import World
 
 WINDOWS = {
@@ -69,3 +69,15 @@ def test_a_window_has_the_whole_images_pixels_egl():
         except Exception as exc:  # no EGL on this machine: the CLI test covers the message
             pytest.skip(f"EGL not available: {exc}")
         _check_windows(camera, exact=False)
+
+
+def test_a_window_at_the_top_left_corner_is_not_the_whole_image():
+    def frame(window):
+        top, bottom, left, right = window
+        pixels = np.zeros((bottom - top, right - left, 3), np.uint8)
+        return Frame(pixels, pixels[..., 0].astype(np.float32), None, None, window, (240, 320))
+
+    assert frame((0, 240, 0, 320)).whole
+    assert not frame((0, 240, 0, 319)).whole  # the headline run's frame 412
+    assert not frame((0, 48, 0, 48)).whole
+    assert not frame((10, 240, 0, 320)).whole

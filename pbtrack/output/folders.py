@@ -1,0 +1,109 @@
+"""Output folders that never overwrite, never mix, and appear only when complete.
+
+A run (or a paper reproduction) writes into a hidden staging folder beside its final one,
+``.NAME.partial-XXXXXXXX``, and renames it to its final name in one step when everything in
+it is written. So a crash or Ctrl-C never leaves a folder under the final name, and two
+runs never write into one folder:
+
+- an explicit ``--out`` must not exist or be an empty folder; it is checked before the run
+  and again by the rename itself (POSIX renames a folder onto an empty one only);
+- a default name (``runs/NAME-TIMESTAMP``) is taken at the end: when another run took it in
+  the meantime, ``-2``, ``-3``, … is added.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import re
+import shutil
+import tempfile
+import time
+from pathlib import Path
+from types import TracebackType
+
+from pbtrack.errors import ScenarioError
+from pbtrack.output.files import umask
+
+_TAKEN = (errno.EEXIST, errno.ENOTEMPTY)
+MAX_NAME = 80
+"""Longest folder name made from a scenario's name [characters]."""
+
+
+def check_free(path: Path) -> None:
+    """Raise a :class:`ScenarioError` unless ``path`` is free for a new output folder: it
+    does not exist, or it is an empty folder (other than the current one)."""
+    if path.is_symlink() or (path.exists() and not path.is_dir()):
+        raise ScenarioError(str(path), None, "is a file, not a folder; choose another --out")
+    if not path.exists():
+        return
+    if path.resolve() == Path.cwd().resolve():
+        raise ScenarioError(
+            str(path) or ".", None, "is the current folder; name a new folder for --out"
+        )
+    if any(path.iterdir()):
+        raise ScenarioError(
+            str(path),
+            None,
+            "already exists and is not empty: a run never overwrites another; choose another --out",
+        )
+
+
+def default_folder(name: str, parent: Path = Path("runs")) -> Path:
+    """``parent/NAME-YYYYmmdd-HHMMSS``, the name made safe as a single folder name."""
+    safe = re.sub(r"[^\w.+-]+", "_", name).strip("._") or "run"
+    return parent / f"{safe[:MAX_NAME]}-{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+class StagedFolder:
+    """A folder written under a hidden name, published under its final name when complete.
+
+    Use as a context manager: write into :attr:`staging`; on a clean exit the folder is
+    renamed to :attr:`final` (or, when ``numbered``, to the first of ``final``, ``final-2``,
+    … that is free) and :attr:`path` says where it went. On an error or Ctrl-C the staging
+    folder is removed: a failed run has no results.
+    """
+
+    def __init__(self, final: Path, *, numbered: bool = False) -> None:
+        if not numbered:
+            check_free(final)
+        self.final = final
+        self.numbered = numbered
+        self.path: Path | None = None
+        final.parent.mkdir(parents=True, exist_ok=True)
+        self.staging = Path(
+            tempfile.mkdtemp(prefix=f".{final.name[:MAX_NAME]}.partial-", dir=final.parent)
+        )
+        os.chmod(self.staging, 0o777 & ~umask())
+
+    def __enter__(self) -> StagedFolder:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is not None:
+            shutil.rmtree(self.staging, ignore_errors=True)
+            return
+        self.path = self._publish()
+
+    def _publish(self) -> Path:
+        for n in range(1, 10_000):
+            target = self.final if n == 1 else self.final.with_name(f"{self.final.name}-{n}")
+            try:
+                os.rename(self.staging, target)
+                return target
+            except OSError as exc:
+                if exc.errno not in _TAKEN and not (exc.errno == errno.ENOTDIR and target.exists()):
+                    raise
+                if not self.numbered:
+                    raise ScenarioError(
+                        str(self.final),
+                        None,
+                        "was taken by another run while this one ran; this run's outputs "
+                        f"are kept in {self.staging}",
+                    ) from None
+        raise ScenarioError(str(self.final), None, "no free numbered name beside it")

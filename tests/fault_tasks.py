@@ -1,0 +1,18 @@
+"""Episode tasks for fault tests, importable by spawned worker processes (tests/ is on their
+path, as it is on the tests')."""
+
+import os
+import signal
+import time
+from pathlib import Path
+
+
+def die_or_finish(spec):
+    """Kill this worker when the spec says so (``die``: always; ``die_once``: the first
+    time, remembered in the file ``mark``); otherwise finish after ``sleep`` seconds."""
+    if spec.get("die") or (spec.get("die_once") and not Path(spec["mark"]).exists()):
+        if spec.get("die_once"):
+            Path(spec["mark"]).write_text("died")
+        os.kill(os.getpid(), signal.SIGKILL)
+    time.sleep(spec.get("sleep", 0.0))
+    return {**spec, "status": "ok", "metrics": {}, "timing": {}}
