@@ -133,6 +133,7 @@ def _evaluate(
         def on_record(record: dict[str, Any]) -> None:
             nonlocal failed
             results.append(record)
+            log.info("episode %s: %s", record["id"], record["status"])
             if record["status"] != "ok":
                 failed += 1
                 bar.set_postfix(failed=failed)

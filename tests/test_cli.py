@@ -1,0 +1,91 @@
+"""The command line around the runs: validate, schema, help pages, -v, Ctrl-C, paper folders."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import run_cli
+
+from pbtrack.cli import main
+
+
+def test_validate_a_scenario_and_a_suite_without_running_them(tmp_path, capsys):
+    assert main(["validate", "chase_vision", "--set", "guidance.N=4"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and "chase_vision: a valid scenario (vision, dynamic" in out
+    assert main(["validate", "smoke"]) == 0
+    assert "smoke: a valid suite, 8 episodes in" in capsys.readouterr().out
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["validate", "chase_vision", "--set", "guidance.N=0.5"], ["guidance.N", "≥ 1"]),
+        (["validate", "nope"], ["nope", "no such file"]),
+        (["validate", "smoke", "--set", "guidance.N=4"], ["--set", "suite"]),
+    ],
+)
+def test_validate_names_the_problem(args, words, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and all(w in err for w in words), err
+
+
+def test_schema_is_json_schema_of_a_scenario(capsys):
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert {"world", "robot", "goal", "guidance", "camera"} <= set(schema["properties"])
+
+
+@pytest.mark.parametrize("command", ["run", "eval", "paper", "validate", "schema", "report"])
+def test_every_subcommand_help_says_what_it_does(command, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main([command, "--help"])
+    assert stop.value.code == 0
+    page = capsys.readouterr().out
+    description = page.split("\n\n")[1]  # after the usage paragraph
+    assert len(description.split()) >= 8, page
+
+
+def test_verbose_logs_what_is_done(tmp_path):
+    done = run_cli("-v", "run", "paper/ex1_stationary", "--out", str(tmp_path / "o"))
+    assert done.returncode == 0, done.stderr
+    assert "running paper/ex1_stationary" in done.stderr
+    quiet = run_cli("run", "paper/ex1_stationary", "--out", str(tmp_path / "q"))
+    assert quiet.stderr == ""
+
+
+def test_ctrl_c_during_a_run_leaves_no_folder(tmp_path):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pbtrack", "run", "chase_vision", "--video", "--frames"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list(tmp_path.glob("runs/.*/frames/*.png")):
+        time.sleep(0.05)
+    assert process.poll() is None, "the run ended before it could be interrupted"
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert err.count("\n") == 1 and "interrupted" in err
+    assert list((tmp_path / "runs").iterdir()) == []
+
+
+def test_paper_reruns_never_replace_or_merge_and_each_variant_has_a_folder(tmp_path):
+    for _ in range(2):
+        done = run_cli("paper", "--experiment", "paper/ex5_circle", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+    made = sorted((tmp_path / "runs").iterdir())
+    assert len(made) == 2 and all(p.name.startswith("paper-") for p in made)
+    for folder in made:
+        variants = sorted(p.name for p in (folder / "ex5_circle").iterdir() if p.is_dir())
+        assert len(variants) == 6, variants  # "c = π/4" and "c = −π/4" apart
+        assert "N_3_c_pi_over_4" in variants and "N_3_c_-pi_over_4" in variants
+        assert (folder / "paper.md").is_file()
