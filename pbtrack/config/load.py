@@ -3,23 +3,51 @@
 from __future__ import annotations
 
 import difflib
+import re
 import types
 import typing
 from collections.abc import Iterable, Mapping
+from copy import deepcopy
 from pathlib import Path
 from typing import Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from pbtrack.assets import bundled_scenarios
-from pbtrack.config.schema import Scenario
+from pbtrack.assets import bundled_scenarios, scenarios_dir
+from pbtrack.config.schema import (
+    NAME_LENGTH,
+    BoxObstacle,
+    CylinderObstacle,
+    KeyedError,
+    Motion,
+    Scenario,
+)
+from pbtrack.config.yaml_text import MAX_BYTES, YamlLimitError, parse_yaml
 from pbtrack.errors import ScenarioError
+
+MAX_VARIANTS_CHECKED = 200
+"""Most experiment variants validated with a scenario (each one is a full validation)."""
 
 
 def resolve_scenario_path(name_or_path: str) -> Path:
     """A scenario file given as a path, or as a bundled name such as ``paper/ex1_stationary``."""
-    return resolve_named_file(name_or_path, bundled_scenarios(), "scenario", "pbtrack scenarios")
+    try:
+        return resolve_named_file(
+            name_or_path, bundled_scenarios(), "scenario", "pbtrack scenarios"
+        )
+    except ScenarioError:
+        key = name_or_path.removesuffix(".yaml")
+        if (
+            not Path(name_or_path).exists()
+            and (scenarios_dir() / "suites" / f"{key}.yaml").is_file()
+        ):
+            raise ScenarioError(
+                name_or_path,
+                None,
+                f"is a bundled suite, not a scenario: `pbtrack eval {key}` runs it",
+            ) from None
+        raise
 
 
 def resolve_named_file(
@@ -27,9 +55,14 @@ def resolve_named_file(
 ) -> Path:
     """A file given as a path, or by its name in ``bundled``; a clear error naming the
     nearest bundled ``kind`` and the command ``lister`` that lists them otherwise."""
+    if not name_or_path or "\0" in name_or_path:
+        raise ScenarioError(repr(name_or_path), None, f"is not a file or a bundled {kind} name")
     path = Path(name_or_path)
-    if path.is_file():
-        return path
+    try:
+        if path.is_file():
+            return path
+    except OSError as exc:  # a name too long for the file system, say
+        raise ScenarioError(name_or_path, None, f"cannot be read ({exc.strerror})") from None
     key = name_or_path.removesuffix(".yaml")
     if key in bundled:
         return bundled[key]
@@ -44,22 +77,33 @@ def resolve_named_file(
     )
 
 
-def read_scenario_mapping(path: Path) -> dict[str, Any]:
-    """The raw mapping of a scenario file; a clear error if it cannot be read or parsed."""
-    source = str(path)
+def source_name(name_or_path: str, path: Path) -> str:
+    """How errors name a file: as the user gave it; a bundled one by its bundled name
+    (``chase_vision``), not by where it is installed."""
+    if Path(name_or_path) == path:
+        return name_or_path
+    return name_or_path.removesuffix(".yaml")
+
+
+def read_scenario_mapping(path: Path, source: str | None = None) -> dict[str, Any]:
+    """The raw mapping of a scenario (or suite) file; a clear error if it cannot be read or
+    parsed, is empty, repeats a key or exceeds a size bound (:mod:`pbtrack.config.yaml_text`).
+    ``source`` names the file in errors (its path by default)."""
+    source = str(path) if source is None else source
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as stream:
+            raw = stream.read(MAX_BYTES + 1)
     except FileNotFoundError:
         raise ScenarioError(source, None, "no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(source, None, f"cannot be read ({exc})") from None
+    except IsADirectoryError:
+        raise ScenarioError(source, None, "is a folder, not a file") from None
+    except OSError as exc:
+        raise ScenarioError(source, None, f"cannot be read ({exc.strerror or exc})") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or "syntax error"
-        raise ScenarioError(source, None, f"not valid YAML{where}: {problem}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(source, None, "is not UTF-8 text (a binary file?)") from None
+    data = _parse_text(text, source, None)
     if data is None:
         raise ScenarioError(source, None, "is empty; a scenario is a mapping of sections")
     if not isinstance(data, dict):
@@ -69,33 +113,54 @@ def read_scenario_mapping(path: Path) -> dict[str, Any]:
     return data
 
 
+def _parse_text(text: str, source: str, key: str | None) -> Any:
+    try:
+        return parse_yaml(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "syntax error"
+        raise ScenarioError(source, key, f"not valid YAML{where}: {problem}") from None
+    except ValueError as exc:
+        raise ScenarioError(source, key, f"not valid YAML: {exc}") from None
+
+
 def parse_override(text: str) -> tuple[str, Any]:
     """``"guidance.N=4"`` → ``("guidance.N", 4)``; the value is read as YAML."""
     key, sep, raw = text.partition("=")
     key = key.strip()
     if not sep or not key:
         raise ScenarioError("--set", text, "expected KEY=VALUE, e.g. guidance.N=4")
+    if not raw.strip():
+        return key, None
     try:
-        value = yaml.safe_load(raw) if raw.strip() else None
-    except yaml.YAMLError:
-        raise ScenarioError("--set", key, f"cannot read the value {raw!r}") from None
-    return key, value
+        return key, parse_yaml(raw)
+    except (yaml.YAMLError, ValueError) as exc:
+        problem = getattr(exc, "problem", None)
+        detail = f" ({problem})" if isinstance(exc, YamlLimitError) else ""
+        raise ScenarioError("--set", key, f"cannot read the value {raw[:60]!r}{detail}") from None
 
 
 def apply_override(data: dict[str, Any], key: str, value: Any, source: str) -> None:
     """Set ``value`` at the dotted ``key`` of ``data`` (list items by index), in place."""
+    if not isinstance(key, str) or not key:
+        raise ScenarioError(source, repr(key), "an override's key must be text" + _CLI)
     parts = key.split(".")
+    if not all(parts):
+        raise ScenarioError(source, key, "a dotted key has an empty part" + _CLI)
     node: Any = data
     for depth, part in enumerate(parts[:-1]):
         here = ".".join(parts[: depth + 1])
         if isinstance(node, list):
-            node = node[_list_index(node, part, here, source)]
-            continue
-        child = node.get(part)
-        if child is None:
-            child = node[part] = {}
+            child = node[_list_index(node, part, here, source)]
+        else:
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
         if not isinstance(child, dict | list):
-            raise ScenarioError(source, here, f"is a value, not a section (cannot set {key})")
+            raise ScenarioError(
+                source, here, f"is a value, not a section (cannot set {key})" + _CLI
+            )
         node = child
     last = parts[-1]
     if isinstance(node, list):
@@ -104,9 +169,12 @@ def apply_override(data: dict[str, Any], key: str, value: Any, source: str) -> N
         node[last] = value
 
 
+_CLI = " (set on the command line)"
+
+
 def _list_index(items: list[Any], part: str, key: str, source: str) -> int:
-    if not part.isdigit() or int(part) >= len(items):
-        raise ScenarioError(source, key, f"no item {part!r} in a list of {len(items)}")
+    if not part.isdecimal() or int(part) >= len(items):
+        raise ScenarioError(source, key, f"no item {part!r} in a list of {len(items)}" + _CLI)
     return int(part)
 
 
@@ -126,19 +194,62 @@ def load_scenario(
         ScenarioError: naming the file, the dotted key and the problem.
     """
     path = resolve_scenario_path(str(name_or_path))
-    data = read_scenario_mapping(path)
+    source = source_name(str(name_or_path), path)
+    data = read_scenario_mapping(path, source)
+    return build_scenario(data, source, overrides, seed, default_name=_default_name(path))
+
+
+def build_scenario(
+    data: dict[str, Any],
+    source: str,
+    overrides: Iterable[str] | Mapping[str, Any] = (),
+    seed: int | None = None,
+    default_name: str = "",
+) -> Scenario:
+    """Override (in place) and validate a scenario's raw mapping, as read from ``source``."""
+    if "blocks" in data and "robot" not in data:
+        raise ScenarioError(
+            source,
+            None,
+            "is an evaluation suite (it has blocks), not a scenario: `pbtrack eval` runs it",
+        )
     pairs = (
         list(overrides.items())
         if isinstance(overrides, Mapping)
         else [parse_override(text) for text in overrides]
     )
-    source = str(path)
     for key, value in pairs:
         apply_override(data, key, value, source)
     if seed is not None:
         data["seed"] = seed
-    data.setdefault("name", _default_name(path))
-    return validate_scenario(data, source, overridden=[key for key, _ in pairs])
+    data.setdefault("name", default_name)
+    overridden = [key for key, _ in pairs] + ([] if seed is None else ["seed"])
+    scenario = validate_scenario(data, source, overridden=overridden)
+    if scenario.experiment is not None:
+        _check_variants(data, source, overridden)
+    return scenario
+
+
+def _check_variants(data: Mapping[str, Any], source: str, overridden: list[str]) -> None:
+    """Validate every experiment variant on top of the scenario, so that a mistake in one is
+    found when the scenario is loaded, not when ``pbtrack paper`` reaches it."""
+    base = {k: v for k, v in data.items() if k != "experiment"}
+    variants = data["experiment"]["variants"]
+    if len(variants) > MAX_VARIANTS_CHECKED:
+        raise ScenarioError(
+            source, "experiment.variants", f"at most {MAX_VARIANTS_CHECKED} (got {len(variants)})"
+        )
+    for index, variant in enumerate(variants):
+        where = f"experiment.variants.{index} ({variant['label']})"
+        copy = deepcopy(base)
+        try:
+            for key, value in variant["set"].items():
+                apply_override(copy, key, value, source)
+            validate_scenario(copy, source, overridden)
+        except ScenarioError as exc:
+            inner = f": {exc.key}" if exc.key else ""
+            problem = exc.problem.removesuffix(_CLI)
+            raise ScenarioError(source, where + inner, problem) from None
 
 
 def validate_scenario(
@@ -153,20 +264,59 @@ def validate_scenario(
         errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
         error = errors[0]
         key, problem = describe_error(error)
-        if any(key == o or key.startswith(o + ".") for o in overridden):
-            problem += " (set on the command line)"
+        overridden = list(overridden)
+        if error["type"] == "extra_forbidden":
+            problem += _replaced_type_hint(data, key, overridden)
+        if any(
+            key == o or f"{key}.".startswith(f"{o}.") or o.startswith(f"{key}.") for o in overridden
+        ):
+            problem += _CLI
         raise ScenarioError(source, key or None, problem) from None
+    except RecursionError:
+        raise ScenarioError(source, None, "nested too deeply") from None
+
+
+def _replaced_type_hint(data: Mapping[str, Any], key: str, overridden: list[str]) -> str:
+    """When ``--set X.type=T`` left keys of the old type behind: how to replace all of X."""
+    section = key.rpartition(".")[0]
+    if not section or f"{section}.type" not in overridden:
+        return ""
+    node: Any = data
+    for part in section.split("."):
+        node = node[int(part)] if isinstance(node, list) else node.get(part)
+    new_type = node.get("type") if isinstance(node, Mapping) else None
+    model = _model_of_type(new_type)
+    if model is None:
+        return ""
+    required = [
+        name for name, field in model.model_fields.items() if field.is_required() and name != "type"
+    ]
+    example = ", ".join([f"type: {new_type}"] + [f"{name}: …" for name in required])
+    return (
+        f" ({section}.type changed to {new_type!r}: set the whole section, "
+        f"e.g. --set '{section}={{{example}}}')"
+    )
+
+
+def _model_of_type(tag: object) -> type[BaseModel] | None:
+    for model in (*typing.get_args(typing.get_args(Motion)[0]), CylinderObstacle, BoxObstacle):
+        if tag in typing.get_args(model.model_fields["type"].annotation):
+            return model
+    return None
 
 
 def _default_name(path: Path) -> str:
     for name, bundled in bundled_scenarios().items():
         if bundled.resolve() == path.resolve():
             return name
-    return path.stem
+    return re.sub(r"[^\w.+ -]+", "_", path.stem)[:NAME_LENGTH]
 
 
 def describe_error(error: Mapping[str, Any]) -> tuple[str, str]:
     """A pydantic error as (dotted key, short problem)."""
+    keyed = (error.get("ctx") or {}).get("error")
+    if isinstance(keyed, KeyedError):  # a cross-section check names its own key
+        return keyed.key, keyed.problem
     model: type[BaseModel] | None = Scenario
     parent: type[BaseModel] | None = None
     parts: list[str] = []
@@ -183,9 +333,19 @@ def describe_error(error: Mapping[str, Any]) -> tuple[str, str]:
         parts.append(part)
     key = ".".join(parts)
     if error["type"] == "extra_forbidden" and parent is not None and parts:
-        hint = difflib.get_close_matches(parts[-1], list(parent.model_fields), n=1)
-        return key, "unknown key" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+        hint = _nearest_key(parts[-1], list(parent.model_fields))
+        return key, "unknown key" + (f" (did you mean {hint!r}?)" if hint else "")
     return key, describe_problem(error)
+
+
+def _nearest_key(key: str, known: list[str]) -> str | None:
+    """The known key ``key`` was probably meant to be: a close spelling, or a longer key it
+    abbreviates (``amp`` → ``amplitude``)."""
+    hint = difflib.get_close_matches(key, known, n=1)
+    if hint:
+        return hint[0]
+    longer = [name for name in known if len(key) >= 2 and name.startswith(key)]
+    return longer[0] if len(longer) == 1 else None
 
 
 def describe_problem(error: Mapping[str, Any]) -> str:
@@ -193,7 +353,8 @@ def describe_problem(error: Mapping[str, Any]) -> str:
     ctx = error.get("ctx") or {}
     got = error.get("input")
     if kind == "missing":
-        return "too few items" if isinstance(error["loc"][-1], int) else "required key is missing"
+        at_item = bool(error["loc"]) and isinstance(error["loc"][-1], int)
+        return "too few items" if at_item else "required key is missing"
     if kind == "union_tag_invalid":
         return f"unknown type {ctx.get('tag')!r}; expected one of {ctx.get('expected_tags')}"
     if kind == "union_tag_not_found":
@@ -206,10 +367,16 @@ def describe_problem(error: Mapping[str, Any]) -> str:
     }
     if kind in bounds:
         symbol, name = bounds[kind]
-        return f"must be {symbol} {ctx.get(name)} (got {got!r})"
+        return f"must be {symbol} {ctx.get(name)} (got {_shown(got)})"
     message = str(error["msg"]).removeprefix("Value error, ")
     message = message[0].lower() + message[1:] if message else kind
-    return f"{message} (got {got!r})" if not isinstance(got, dict | list) else message
+    return f"{message} (got {_shown(got)})" if not isinstance(got, dict | list) else message
+
+
+def _shown(value: object, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters: an error stays one short line."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def _field_model(model: type[BaseModel], name: str) -> type[BaseModel] | None:

@@ -3,10 +3,15 @@
 Every model forbids unknown keys and is frozen once validated. Angles may be written as a
 number of radians, as degrees (``"30deg"``), or as a multiple of π (``"pi/3"``, ``"-3*pi/4"``);
 the resolved scenario stores radians.
+
+Every number is finite and bounded by what can physically work (the ``MAX_*`` constants
+below): a value outside is a mistake found when the scenario is loaded, not mid-run.
 """
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 import re
 from typing import Annotated, Literal
@@ -18,11 +23,40 @@ from pydantic import (
     Field,
     StrictBool,
     ValidationInfo,
+    WithJsonSchema,
     field_validator,
     model_validator,
 )
 
+MAX_DURATION = 86_400.0
+"""Longest duration of anything in a scenario [s] (a day)."""
+MAX_TICKS = 2_000_000
+"""Most control ticks in a run (one trajectory row each): ``duration × control_hz``."""
+MAX_SPEED = 20.0
+"""Fastest robot or goal [m/s]."""
+MAX_ACCEL = 100.0
+"""Largest acceleration limit [m/s²]."""
+MAX_TURN_RATE = 100.0
+"""Largest angular rate [rad/s] (and angular acceleration [rad/s²])."""
+MAX_COORDINATE = 10_000.0
+"""Farthest position from the origin along x or y [m]."""
+MAX_LENGTH = 10_000.0
+"""Longest length: ranges, radii, sizes [m]."""
+MAX_ANGLE = 1_000.0
+"""Largest angle magnitude [rad]."""
+NAME_LENGTH = 100
+"""Longest scenario name [characters]; it names the default output folder."""
+TEXT_LENGTH = 10_000
+"""Longest description or title [characters]."""
+NAME_PATTERN = r"^[\w.+/ -]*$"
+"""A scenario name: letters, digits, ``_ . + / -`` and spaces (no control characters)."""
+
 _PI_FORM = re.compile(r"^\s*([-+]?\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
+ANGLE_PATTERN = (
+    r"^\s*([-+]?\d*\.?\d*\s*\*?\s*pi\s*(/\s*\d+(\.\d*)?)?"
+    r"|[-+]?\d+(\.\d*)?([eE][-+]?\d+)?\s*deg)\s*$"
+)
+"""The text forms of an angle, for the JSON Schema."""
 _DEG_FORM = re.compile(r"^\s*([-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)\s*deg\s*$")
 
 
@@ -32,35 +66,93 @@ def _parse_angle(value: object) -> object:
     if match := _DEG_FORM.match(value):
         return math.radians(float(match.group(1)))
     if match := _PI_FORM.match(value):
-        factor = match.group(1)
-        factor = {"": 1.0, "+": 1.0, "-": -1.0}.get(factor) or float(factor)
+        text = match.group(1)
+        try:
+            factor = {"": 1.0, "+": 1.0, "-": -1.0}.get(text) or float(text)
+        except ValueError:
+            raise ValueError(_NOT_AN_ANGLE) from None
         divisor = float(match.group(2)) if match.group(2) else 1.0
+        if divisor == 0.0:
+            raise ValueError("not an angle: it divides by zero")
         return factor * math.pi / divisor
-    raise ValueError(f"not an angle: {value!r} (write radians, '30deg' or 'pi/3')")
+    raise ValueError(_NOT_AN_ANGLE)
 
 
-class _KeyedError(ValueError):
+_NOT_AN_ANGLE = "not an angle (write radians, '30deg' or 'pi/3')"
+
+
+class KeyedError(ValueError):
     """A cross-section check's error, naming the dotted key it is about."""
 
     def __init__(self, key: str, problem: str) -> None:
         super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem
 
 
-Angle = Annotated[float, Field(strict=True, allow_inf_nan=False), BeforeValidator(_parse_angle)]
+def angle(**bounds: float) -> object:
+    """An angle type [rad] within ``bounds`` (pydantic's gt/ge/lt/le); accepts ``"30deg"``
+    and ``"pi/3"`` forms too. The JSON Schema says so, for editors."""
+    bounds = bounds or {"ge": -MAX_ANGLE, "le": MAX_ANGLE}
+    names = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMaximum", "le": "maximum"}
+    number = {"type": "number"} | {names[k]: v for k, v in bounds.items()}
+    return Annotated[
+        float,
+        Field(strict=True, allow_inf_nan=False, **bounds),
+        BeforeValidator(_parse_angle),
+        WithJsonSchema({"anyOf": [number, {"type": "string", "pattern": ANGLE_PATTERN}]}),
+    ]
+
+
+def _real(**bounds: float) -> object:
+    return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds)]
+
+
+Angle = angle()
 """An angle [rad]; accepts ``"30deg"`` and ``"pi/3"`` forms too."""
 
 # Numbers are strict: a quoted "3" or a bare `yes` is a wrong type, not a number.
-PositiveFloat = Annotated[float, Field(strict=True, gt=0.0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Field(strict=True, ge=0.0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-UnitFloat = Annotated[float, Field(strict=True, ge=0.0, le=1.0)]
-Point = tuple[Finite, Finite]
+PositiveFloat = _real(gt=0.0, le=MAX_LENGTH)
+NonNegativeFloat = _real(ge=0.0, le=MAX_LENGTH)
+Finite = _real(ge=-MAX_COORDINATE, le=MAX_COORDINATE)
+UnitFloat = _real(ge=0.0, le=1.0)
+Coordinate = Finite
+"""A position along x or y [m]."""
+Length = PositiveFloat
+"""A positive length [m]."""
+Duration = _real(gt=0.0, le=MAX_DURATION)
+"""A positive time [s]."""
+Speed = _real(gt=0.0, le=MAX_SPEED)
+"""A positive speed [m/s]."""
+TurnRate = _real(gt=0.0, le=MAX_TURN_RATE)
+"""A positive angular rate [rad/s] or angular acceleration [rad/s²]."""
+Point = tuple[Coordinate, Coordinate]
+Color = tuple[UnitFloat, UnitFloat, UnitFloat]
+
+
+@functools.lru_cache(maxsize=256)
+def _through_point_problem(
+    robot: tuple[float, float], goal: tuple[float, float], point: tuple[float, float], c: float
+) -> str | None:
+    """Why PN from ``robot`` cannot be steered through ``point`` on its way to a stationary
+    goal at ``goal`` by (33), or None when it can (the same inputs as the run's solver)."""
+    from pbtrack.angles import los_angle
+    from pbtrack.guidance.closed_form import solve_through_point
+
+    range0, los0 = math.dist(robot, goal), los_angle(*robot, *goal)
+    range_a = math.dist(point, goal)
+    los_a = math.atan2(goal[1] - point[1], goal[0] - point[0])
+    if range_a >= range0:
+        return "must be nearer the goal than the robot's start"
+    if not solve_through_point(range0, los0, range_a, los_a, c):
+        return "no N ≥ 1 takes PN through that point (33)"
+    return None
 
 
 class Section(BaseModel):
     """Base of every scenario section: unknown keys rejected, frozen once validated."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
 
 class WorldConfig(Section):
@@ -68,11 +160,11 @@ class WorldConfig(Section):
     """Physics step rate [Hz] (dynamic actuation)."""
     control_hz: Annotated[int, Field(strict=True, gt=0, le=1_000)] = 60
     """Control (guidance) rate [Hz]; must divide physics_hz."""
-    duration: PositiveFloat = 120.0
+    duration: Duration = 120.0
     """Longest run [s]; the run ends as ``timeout`` there."""
-    capture_radius: PositiveFloat = 0.5
+    capture_radius: Length = 0.5
     """The goal counts as caught when the range falls to this [m]."""
-    escape_range: PositiveFloat = 200.0
+    escape_range: Length = 200.0
     """The run ends as ``escaped`` when the range exceeds this [m]."""
 
     @field_validator("control_hz")
@@ -83,28 +175,39 @@ class WorldConfig(Section):
             raise ValueError(f"must divide physics_hz ({physics_hz})")
         return control_hz
 
+    @model_validator(mode="after")
+    def _ticks_bounded(self) -> WorldConfig:
+        if self.duration * self.control_hz > MAX_TICKS:
+            raise KeyedError(
+                "world.duration",
+                f"× control_hz ({self.control_hz}) must be ≤ {MAX_TICKS} control ticks "
+                f"(got {self.duration!r} s)",
+            )
+        return self
+
 
 class RobotConfig(Section):
-    x: Finite = 0.0
-    """Start position [m]."""
-    y: Finite = 0.0
+    x: Coordinate = 0.0
+    """Start position along x [m]."""
+    y: Coordinate = 0.0
+    """Start position along y [m]."""
     yaw: Angle | Literal["aligned"] = 0.0
     """Start heading [rad], or ``aligned``: θR(t0) = Nσ(t0) + c, so PN starts at once (32)."""
-    speed: PositiveFloat = 1.0
+    speed: Speed = 1.0
     """Cruise speed vR [m/s]."""
-    max_yaw_rate: PositiveFloat = 2.0
+    max_yaw_rate: TurnRate = 2.0
     """Yaw-rate limit [rad/s]."""
     actuation: Literal["kinematic", "dynamic"] = "kinematic"
     """``kinematic``: the base follows the unicycle (1) exactly; ``dynamic``: wheel motors."""
-    max_speed: Annotated[PositiveFloat, Field(validate_default=True)] = 1.0
+    max_speed: Annotated[Speed, Field(validate_default=True)] = 1.0
     """Speed limit of the dynamic base [m/s] (Husky: 1.0)."""
-    max_accel: PositiveFloat = 1.0
+    max_accel: _real(gt=0.0, le=MAX_ACCEL) = 1.0
     """Acceleration limit of the dynamic base [m/s²]."""
-    max_yaw_accel: PositiveFloat = 4.0
+    max_yaw_accel: TurnRate = 4.0
     """Yaw-acceleration limit of the dynamic base [rad/s²]."""
-    wheel_friction: Annotated[float, Field(strict=True, gt=0.0, le=2.0)] = 0.5
+    wheel_friction: _real(gt=0.0, le=2.0) = 0.5
     """Wheel–ground friction coefficient along the wheel's rolling direction."""
-    lateral_friction_ratio: Annotated[float, Field(strict=True, gt=0.0, le=1.0)] = 0.3
+    lateral_friction_ratio: _real(gt=0.0, le=1.0) = 0.3
     """Friction across the wheel (along its axle) as a fraction of ``wheel_friction``."""
 
     @field_validator("max_speed")
@@ -118,53 +221,64 @@ class RobotConfig(Section):
 
 class StationaryMotion(Section):
     type: Literal["stationary"]
+    """The goal stays at its start."""
 
 
 class LineMotion(Section):
     type: Literal["line"]
+    """A straight line from the start."""
     heading: Angle
     """Direction of travel [rad]."""
-    speed: PositiveFloat
+    speed: Speed
     """[m/s]"""
 
 
 class CircleMotion(Section):
     type: Literal["circle"]
+    """A circle through the start."""
     center: Point
-    """Centre [m]; the radius is the distance from it to the goal's start."""
-    speed: PositiveFloat
+    """Centre [m]; the radius is the distance from it to the goal's start (not zero)."""
+    speed: Speed
+    """Speed along the circle [m/s]."""
     clockwise: StrictBool = False
+    """Go round clockwise (counter-clockwise by default)."""
 
 
 class WeaveMotion(Section):
     type: Literal["sinusoid", "zigzag"]
+    """Weave sideways while advancing: smoothly (``sinusoid``) or in straight legs (``zigzag``)."""
     heading: Angle
     """Mean direction of travel [rad]."""
-    speed: PositiveFloat
+    speed: Speed
     """Speed along the mean direction [m/s]."""
-    amplitude: PositiveFloat
+    amplitude: Length
     """Lateral amplitude [m]."""
-    period: PositiveFloat
+    period: Duration
     """[s]"""
 
 
 class RandomMotion(Section):
     type: Literal["random"]
+    """Arcs of random turn rate and duration, drawn from the seed."""
     heading: Angle = 0.0
     """Initial heading [rad]."""
-    speed: PositiveFloat
-    min_turn_radius: PositiveFloat = 5.0
+    speed: Speed
+    """[m/s]"""
+    min_turn_radius: Length = 5.0
     """Smallest turning radius [m] (assumption A2: larger than the robot's)."""
-    mean_segment: PositiveFloat = 4.0
+    mean_segment: _real(ge=0.01, le=MAX_DURATION) = 4.0
     """Mean duration of one manoeuvre [s]."""
 
 
 class WaypointsMotion(Section):
     type: Literal["waypoints"]
-    points: Annotated[list[Point], Field(min_length=1)]
-    """Points visited after the start [m]."""
-    speed: PositiveFloat
+    """A polyline from the start through the points."""
+    points: Annotated[list[Point], Field(min_length=1, max_length=10_000)]
+    """Points visited after the start [m]; no point repeats the one before it."""
+    speed: Speed
+    """[m/s]"""
     loop: StrictBool = False
+    """After the last point, go back to the start and round again."""
 
 
 Motion = Annotated[
@@ -175,26 +289,55 @@ MOTION_TYPES = ("stationary", "line", "circle", "sinusoid", "zigzag", "random", 
 
 
 class GoalConfig(Section):
-    x: Finite = 20.0
-    """Start position [m]."""
-    y: Finite = 20.0
-    radius: Annotated[float, Field(strict=True, gt=0.0, le=5.0)] = 0.25
+    x: Coordinate = 20.0
+    """Start position along x [m]."""
+    y: Coordinate = 20.0
+    """Start position along y [m]."""
+    radius: _real(gt=0.0, le=5.0) = 0.25
     """Ball radius [m] (the model is scaled to it)."""
-    color: tuple[UnitFloat, UnitFloat, UnitFloat] = (1.0, 0.0, 0.0)
+    color: Color = (1.0, 0.0, 0.0)
     """RGB in [0, 1]."""
     motion: Motion = StationaryMotion(type="stationary")
+    """How the goal moves; ``type`` picks the motion and its keys."""
+
+    @model_validator(mode="after")
+    def _motion_fits_start(self) -> GoalConfig:
+        motion = self.motion
+        start = (self.x, self.y)
+        if isinstance(motion, CircleMotion):
+            if math.dist(start, motion.center) < 1e-6:
+                raise KeyedError(
+                    "goal.motion.center",
+                    f"is the goal's start ({self.x}, {self.y}): the circle has no radius",
+                )
+        elif isinstance(motion, WaypointsMotion):
+            route = [start, *motion.points] + ([start] if motion.loop else [])
+            for index, (a, b) in enumerate(itertools.pairwise(route)):
+                if math.dist(a, b) < 1e-9:
+                    where = "the goal's start" if index == 0 else f"point {index - 1}"
+                    if index == len(motion.points):
+                        raise KeyedError(
+                            "goal.motion.loop",
+                            "the last point is the goal's start: the loop closes itself "
+                            "(drop the last point)",
+                        )
+                    raise KeyedError(
+                        f"goal.motion.points.{index}",
+                        f"repeats {where} {list(a)} (a leg of length 0)",
+                    )
+        return self
 
 
 class GuidanceConfig(Section):
     law: Literal["pn", "pn_rate"] = "pn"
     """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇ (21)."""
-    N: Annotated[float, Field(strict=True, ge=1.0, le=100.0)] = 3.0
+    N: _real(ge=1.0, le=100.0) = 3.0
     """Navigation constant (N = 1 is pure pursuit)."""
     c: Angle | None = None
     """Wanted c [rad]; reached by heading regulation (32) first. None: c = θR(t0) − Nσ(t0)."""
-    heading_gain: PositiveFloat = 5.0
+    heading_gain: _real(gt=0.0, le=1000.0) = 5.0
     """Heading-loop gain [1/s]."""
-    regulation_tolerance: Annotated[float, Field(strict=True, gt=0.0, le=0.5)] = math.radians(0.2)
+    regulation_tolerance: _real(gt=0.0, le=0.5) = math.radians(0.2)
     """Heading regulation ends when |θR − (Nσ + c)| is below this [rad]."""
     through_point: Point | None = None
     """Choose N in advance, by (33), so that PN to a stationary goal passes this point [m]
@@ -206,13 +349,11 @@ class CameraConfig(Section):
     """Image width [px]."""
     height: Annotated[int, Field(strict=True, ge=16, le=4096)] = 240
     """Image height [px]."""
-    hfov: Annotated[float, Field(strict=True, gt=0.05, lt=3.0), BeforeValidator(_parse_angle)] = (
-        math.radians(60.0)
-    )
+    hfov: angle(gt=0.05, lt=3.0) = math.radians(60.0)
     """*Horizontal* field of view [rad]; the vertical one follows from the aspect ratio."""
-    near: PositiveFloat = 0.05
-    """Near clipping distance [m]."""
-    far: PositiveFloat = 60.0
+    near: Length = 0.05
+    """Near clipping distance [m]; less than ``far``."""
+    far: Length = 60.0
     """Far clipping distance [m]: nothing farther is seen."""
     rate_hz: Annotated[int, Field(strict=True, gt=0, le=1000)] = 15
     """Frame rate [Hz]; must divide world.control_hz."""
@@ -223,7 +364,7 @@ class CameraConfig(Section):
     ``perception.detection_window``), and the whole image only when the goal is not found
     there. TinyRenderer's cost falls with the pixel count; the window's pixels are the whole
     image's. Needs ``perception.detection_window``."""
-    pan_rate: PositiveFloat = 3.0
+    pan_rate: TurnRate = 3.0
     """Fastest pan-joint rate [rad/s]."""
     initial_pan: Angle | Literal["goal"] = "goal"
     """Pan angle at the start [rad], or ``goal``: pointed at the goal, as a tracker is
@@ -233,35 +374,33 @@ class CameraConfig(Section):
 class PerceptionConfig(Section):
     mode: Literal["oracle", "vision"] = "oracle"
     """``oracle``: σ, σ̇ and range from ground truth (assumption A4); ``vision``: the camera."""
-    hue_tolerance: Annotated[float, Field(strict=True, gt=0.0, le=90.0)] = 10.0
+    hue_tolerance: _real(gt=0.0, le=90.0) = 10.0
     """Half-width of the accepted hue band around the goal's hue [OpenCV hue units, 0–180]."""
     min_saturation: Annotated[int, Field(strict=True, ge=0, le=255)] = 120
     """Least saturation of a goal pixel [0–255]."""
     min_value: Annotated[int, Field(strict=True, ge=0, le=255)] = 60
     """Least brightness of a goal pixel [0–255]."""
     min_area: Annotated[int, Field(strict=True, ge=1)] = 4
-    """Smallest blob kept [px]."""
-    los_noise: Annotated[float, Field(strict=True, gt=0.0)] = math.radians(0.1)
+    """Smallest blob kept [px]; at most the image's pixel count."""
+    los_noise: _real(gt=0.0, le=math.pi) = math.radians(0.1)
     """Standard deviation of one LOS measurement, for the filter [rad]."""
-    los_accel_noise: Annotated[float, Field(strict=True, gt=0.0)] = 0.2
+    los_accel_noise: _real(gt=0.0, le=1000.0) = 0.2
     """Process noise of the LOS filter: white LOS acceleration density [rad/s²/√Hz]."""
     detection_window: StrictBool = True
     """Look for the goal first in a window around its predicted pixel (4× its predicted
     radius each way, at least 24 px), and in the whole image only if it is not there."""
-    search_after: Annotated[float, Field(strict=True, gt=0.0)] = 1.5
+    search_after: Duration = 1.5
     """After this long without a detection the robot searches [s]."""
-    lost_after: Annotated[float, Field(strict=True, gt=0.0)] = 30.0
+    lost_after: Duration = 30.0
     """After this long without a detection the run ends as ``lost`` [s]."""
 
 
 class LidarConfig(Section):
     rays: Annotated[int, Field(strict=True, ge=8, le=20_000)] = 360
     """Rays per scan."""
-    fov: Annotated[
-        float, Field(strict=True, gt=0.0, le=2 * math.pi + 1e-9), BeforeValidator(_parse_angle)
-    ] = 2 * math.pi
+    fov: angle(gt=0.0, le=2 * math.pi + 1e-9) = 2 * math.pi
     """Angular field of the scan, centred on the robot's heading [rad]."""
-    range: PositiveFloat = 8.0
+    range: Length = 8.0
     """Longest range, the paper's view range R_view [m]."""
     rate_hz: Annotated[int, Field(strict=True, gt=0, le=1000)] = 10
     """Scans per second [Hz]; must divide world.control_hz."""
@@ -272,25 +411,21 @@ class LidarConfig(Section):
 class AvoidanceConfig(Section):
     enabled: StrictBool = True
     """Run the paper's obstacle-avoidance mode (40)–(43)."""
-    activation_range: PositiveFloat = 4.0
+    activation_range: Length = 4.0
     """The paper's R_act: an obstacle this close on a collision course starts avoidance [m]."""
     margin: NonNegativeFloat = 0.25
     """Added to the robot's radius when circles B_i are grown into C_i [m]."""
-    deviation: Annotated[
-        float, Field(strict=True, ge=0.0, lt=1.5), BeforeValidator(_parse_angle)
-    ] = math.radians(5.0)
+    deviation: angle(ge=0.0, lt=1.5) = math.radians(5.0)
     """The paper's η: how far outside the tangent line the detour heads [rad]."""
     side: Literal["auto", "left", "right"] = "auto"
     """Detour side; ``auto`` takes the free side of the histogram, then the one nearer the goal."""
-    n_left: Annotated[float, Field(strict=True, ge=1.0)] | None = None
+    n_left: _real(ge=1.0, le=100.0) | None = None
     """N during a left detour; None: N/2 or 2N, whichever turns left."""
-    n_right: Annotated[float, Field(strict=True, ge=1.0)] | None = None
+    n_right: _real(ge=1.0, le=100.0) | None = None
     """N during a right detour; None: N/2 or 2N, whichever turns right."""
-    heading_rate: PositiveFloat = 1.0
+    heading_rate: TurnRate = 1.0
     """Fastest change of the heading command while avoiding [rad/s]."""
-    resolution: Annotated[
-        float, Field(strict=True, gt=0.0, le=0.2), BeforeValidator(_parse_angle)
-    ] = math.radians(1.0)
+    resolution: angle(gt=0.0, le=0.2) = math.radians(1.0)
     """Angular resolution of the polar histogram H(γ) [rad]."""
 
 
@@ -301,34 +436,56 @@ class ObstacleFieldConfig(Section):
     """[min, max] of the obstacles' centres along x [m]."""
     y: Point
     """[min, max] along y [m]."""
-    min_size: PositiveFloat = 0.3
+    min_size: _real(gt=0.0, le=100.0) = 0.3
     """Smallest radius (cylinders) or half-side (boxes) [m]."""
-    max_size: PositiveFloat = 1.0
-    """Largest [m]."""
-    keep_clear: PositiveFloat = 3.0
+    max_size: _real(gt=0.0, le=100.0) = 1.0
+    """Largest [m]; at least ``min_size``."""
+    keep_clear: Length = 3.0
     """No obstacle comes nearer than this to the robot's or the goal's start [m]."""
     spacing: NonNegativeFloat = 2.0
     """Least free gap between two obstacles [m]."""
 
+    @field_validator("x", "y")
+    @classmethod
+    def _range_ordered(cls, bounds: tuple[float, float]) -> tuple[float, float]:
+        if bounds[0] > bounds[1]:
+            raise ValueError("must be [min, max] with min ≤ max")
+        return bounds
+
+    @field_validator("max_size")
+    @classmethod
+    def _sizes_ordered(cls, max_size: float, info: ValidationInfo) -> float:
+        min_size = info.data.get("min_size")
+        if min_size is not None and max_size < min_size:
+            raise ValueError(f"must be ≥ min_size ({min_size})")
+        return max_size
+
 
 class CylinderObstacle(Section):
     type: Literal["cylinder"]
-    x: Finite
-    y: Finite
-    radius: PositiveFloat
-    height: PositiveFloat = 1.0
-    color: tuple[UnitFloat, UnitFloat, UnitFloat] = (0.45, 0.45, 0.5)
+    """An upright cylinder."""
+    x: Coordinate
+    """Centre [m]."""
+    y: Coordinate
+    radius: _real(gt=0.0, le=100.0)
+    """[m]"""
+    height: _real(gt=0.0, le=100.0) = 1.0
+    """[m]"""
+    color: Color = (0.45, 0.45, 0.5)
     """RGB in [0, 1]."""
 
 
 class BoxObstacle(Section):
     type: Literal["box"]
-    x: Finite
-    y: Finite
-    size: tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+    """A box standing on the ground."""
+    x: Coordinate
+    """Centre [m]."""
+    y: Coordinate
+    size: tuple[_real(gt=0.0, le=200.0), _real(gt=0.0, le=200.0), _real(gt=0.0, le=200.0)]
     """Edge lengths along x, y, z before the yaw [m]."""
     yaw: Angle = 0.0
-    color: tuple[UnitFloat, UnitFloat, UnitFloat] = (0.5, 0.42, 0.38)
+    """Rotation about the vertical [rad]."""
+    color: Color = (0.5, 0.42, 0.38)
     """RGB in [0, 1]."""
 
 
@@ -337,48 +494,92 @@ OBSTACLE_TYPES = ("cylinder", "box")
 
 
 class Variant(Section):
-    label: str
+    label: Annotated[
+        str, Field(min_length=1, max_length=NAME_LENGTH, pattern=r"^[^\x00-\x1f\x7f]*$")
+    ]
+    """Names the run in reports and its folder (labels differ within an experiment)."""
     set: dict[str, object]
-    """Overrides by dotted key, as with ``--set``."""
+    """Overrides by dotted key, as with ``--set``; checked against the scenario when it is
+    loaded."""
 
 
 class ExperimentConfig(Section):
-    title: str
-    variants: Annotated[list[Variant], Field(min_length=1)]
+    title: Annotated[str, Field(max_length=TEXT_LENGTH)]
+    """The experiment's heading in ``paper.md``."""
+    variants: Annotated[list[Variant], Field(min_length=1, max_length=200)]
     """The runs of the experiment; ``pbtrack paper`` runs each on top of this scenario."""
+
+    @field_validator("variants")
+    @classmethod
+    def _labels_differ(cls, variants: list[Variant]) -> list[Variant]:
+        labels = [variant.label for variant in variants]
+        repeated = sorted({label for label in labels if labels.count(label) > 1})
+        if repeated:
+            raise ValueError(f"labels must differ (repeated: {repeated})")
+        return variants
 
 
 class Scenario(Section):
     @model_validator(mode="after")
     def _camera_rate_divides(self) -> Scenario:
         if self.world.control_hz % self.lidar.rate_hz:
-            raise _KeyedError(
+            raise KeyedError(
                 "lidar.rate_hz",
                 f"must divide world.control_hz ({self.world.control_hz}) "
                 f"(got {self.lidar.rate_hz})",
             )
         if self.world.control_hz % self.camera.rate_hz:
-            raise _KeyedError(
+            raise KeyedError(
                 "camera.rate_hz",
                 f"must divide world.control_hz ({self.world.control_hz}) "
                 f"(got {self.camera.rate_hz})",
             )
         if self.camera.render_window and not self.perception.detection_window:
-            raise _KeyedError("camera.render_window", "needs perception.detection_window: true")
+            raise KeyedError("camera.render_window", "needs perception.detection_window: true")
+        if self.camera.near >= self.camera.far:
+            raise KeyedError(
+                "camera.near",
+                f"must be less than camera.far ({self.camera.far}) (got {self.camera.near})",
+            )
+        pixels = self.camera.width * self.camera.height
+        if self.perception.min_area > pixels:
+            raise KeyedError(
+                "perception.min_area",
+                f"must be ≤ the image's {pixels} pixels (camera.width × camera.height) "
+                f"(got {self.perception.min_area})",
+            )
+        self._through_point_reachable()
         return self
 
-    name: str = ""
-    description: str = ""
+    def _through_point_reachable(self) -> None:
+        """(33) must have a root, from the robot's and goal's starts; otherwise the run would
+        fail at its first tick."""
+        point = self.guidance.through_point
+        if point is None:
+            return
+        robot, goal = (self.robot.x, self.robot.y), (self.goal.x, self.goal.y)
+        problem = _through_point_problem(robot, goal, point, self.guidance.c or 0.0)
+        if problem:
+            raise KeyedError("guidance.through_point", f"{problem} (got {list(point)})")
+
+    name: Annotated[str, Field(max_length=NAME_LENGTH, pattern=NAME_PATTERN)] = ""
+    """Names the run and its default output folder: letters, digits, ``_ . + / -`` and
+    spaces, at most 100 characters."""
+    description: Annotated[str, Field(max_length=TEXT_LENGTH)] = ""
+    """One line (or a paragraph) on what the scenario shows; `pbtrack scenarios` lists it."""
     seed: Annotated[int, Field(strict=True, ge=0, lt=2**63)] = 0
+    """Seeds every random draw of the run (goal manoeuvres, obstacle field, noise)."""
     world: WorldConfig = WorldConfig()
     robot: RobotConfig = RobotConfig()
     goal: GoalConfig = GoalConfig()
     guidance: GuidanceConfig = GuidanceConfig()
     perception: PerceptionConfig = PerceptionConfig()
     camera: CameraConfig = CameraConfig()
-    obstacles: list[Obstacle] = []
+    obstacles: Annotated[list[Obstacle], Field(max_length=1000)] = []
+    """Fixed obstacles; ``type`` picks ``cylinder`` or ``box``."""
     obstacle_field: ObstacleFieldConfig | None = None
     """A random field of obstacles drawn from the seed, added to ``obstacles``."""
     lidar: LidarConfig = LidarConfig()
     avoidance: AvoidanceConfig = AvoidanceConfig()
     experiment: ExperimentConfig | None = None
+    """Variants of this scenario that ``pbtrack paper`` runs (and suites may use as levels)."""

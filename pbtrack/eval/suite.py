@@ -9,31 +9,48 @@ cell runs once per seed. A factor is either
   (``manoeuvre: {line: {goal.motion: {type: line, speed: 0.5}}}``), or
 - ``experiment``: the levels are the base scenario's own ``experiment.variants``.
 
-Every cell is validated before anything runs, so a mistake in a suite costs nothing.
+Every cell is validated before anything runs, so a mistake in a suite costs nothing. The
+episode count is checked first (at most :data:`MAX_EPISODES`), each distinct cell is
+validated once, and a progress bar shows on a terminal when there are many.
 """
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import itertools
 import json
-from collections.abc import Mapping
+import math
+import sys
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from tqdm import tqdm
 
 from pbtrack.assets import bundled_scenarios, scenarios_dir
 from pbtrack.config.load import (
+    build_scenario,
     describe_problem,
     load_scenario,
+    parse_override,
     read_scenario_mapping,
     resolve_named_file,
     resolve_scenario_path,
+    source_name,
 )
+from pbtrack.config.schema import Scenario
 from pbtrack.errors import ScenarioError
+
+MAX_EPISODES = 100_000
+"""Most episodes in one suite."""
+SEED_LIMIT = 2**63
+"""Seeds stay below this (a scenario's ``seed``)."""
+PROGRESS_AFTER = 200
+"""Cells to validate before a progress bar is worth showing."""
 
 Levels = list[Any] | dict[str, dict[str, Any]] | Literal["experiment"]
 
@@ -43,8 +60,17 @@ class _Strict(BaseModel):
 
 
 class Uniform(_Strict):
-    uniform: Annotated[list[float], Field(min_length=2, max_length=2)]
+    uniform: Annotated[
+        list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)
+    ]
     """Draw uniformly from [low, high]."""
+
+    @field_validator("uniform")
+    @classmethod
+    def _ordered(cls, bounds: list[float]) -> list[float]:
+        if bounds[0] > bounds[1]:
+            raise ValueError("must be [low, high] with low ≤ high")
+        return bounds
 
 
 class Choice(_Strict):
@@ -53,9 +79,9 @@ class Choice(_Strict):
 
 
 class Samples(_Strict):
-    count: Annotated[int, Field(strict=True, ge=1)]
+    count: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)]
     """How many random draws of the factors below; each draw is a cell of its own."""
-    seed: Annotated[int, Field(strict=True, ge=0)] = 0
+    seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
     factors: Annotated[dict[str, Uniform | Choice], Field(min_length=1)]
     """Dotted scenario keys and how to draw them."""
 
@@ -68,18 +94,25 @@ class Block(_Strict):
     """Overrides applied to every cell of this block (after the suite's)."""
     factors: dict[str, Levels] = {}
     samples: Samples | None = None
-    seeds: Annotated[int, Field(strict=True, ge=1)] | None = None
+    seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)] | None = None
     """Seeds per cell; the suite's when not given."""
 
 
 class SuiteFile(_Strict):
     description: str = ""
-    seeds: Annotated[int, Field(strict=True, ge=1)] = 1
+    seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)] = 1
     """Seeds per cell: ``first_seed``, ``first_seed + 1``, …"""
-    first_seed: Annotated[int, Field(strict=True, ge=0)] = 0
+    first_seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
     set: dict[str, Any] = {}
     """Overrides applied to every episode."""
-    blocks: Annotated[list[Block], Field(min_length=1)]
+    blocks: Annotated[list[Block], Field(min_length=1, max_length=1000)]
+
+    @model_validator(mode="after")
+    def _seeds_fit(self) -> SuiteFile:
+        most = max([self.seeds] + [block.seeds or 0 for block in self.blocks])
+        if self.first_seed + most > SEED_LIMIT:
+            raise ValueError(f"first_seed + seeds must be ≤ 2**63 (got {self.first_seed} + {most})")
+        return self
 
 
 @dataclass(frozen=True)
@@ -121,18 +154,42 @@ def bundled_suites() -> dict[str, Path]:
 
 
 def resolve_suite_path(name_or_path: str) -> Path:
-    return resolve_named_file(name_or_path, bundled_suites(), "suite", "pbtrack suites")
+    try:
+        return resolve_named_file(name_or_path, bundled_suites(), "suite", "pbtrack suites")
+    except ScenarioError:
+        key = name_or_path.removesuffix(".yaml")
+        if not Path(name_or_path).exists() and key in bundled_scenarios():
+            raise ScenarioError(
+                name_or_path,
+                None,
+                f"is a bundled scenario, not a suite: `pbtrack run {key}` runs it",
+            ) from None
+        raise
 
 
-def load_suite(name_or_path: str) -> Suite:
+def load_suite(
+    name_or_path: str, overrides: Iterable[str] = (), progress: bool | None = None
+) -> Suite:
     """Read a suite, expand it into episodes and validate every cell's scenario.
+
+    Args:
+        name_or_path: a suite file or a bundled suite's name.
+        overrides: ``KEY=VALUE`` strings applied to every episode, after the suite's own.
+        progress: show a progress bar on stderr while validating many cells; by default
+            when stderr is a terminal.
 
     Raises:
         ScenarioError: naming the suite file, the key and the problem.
     """
     path = resolve_suite_path(name_or_path)
-    source = str(path)
-    raw = read_scenario_mapping(path)
+    source = source_name(name_or_path, path)
+    raw = read_scenario_mapping(path, source)
+    if "blocks" not in raw and ("robot" in raw or "goal" in raw):
+        raise ScenarioError(
+            source,
+            None,
+            "is a scenario, not an evaluation suite (no blocks): `pbtrack run` runs it",
+        )
     try:
         suite = SuiteFile.model_validate(raw)
     except ValidationError as exc:
@@ -142,9 +199,28 @@ def load_suite(name_or_path: str) -> Suite:
     names = [b.name for b in suite.blocks]
     if len(set(names)) != len(names):
         raise ScenarioError(source, "blocks", f"block names must differ (got {names})")
-    episodes: list[Episode] = []
-    for index, block in enumerate(suite.blocks):
-        episodes += _block_episodes(suite, block, index, path)
+    extra = dict(parse_override(text) for text in overrides)
+    plans = [
+        _plan_block(suite, block, index, path, source) for index, block in enumerate(suite.blocks)
+    ]
+    total = sum(plan.episode_count for plan in plans)
+    if total > MAX_EPISODES:
+        raise ScenarioError(
+            source, None, f"expands to {total} episodes; at most {MAX_EPISODES} in one suite"
+        )
+    cells = sum(plan.cell_count for plan in plans)
+    show = sys.stderr.isatty() if progress is None else progress
+    checker = _CellChecker(source)
+    with tqdm(
+        total=cells,
+        unit="cell",
+        desc="validating",
+        leave=False,
+        disable=not show or cells < PROGRESS_AFTER,
+    ) as bar:
+        episodes: list[Episode] = []
+        for plan in plans:
+            episodes += plan.episodes(checker, extra, bar.update)
     digest = hashlib.sha256(
         json.dumps([e.spec() for e in episodes], sort_keys=True, default=str).encode()
     ).hexdigest()[:16]
@@ -168,28 +244,95 @@ def _key_of(raw: Any, error: Mapping[str, Any]) -> str:
     return ".".join(parts)
 
 
-def _block_episodes(suite: SuiteFile, block: Block, index: int, path: Path) -> list[Episode]:
-    source, where = str(path), f"blocks.{index}"
+Axis = list[tuple[str, str, dict[str, Any]]]
+"""One factor's levels: (factor, level label, overrides)."""
+
+
+@dataclass(frozen=True)
+class _BlockPlan:
+    """A block's factors, resolved but not yet expanded: its size is known before any cell
+    is built."""
+
+    suite: SuiteFile
+    block: Block
+    where: str
+    base: str
+    axes: list[Axis]
+
+    @property
+    def cell_count(self) -> int:
+        return math.prod(len(axis) for axis in self.axes)
+
+    @property
+    def episode_count(self) -> int:
+        return self.cell_count * (self.block.seeds or self.suite.seeds)
+
+    def episodes(self, checker: _CellChecker, extra: dict[str, Any], advance: Any) -> list[Episode]:
+        suite, block = self.suite, self.block
+        seeds = block.seeds or suite.seeds
+        episodes = []
+        for combination in itertools.product(*self.axes):
+            cell = {factor: label for factor, label, _ in combination}
+            overrides: dict[str, Any] = {**suite.set, **block.set}
+            for _, _, level in combination:
+                overrides.update(level)
+            overrides.update(extra)
+            checker.check(self.base, overrides, self.where, cell)
+            advance()
+            cell_key = ",".join(f"{k}={v}" for k, v in cell.items())
+            prefix = f"{block.name}/{cell_key}" if cell else block.name
+            for seed in range(suite.first_seed, suite.first_seed + seeds):
+                episode_id = f"{prefix}/seed={seed}"
+                episodes.append(Episode(episode_id, block.name, cell, self.base, overrides, seed))
+        return episodes
+
+
+def _plan_block(suite: SuiteFile, block: Block, index: int, path: Path, source: str) -> _BlockPlan:
+    where = f"blocks.{index}"
     base = _resolve_base(block.base, path, source, where)
-    axes: list[list[tuple[str, str, dict[str, Any]]]] = []
+    axes: list[Axis] = []
     for factor, levels in block.factors.items():
-        axes.append(_levels(factor, levels, base, source, f"{where}.factors.{factor}"))
+        at = f"{where}.factors.{factor}"
+        axis = _levels(factor, levels, base, source, at)
+        labels = [label for _, label, _ in axis]
+        repeated = sorted({label for label in labels if labels.count(label) > 1})
+        if repeated:
+            raise ScenarioError(
+                source,
+                at,
+                f"levels must differ (repeated: {repeated}): two episodes would share an id",
+            )
+        axes.append(axis)
     if block.samples is not None:
         axes.append(_samples(block.samples))
-    seeds = block.seeds or suite.seeds
-    episodes = []
-    for combination in itertools.product(*axes):
-        cell = {factor: label for factor, label, _ in combination}
-        overrides: dict[str, Any] = {**suite.set, **block.set}
-        for _, _, level in combination:
-            overrides.update(level)
-        _check_cell(base, overrides, source, where, cell)
-        cell_key = ",".join(f"{k}={v}" for k, v in cell.items())
-        prefix = f"{block.name}/{cell_key}" if cell else block.name
-        for seed in range(suite.first_seed, suite.first_seed + seeds):
-            episode_id = f"{prefix}/seed={seed}"
-            episodes.append(Episode(episode_id, block.name, cell, base, overrides, seed))
-    return episodes
+    return _BlockPlan(suite, block, where, base, axes)
+
+
+class _CellChecker:
+    """Validates cells, each distinct (base, overrides) once, reading each base file once."""
+
+    def __init__(self, source: str) -> None:
+        self._source = source
+        self._bases: dict[str, tuple[str, dict[str, Any], str]] = {}
+        self._checked: set[str] = set()
+
+    def check(self, base: str, overrides: dict[str, Any], where: str, cell: dict[str, str]) -> None:
+        key = json.dumps([base, overrides], sort_keys=True, default=repr)
+        if key in self._checked:
+            return
+        if base not in self._bases:
+            path = resolve_scenario_path(base)
+            name = source_name(base, path)
+            self._bases[base] = (name, read_scenario_mapping(path, name), path.stem)
+        name, data, stem = self._bases[base]
+        try:
+            build_scenario(copy.deepcopy(data), name, overrides, default_name=stem)
+        except ScenarioError as exc:
+            problem = exc.problem.removesuffix(" (set on the command line)")
+            label = ", ".join(f"{k}={v}" for k, v in cell.items()) or "the base"
+            at = f"{where} ({label}): {exc.key}" if exc.key else f"{where} ({label})"
+            raise ScenarioError(self._source, at, problem) from None
+        self._checked.add(key)
 
 
 def _resolve_base(base: str, suite_path: Path, source: str, where: str) -> str:
@@ -210,10 +353,13 @@ def _levels(
     factor: str, levels: Levels, base: str, source: str, where: str
 ) -> list[tuple[str, str, dict[str, Any]]]:
     if levels == "experiment":
-        experiment = read_scenario_mapping(resolve_scenario_path(base)).get("experiment")
-        if not isinstance(experiment, Mapping) or not experiment.get("variants"):
+        try:
+            experiment = load_scenario(base).experiment
+        except ScenarioError as exc:
+            raise ScenarioError(source, where, str(exc)) from None
+        if experiment is None:
             raise ScenarioError(source, where, f"{base} has no experiment.variants")
-        return [(factor, str(v["label"]), dict(v.get("set", {}))) for v in experiment["variants"]]
+        return [(factor, v.label, dict(v.set)) for v in experiment.variants]
     if isinstance(levels, dict):
         if not levels:
             raise ScenarioError(source, where, "needs at least one level")
@@ -244,13 +390,37 @@ def _label(value: Any) -> str:
     return str(value)
 
 
-def _check_cell(
-    base: str, overrides: dict[str, Any], source: str, where: str, cell: dict[str, str]
-) -> None:
-    try:
-        load_scenario(base, overrides)
-    except ScenarioError as exc:
-        problem = exc.problem.removesuffix(" (set on the command line)")
-        label = ", ".join(f"{k}={v}" for k, v in cell.items()) or "the base"
-        key = f"{where} ({label}): {exc.key}" if exc.key else f"{where} ({label})"
-        raise ScenarioError(source, key, problem) from None
+def validate_file(name_or_path: str, overrides: Iterable[str] = ()) -> str:
+    """Check a scenario or a suite (a file with ``blocks``) without running it.
+
+    Returns:
+        A one-line summary, e.g. ``"chase_vision: valid scenario (vision, dynamic, 120 s)"``
+        or ``"standard: valid suite, 200 episodes in 2 blocks"``.
+
+    Raises:
+        ScenarioError: the first problem, naming the file and the key.
+    """
+    key = name_or_path.removesuffix(".yaml")
+    is_path = Path(name_or_path).is_file()
+    if not is_path and key in bundled_scenarios():
+        is_suite = False
+    elif not is_path and key in bundled_suites():
+        is_suite = True
+    else:
+        path = resolve_scenario_path(name_or_path)
+        is_suite = "blocks" in read_scenario_mapping(path, source_name(name_or_path, path))
+    if is_suite:
+        suite = load_suite(name_or_path, overrides)
+        blocks = len({e.block for e in suite.episodes})
+        return (
+            f"{suite.name}: valid suite, {len(suite.episodes)} episodes in {blocks} "
+            f"block{'s' if blocks != 1 else ''}"
+        )
+    scenario: Scenario = load_scenario(name_or_path, overrides)
+    runs = len(scenario.experiment.variants) if scenario.experiment else 0
+    return (
+        f"{scenario.name}: valid scenario ({scenario.perception.mode}, "
+        f"{scenario.robot.actuation}, {scenario.world.duration:g} s"
+        + (f", {runs} experiment variants" if runs else "")
+        + ")"
+    )

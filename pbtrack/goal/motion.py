@@ -1,4 +1,4 @@
-"""Goal motions. Each is a pure function of time; the random one is drawn once from the seed.
+"""Goal motions. Each is a function of time; the random one is drawn from the seed as it goes.
 
 Every motion returns a :class:`GoalState`: position [m], heading θG [rad] and speed vG [m/s],
 the quantities of the goal's kinematics (2).
@@ -6,6 +6,7 @@ the quantities of the goal's kinematics (2).
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -159,7 +160,6 @@ class Waypoints:
         return GoalState(float(x), float(y), heading, self.speed if moving else 0.0)
 
 
-@dataclass(frozen=True)
 class RandomManoeuvres:
     """Unpredictable turns: arcs of random turn rate and duration, drawn from the seed.
 
@@ -168,14 +168,35 @@ class RandomManoeuvres:
     with mean ``mean_segment`` [s], clipped to [0.5, 4] × the mean. The speed is constant and
     positive and the path smooth (A3). Segments are drawn up to ``horizon`` [s]; past it the
     last arc continues.
+
+    Segments are drawn lazily, as ``state`` reaches them, so a long horizon costs only the
+    time the goal actually travels; the draws come from ``rng`` in the same order as drawing
+    them all at once, so the path is the same to the bit. The motion owns ``rng``.
     """
 
-    starts: np.ndarray  # segment start times [s]
-    xs: np.ndarray  # segment start positions [m]
-    ys: np.ndarray
-    headings: np.ndarray  # segment start headings [rad]
-    turn_rates: np.ndarray  # [rad/s]
-    speed: float
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        x: float,
+        y: float,
+        heading: float,
+        speed: float,
+        min_turn_radius: float,
+        mean_segment: float,
+        horizon: float,
+    ) -> None:
+        self._rng = rng
+        self.speed = speed  # [m/s]
+        self._max_rate = speed / min_turn_radius  # [rad/s]
+        self._mean_segment = mean_segment  # [s]
+        self._horizon = horizon  # [s]
+        self._starts = [0.0]  # segment start times [s]
+        self._xs = [x]  # segment start positions [m]
+        self._ys = [y]
+        self._headings = [heading]  # segment start headings [rad]
+        self._rates: list[float] = []  # [rad/s]; the last segment's is drawn before its end
+        self._complete = False  # the last segment drawn runs past the horizon
+        self._draw_segment()
 
     @classmethod
     def draw(
@@ -189,35 +210,55 @@ class RandomManoeuvres:
         mean_segment: float,
         horizon: float,
     ) -> RandomManoeuvres:
-        max_rate = speed / min_turn_radius
-        starts, xs, ys, headings, rates = [0.0], [x], [y], [heading], []
-        t = 0.0
-        while True:
-            rate = float(rng.uniform(-max_rate, max_rate))
-            duration = float(
-                np.clip(rng.exponential(mean_segment), 0.5 * mean_segment, 4.0 * mean_segment)
-            )
-            rates.append(rate)
-            t += duration
-            if t > horizon:
-                break
-            x, y, heading = unicycle_step(x, y, heading, speed, rate, duration)
-            starts.append(t)
-            xs.append(x)
-            ys.append(y)
-            headings.append(heading)
-        return cls(
-            np.array(starts), np.array(xs), np.array(ys), np.array(headings), np.array(rates), speed
+        """The manoeuvres from ``rng``, starting at (x, y) along ``heading``."""
+        return cls(rng, x, y, heading, speed, min_turn_radius, mean_segment, horizon)
+
+    def _draw_segment(self) -> None:
+        """Draw the turn rate and duration of the segment that starts last."""
+        mean = self._mean_segment
+        rate = float(self._rng.uniform(-self._max_rate, self._max_rate))
+        duration = float(np.clip(self._rng.exponential(mean), 0.5 * mean, 4.0 * mean))
+        self._rates.append(rate)
+        end = self._starts[-1] + duration
+        if end > self._horizon:
+            self._complete = True
+            return
+        x, y, heading = unicycle_step(
+            self._xs[-1], self._ys[-1], self._headings[-1], self.speed, rate, duration
         )
+        self._starts.append(end)
+        self._xs.append(x)
+        self._ys.append(y)
+        self._headings.append(heading)
+
+    def _draw_until(self, t: float) -> None:
+        while not self._complete and self._starts[-1] <= t:
+            self._draw_segment()
+
+    def _all(self) -> None:
+        self._draw_until(math.inf)
+
+    @property
+    def starts(self) -> np.ndarray:
+        """Every segment's start time up to the horizon [s] (draws them all)."""
+        self._all()
+        return np.array(self._starts)
+
+    @property
+    def turn_rates(self) -> np.ndarray:
+        """Every segment's turn rate up to the horizon [rad/s] (draws them all)."""
+        self._all()
+        return np.array(self._rates)
 
     def state(self, t: float) -> GoalState:
-        i = int(np.searchsorted(self.starts, t, side="right")) - 1
+        self._draw_until(t)
+        i = max(bisect.bisect_right(self._starts, t) - 1, 0)
         x, y, heading = unicycle_step(
-            float(self.xs[i]),
-            float(self.ys[i]),
-            float(self.headings[i]),
+            self._xs[i],
+            self._ys[i],
+            self._headings[i],
             self.speed,
-            float(self.turn_rates[i]),
-            t - float(self.starts[i]),
+            self._rates[i],
+            t - self._starts[i],
         )
         return GoalState(x, y, heading, self.speed)
