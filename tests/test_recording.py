@@ -68,6 +68,8 @@ def test_egl_renderer_sees_the_goal_or_says_why_not(tmp_path):
         assert "camera.renderer" in done.stderr and "Traceback" not in done.stderr
         return
     assert done.returncode == 0, done.stderr
+    assert done.stderr == "" and "ven =" not in done.stdout  # the plugin's prints silenced
+    assert done.stdout.count("\n") == 2
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["detection_rate"] >= 0.98
     assert metrics["los_rmse_deg"] <= 0.5

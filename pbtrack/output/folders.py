@@ -70,10 +70,13 @@ class StagedFolder:
         self.final = final
         self.numbered = numbered
         self.path: Path | None = None
-        final.parent.mkdir(parents=True, exist_ok=True)
-        self.staging = Path(
-            tempfile.mkdtemp(prefix=f".{final.name[:MAX_NAME]}.partial-", dir=final.parent)
-        )
+        try:
+            final.parent.mkdir(parents=True, exist_ok=True)
+            self.staging = Path(
+                tempfile.mkdtemp(prefix=f".{final.name[:MAX_NAME]}.partial-", dir=final.parent)
+            )
+        except OSError as exc:  # named by the folder asked for, not the temporary one
+            raise OSError(exc.errno, exc.strerror, str(final)) from None
         os.chmod(self.staging, 0o777 & ~umask())
 
     def __enter__(self) -> StagedFolder:

@@ -6,6 +6,7 @@ frame is x forward, y left, z up. Depth is returned linear, along the optical ax
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
 
@@ -155,16 +156,18 @@ class Camera:
             projection = self._window_projection(window)
         top, bottom, left, right = window
         width, height = right - left, bottom - top
-        _, _, rgba, depth_buffer, _ = pb.getCameraImage(
-            width,
-            height,
-            view,
-            projection,
-            shadow=0,
-            renderer=self._renderer,
-            flags=pb.ER_NO_SEGMENTATION_MASK,
-            physicsClientId=client,
-        )
+        # the EGL plugin prints its vendor from C on its first renders: keep stdout clean
+        with silenced() if self._renderer != pb.ER_TINY_RENDERER else contextlib.nullcontext():
+            _, _, rgba, depth_buffer, _ = pb.getCameraImage(
+                width,
+                height,
+                view,
+                projection,
+                shadow=0,
+                renderer=self._renderer,
+                flags=pb.ER_NO_SEGMENTATION_MASK,
+                physicsClientId=client,
+            )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)

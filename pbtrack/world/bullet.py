@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import sys
 from collections.abc import Iterator
@@ -37,6 +38,11 @@ def _import_quietly():
 pb = _import_quietly()
 
 
+def _flush_c_stdio() -> None:
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).fflush(None)
+
+
 @contextlib.contextmanager
 def silenced() -> Iterator[None]:
     """Point file descriptors 1 and 2 at /dev/null meanwhile: PyBullet's EGL plugin prints
@@ -56,6 +62,7 @@ def silenced() -> Iterator[None]:
             os.dup2(devnull, fd)
         yield
     finally:
+        _flush_c_stdio()  # C's stdout is buffered when it is a pipe: empty it into /dev/null
         for fd, copy in zip(fds, saved, strict=True):
             os.dup2(copy, fd)
             os.close(copy)
