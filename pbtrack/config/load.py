@@ -38,10 +38,8 @@ def resolve_scenario_path(name_or_path: str) -> Path:
         )
     except ScenarioError:
         key = name_or_path.removesuffix(".yaml")
-        if (
-            not Path(name_or_path).exists()
-            and (scenarios_dir() / "suites" / f"{key}.yaml").is_file()
-        ):
+        suite = scenarios_dir() / "suites" / f"{key}.yaml"
+        if not path_exists(name_or_path) and path_exists(suite):
             raise ScenarioError(
                 name_or_path,
                 None,
@@ -58,16 +56,18 @@ def resolve_named_file(
     if not name_or_path or "\0" in name_or_path:
         raise ScenarioError(repr(name_or_path), None, f"is not a file or a bundled {kind} name")
     path = Path(name_or_path)
+    key = name_or_path.removesuffix(".yaml")
     try:
         if path.is_file():
             return path
+        if key in bundled:
+            return bundled[key]
+        if path.is_dir():
+            raise ScenarioError(name_or_path, None, "is a folder, not a file")
+        if path.exists():
+            raise ScenarioError(name_or_path, None, "is not a file")
     except OSError as exc:  # a name too long for the file system, say
-        raise ScenarioError(name_or_path, None, f"cannot be read ({exc.strerror})") from None
-    key = name_or_path.removesuffix(".yaml")
-    if key in bundled:
-        return bundled[key]
-    if path.exists():
-        raise ScenarioError(name_or_path, None, "is not a file")
+        raise ScenarioError(name_or_path, None, f"cannot be a file ({exc.strerror})") from None
     hint = difflib.get_close_matches(key, list(bundled), n=1)
     suggestion = f" (did you mean {hint[0]!r}?)" if hint else ""
     raise ScenarioError(
@@ -75,6 +75,14 @@ def resolve_named_file(
         None,
         f"no such file or bundled {kind}{suggestion}; `{lister}` lists them",
     )
+
+
+def path_exists(path: str | Path) -> bool:
+    """``Path(path).exists()``, False for a name the file system cannot hold."""
+    try:
+        return Path(path).exists()
+    except OSError:
+        return False
 
 
 def source_name(name_or_path: str, path: Path) -> str:
@@ -97,8 +105,8 @@ def read_scenario_mapping(path: Path, source: str | None = None) -> dict[str, An
         raise ScenarioError(source, None, "no such file") from None
     except IsADirectoryError:
         raise ScenarioError(source, None, "is a folder, not a file") from None
-    except OSError as exc:
-        raise ScenarioError(source, None, f"cannot be read ({exc.strerror or exc})") from None
+    except OSError as exc:  # the environment's failure (permission denied, I/O error): exit 1
+        raise OSError(exc.errno, exc.strerror, source) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -156,6 +164,13 @@ def apply_override(data: dict[str, Any], key: str, value: Any, source: str) -> N
         else:
             child = node.get(part)
             if child is None:
+                following = parts[depth + 1]
+                if following.isdecimal() or following.startswith("-"):
+                    raise ScenarioError(
+                        source,
+                        f"{here}.{following}",
+                        f"no item {following!r}: {here} is unset" + _CLI,
+                    )
                 child = node[part] = {}
         if not isinstance(child, dict | list):
             raise ScenarioError(

@@ -37,6 +37,7 @@ from pbtrack.config.load import (
     describe_problem,
     load_scenario,
     parse_override,
+    path_exists,
     read_scenario_mapping,
     resolve_named_file,
     resolve_scenario_path,
@@ -158,7 +159,7 @@ def resolve_suite_path(name_or_path: str) -> Path:
         return resolve_named_file(name_or_path, bundled_suites(), "suite", "pbtrack suites")
     except ScenarioError:
         key = name_or_path.removesuffix(".yaml")
-        if not Path(name_or_path).exists() and key in bundled_scenarios():
+        if not path_exists(name_or_path) and key in bundled_scenarios():
             raise ScenarioError(
                 name_or_path,
                 None,
@@ -401,7 +402,7 @@ def validate_file(name_or_path: str, overrides: Iterable[str] = ()) -> str:
         ScenarioError: the first problem, naming the file and the key.
     """
     key = name_or_path.removesuffix(".yaml")
-    is_path = Path(name_or_path).is_file()
+    is_path = path_exists(name_or_path) and Path(name_or_path).is_file()
     if not is_path and key in bundled_scenarios():
         is_suite = False
     elif not is_path and key in bundled_suites():
