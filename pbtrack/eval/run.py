@@ -14,7 +14,7 @@ from pbtrack.errors import ScenarioError
 from pbtrack.eval.executors import check_reachable, run_local, run_ray
 from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
-from pbtrack.eval.suite import Suite, bundled_suites, load_suite
+from pbtrack.eval.suite import Suite, bundled_suites, load_suite, resolve_suite_path
 from pbtrack.output.files import atomic_open, write_json
 
 log = logging.getLogger(__name__)
@@ -48,6 +48,7 @@ def evaluate(
             any results, without ``resume``).
     """
     suite = load_suite(suite_name)
+    source = resolve_suite_path(suite_name)
     if executor == "ray" and address:
         check_reachable(address)
     if out.exists() and not out.is_dir():
@@ -55,12 +56,13 @@ def evaluate(
     out.mkdir(parents=True, exist_ok=True)
     with FolderLock(out):
         return _evaluate(
-            suite, out, workers, executor, address, resume, retry_failed, progress, command
+            suite, source, out, workers, executor, address, resume, retry_failed, progress, command
         )
 
 
 def _evaluate(
     suite: Suite,
+    source: Path,
     out: Path,
     workers: int,
     executor: str,
@@ -71,47 +73,21 @@ def _evaluate(
     command: str,
 ) -> EvalOutcome:
     results = ResultsLog(out / "results.jsonl")
-    manifest = out / "suite.json"
-    held = [p.name for p in out.iterdir() if p.name != LOCK_NAME]
-    if held and not resume:
-        raise ScenarioError(
-            str(out),
-            None,
-            "already exists and is not empty: add --resume to finish the suite it holds, "
-            "or choose another --out",
-        )
-    if resume and held:
-        previous = read_manifest(manifest)
-        if previous.get("digest") != suite.digest:
-            raise ScenarioError(
-                str(out),
-                None,
-                f"holds results of another suite or another definition of it "
-                f"({previous.get('suite')!r}, digest {previous.get('digest')}, now "
-                f"{suite.digest}); choose another --out",
-            )
+    records = _check_folder(suite, out, results, resume)
     write_json(
-        manifest,
+        out / "suite.json",
         {
             "suite": suite.name,
-            "source": _portable(suite.source),
+            "source": _portable(source),
             "description": suite.description,
             "digest": suite.digest,
             "episodes": len(suite.episodes),
             "command": command,
         },
     )
-    with atomic_open(out / "suite.yaml") as f, open(suite.source, encoding="utf-8") as src:
+    with atomic_open(out / "suite.yaml") as f, open(source, encoding="utf-8") as src:
         shutil.copyfileobj(src, f)
-    dropped = results.repair()
-    if dropped:
-        log.warning("dropped a last line cut short in %s", results.path)
-    records = results.read()
-    known = {e.id for e in suite.episodes}
-    if strangers := [r["id"] for r in records if r["id"] not in known]:
-        raise ScenarioError(
-            str(results.path), None, f"holds episodes not in this suite ({strangers[0]!r}, …)"
-        )
+    results.repair()  # a last line cut short (read() has said so) goes before appending
     if retry_failed and any(r["status"] != "ok" for r in records):
         records = [r for r in records if r["status"] == "ok"]
         results.rewrite(records)
@@ -151,10 +127,44 @@ def _evaluate(
     return EvalOutcome(suite, len(todo), len(done), failed, reports)
 
 
-def _portable(source: str) -> str:
+def _check_folder(
+    suite: Suite, out: Path, results: ResultsLog, resume: bool
+) -> list[dict[str, Any]]:
+    """The records ``out`` already holds for ``suite``, checked before anything is written:
+    an ``out`` that holds anything needs ``resume``, and then the same suite's manifest and
+    only its episodes."""
+    held = [p.name for p in out.iterdir() if p.name != LOCK_NAME]
+    if not held:
+        return []
+    if not resume:
+        raise ScenarioError(
+            str(out),
+            None,
+            "already exists and is not empty: add --resume to finish the suite it holds, "
+            "or choose another --out",
+        )
+    previous = read_manifest(out / "suite.json")
+    if previous.get("digest") != suite.digest:
+        raise ScenarioError(
+            str(out),
+            None,
+            f"holds results of another suite or another definition of it "
+            f"({previous.get('suite')!r}, digest {previous.get('digest')}, now "
+            f"{suite.digest}); choose another --out",
+        )
+    records = results.read()
+    known = {e.id for e in suite.episodes}
+    if strangers := [r["id"] for r in records if r["id"] not in known]:
+        raise ScenarioError(
+            str(results.path), None, f"holds episodes not in this suite ({strangers[0]!r}, …)"
+        )
+    return records
+
+
+def _portable(source: Path) -> str:
     """A bundled suite by its place in the repository, any other by its path as given."""
-    path = Path(source).resolve()
+    path = source.resolve()
     for name, bundled in bundled_suites().items():
         if bundled.resolve() == path:
             return f"scenarios/suites/{name}.yaml"
-    return source
+    return str(source)

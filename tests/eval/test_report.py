@@ -61,8 +61,8 @@ def test_a_cell_row_counts_and_its_interval_matches_wilsons_formula():
 def test_the_log_drops_a_line_cut_short_and_repairs_it(tmp_path):
     path = tmp_path / "results.jsonl"
     log = ResultsLog(path)
-    log.append({"id": "a", "status": "ok"})
-    log.append({"id": "b", "status": "ok"})
+    for name in "ab":
+        log.append({"id": name, "block": "x", "cell": {}, "status": "ok", "metrics": {}})
     log.close()
     with open(path, "a", encoding="utf-8") as f:
         f.write('{"id": "c", "sta')  # a crash mid-write
