@@ -258,28 +258,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from pbtrack.config.load import load_scenario, read_scenario_mapping, resolve_scenario_path
-    from pbtrack.errors import ScenarioError
-    from pbtrack.eval.suite import bundled_suites, load_suite
+    from pbtrack.eval.suite import validate_file
 
-    name = args.file
-    suites = bundled_suites()
-    if not Path(name).is_file() and name.removesuffix(".yaml") in suites:
-        path = suites[name.removesuffix(".yaml")]
-    else:
-        path = resolve_scenario_path(name)
-    if "blocks" not in read_scenario_mapping(path):
-        scenario = load_scenario(name, args.overrides)
-        print(
-            f"{scenario.name}: a valid scenario ({scenario.perception.mode}, "
-            f"{scenario.robot.actuation}, {scenario.world.duration:g} s, seed {scenario.seed})"
-        )
-        return EXIT_OK
-    if args.overrides:
-        raise ScenarioError(name, None, "--set applies to scenarios; a suite has its own `set`")
-    suite = load_suite(str(path))
-    blocks = len({e.block for e in suite.episodes})
-    print(f"{suite.name}: a valid suite, {len(suite.episodes)} episodes in {blocks} block(s)")
+    print(validate_file(args.file, args.overrides))
     return EXIT_OK
 
 

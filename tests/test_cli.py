@@ -15,9 +15,9 @@ from pbtrack.cli import main
 def test_validate_a_scenario_and_a_suite_without_running_them(tmp_path, capsys):
     assert main(["validate", "chase_vision", "--set", "guidance.N=4"]) == 0
     out = capsys.readouterr().out
-    assert out.count("\n") == 1 and "chase_vision: a valid scenario (vision, dynamic" in out
+    assert out.count("\n") == 1 and "chase_vision: valid scenario (vision, dynamic" in out
     assert main(["validate", "smoke"]) == 0
-    assert "smoke: a valid suite, 8 episodes in" in capsys.readouterr().out
+    assert "smoke: valid suite, 8 episodes in" in capsys.readouterr().out
     assert list(tmp_path.iterdir()) == []
 
 
@@ -26,7 +26,7 @@ def test_validate_a_scenario_and_a_suite_without_running_them(tmp_path, capsys):
     [
         (["validate", "chase_vision", "--set", "guidance.N=0.5"], ["guidance.N", "≥ 1"]),
         (["validate", "nope"], ["nope", "no such file"]),
-        (["validate", "smoke", "--set", "guidance.N=4"], ["--set", "suite"]),
+        (["validate", "smoke", "--set", "guidance.N=0.5"], ["smoke", "guidance.N", "≥ 1"]),
     ],
 )
 def test_validate_names_the_problem(args, words, capsys):

@@ -35,8 +35,10 @@ class FolderLock:
     def __init__(self, folder: Path) -> None:
         self.path = folder / LOCK_NAME
         self._fd: int | None = None
+        self._made = False
 
     def __enter__(self) -> FolderLock:
+        self._made = not self.path.exists()
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -62,6 +64,8 @@ class FolderLock:
         tb: TracebackType | None,
     ) -> None:
         if self._fd is not None:
+            if exc_type is not None and self._made:  # refused or failed: leave no trace
+                self.path.unlink(missing_ok=True)
             os.close(self._fd)  # closing releases the lock
             self._fd = None
 
@@ -96,8 +100,15 @@ def _check_record(record: Any) -> str | None:
             return f"no {key!r}" if key not in record else f"{key!r} is not a {kind.__name__}"
     if record["status"] not in ("ok", "failed"):
         return f"unknown status {record['status']!r}"
-    if record["status"] == "ok" and not isinstance(record.get("metrics"), dict):
-        return "an ok episode without 'metrics'"
+    if not isinstance(record.get("seed"), int) or isinstance(record["seed"], bool):
+        return "no integer 'seed'"
+    if record["status"] == "ok":
+        metrics = record.get("metrics")
+        if not isinstance(metrics, dict) or not isinstance(metrics.get("captured"), bool):
+            return "an ok episode without 'metrics.captured'"
+        time = metrics.get("capture_time")
+        if metrics["captured"] and (not isinstance(time, int | float) or isinstance(time, bool)):
+            return "a caught episode without a number 'metrics.capture_time'"
     return None
 
 
