@@ -233,6 +233,9 @@ def build_scenario(
         if isinstance(overrides, Mapping)
         else [parse_override(text) for text in overrides]
     )
+    # variants are checked on the scenario as written: an override may remove what a
+    # variant changes (``--set obstacles=[]``) in a run that does not use the variants
+    written = deepcopy(data) if pairs and isinstance(data.get("experiment"), dict) else data
     for key, value in pairs:
         apply_override(data, key, value, source)
     if seed is not None:
@@ -241,7 +244,8 @@ def build_scenario(
     overridden = [key for key, _ in pairs] + ([] if seed is None else ["seed"])
     scenario = validate_scenario(data, source, overridden=overridden)
     if scenario.experiment is not None:
-        _check_variants(data, source, overridden)
+        written.setdefault("name", default_name)
+        _check_variants(written, source, [])
     return scenario
 
 
