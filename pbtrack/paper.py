@@ -274,8 +274,9 @@ def _report(sections: list[str], overrides: Mapping[str, Any]) -> str:
         "Made by `pbtrack paper`"
         + "".join(f" --set {k}={v}" for k, v in overrides.items())
         + ". The predicted final LOS angle is the stable equilibrium Kσ + c = 2mπ reached from "
-        "σ0 by (28); the deviation is the largest |r − r(σ)| along the path, r(σ) from the "
-        "closed form (31), over r0. Both apply to stationary goals only.",
+        "σ0 by (28); the deviation is the largest distance from the path to the closed-form "
+        "path r(σ) of (31) (to its nearest point, in the plane), over r0. Both apply to "
+        "stationary goals only.",
         "",
     ]
     return "\n".join(header) + "\n" + "\n\n".join(sections) + "\n"

@@ -1,4 +1,4 @@
-description: "A goal touring waypoints past two pillars (no avoidance mode yet: clearance is measured only); pure pursuit, N = 1"
+description: "A goal touring waypoints past a pillar and a box, which the robot passes clear of without needing avoidance; pure pursuit, N = 1"
 world:
   capture_radius: 0.5
   duration: 120.0

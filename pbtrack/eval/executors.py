@@ -18,7 +18,7 @@ import socket
 import threading
 import time
 from collections import Counter, deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
@@ -155,11 +155,11 @@ def check_reachable(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
         ) from None
 
 
-def run_ray(
-    specs: Sequence[dict[str, Any]], workers: int, address: str | None, on_record: OnRecord
-) -> None:
-    """Run ``specs`` as Ray tasks: on the cluster at ``address`` (which must have pbtrack
-    installed on its nodes), or on a local Ray with ``workers`` CPUs."""
+@contextlib.contextmanager
+def ray_session(workers: int, address: str | None) -> Iterator[None]:
+    """Ray, connected for the duration: to the cluster at ``address`` (which must have
+    pbtrack installed on its nodes), or a local Ray with ``workers`` CPUs. Entered before a
+    suite's folder is touched, so that a Ray that cannot be had leaves nothing behind."""
     try:
         import ray
     except ImportError:
@@ -170,18 +170,35 @@ def run_ray(
         check_reachable(address)
     # a running cluster takes its resources as they are; a local Ray gets ``workers`` CPUs
     local = {} if address else {"num_cpus": workers, "include_dashboard": False}
-    ray.init(
-        address=address,
-        log_to_driver=False,
-        logging_level=logging.WARNING,
-        ignore_reinit_error=True,
-        **local,
-    )
     try:
-        task = ray.remote(num_cpus=1, max_retries=1)(run_episode)
-        todo = deque(specs)
-        running: dict[Any, dict[str, Any]] = {}
-        capacity = 2 * max(1, int(ray.cluster_resources().get("CPU", workers)))
+        ray.init(
+            address=address,
+            log_to_driver=False,
+            logging_level=logging.WARNING,
+            ignore_reinit_error=True,
+            **local,
+        )
+    except ConnectionError as exc:
+        if not address:
+            raise
+        raise ScenarioError(
+            "--address", None, f"no Ray cluster could be joined at {address} ({exc})"
+        ) from None
+    try:
+        yield
+    finally:
+        ray.shutdown()
+
+
+def run_ray(specs: Sequence[dict[str, Any]], workers: int, on_record: OnRecord) -> None:
+    """Run ``specs`` as Ray tasks, inside a :func:`ray_session`."""
+    import ray
+
+    task = ray.remote(num_cpus=1, max_retries=1)(run_episode)
+    todo = deque(specs)
+    running: dict[Any, dict[str, Any]] = {}
+    capacity = 2 * max(1, int(ray.cluster_resources().get("CPU", workers)))
+    try:
         while todo or running:
             while todo and len(running) < capacity:
                 spec = todo.popleft()
@@ -197,4 +214,3 @@ def run_ray(
     finally:
         for ref in running:
             ray.cancel(ref, force=True)
-        ray.shutdown()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import shutil
 from dataclasses import dataclass
@@ -11,7 +12,7 @@ from typing import Any
 from tqdm import tqdm
 
 from pbtrack.errors import ScenarioError
-from pbtrack.eval.executors import check_reachable, run_local, run_ray
+from pbtrack.eval.executors import ray_session, run_local, run_ray
 from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import Suite, bundled_suites, load_suite, resolve_suite_path
@@ -49,15 +50,15 @@ def evaluate(
     """
     suite = load_suite(suite_name)
     source = resolve_suite_path(suite_name)
-    if executor == "ray" and address:
-        check_reachable(address)
     if out.exists() and not out.is_dir():
         raise ScenarioError(str(out), None, "is a file, not a folder; choose another --out")
-    out.mkdir(parents=True, exist_ok=True)
-    with FolderLock(out):
-        return _evaluate(
-            suite, source, out, workers, executor, address, resume, retry_failed, progress, command
-        )
+    connected = ray_session(workers, address) if executor == "ray" else contextlib.nullcontext()
+    with connected:
+        out.mkdir(parents=True, exist_ok=True)
+        with FolderLock(out):
+            return _evaluate(
+                suite, source, out, workers, executor, resume, retry_failed, progress, command
+            )
 
 
 def _evaluate(
@@ -66,7 +67,6 @@ def _evaluate(
     out: Path,
     workers: int,
     executor: str,
-    address: str | None,
     resume: bool,
     retry_failed: bool,
     progress: bool,
@@ -118,7 +118,7 @@ def _evaluate(
 
         if todo:
             if executor == "ray":
-                run_ray(todo, workers, address, on_record)
+                run_ray(todo, workers, on_record)
             else:
                 run_local(todo, workers, on_record)
     reports = write_reports(

@@ -1,6 +1,6 @@
 """The obstacle-avoidance mode (40)–(43), which takes precedence over navigation.
 
-Rules where the paper leaves the choice open (documented in the README):
+Rules where the paper leaves the choice open (documented in docs/architecture.md):
 
 - **Engage** when an obstacle's C_i lies within R_act and the heading command Nσ + c is
   inside its tangent cone [β_i1, β_i2] (43), (37), or the robot's own heading is: a

@@ -1,4 +1,4 @@
-"""A run's output folder, as DESIGN.md fixes it."""
+"""A run's output files (docs/user-guide.md lists them)."""
 
 from __future__ import annotations
 

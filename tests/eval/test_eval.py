@@ -146,3 +146,4 @@ def test_ray_missing_is_a_clear_message(tmp_path, monkeypatch):
     )
     assert done.returncode == 2
     assert "pip install 'pbtrack[ray]'" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "out").exists()  # refused before the folder was made

@@ -3,6 +3,7 @@ workers and a killed parent, an unreachable Ray address."""
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -13,6 +14,7 @@ import pytest
 from conftest import run_cli
 from fault_tasks import die_or_finish
 
+from pbtrack.cli import main
 from pbtrack.errors import ScenarioError
 from pbtrack.eval.executors import DIED, run_local
 from pbtrack.eval.results import FolderLock, ResultsLog
@@ -94,21 +96,29 @@ def test_a_last_line_cut_inside_a_utf8_character_is_dropped_and_rerun(tmp_path):
     assert path.read_bytes().decode("utf-8").count("\n") == 2
 
 
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """A finished run of the tiny suite, to copy and damage."""
+    root = tmp_path_factory.mktemp("finished")
+    evaluate(_suite(root), root / "out", workers=1)
+    return root
+
+
 @pytest.mark.parametrize(
     "damage", ["{}\n", "not json\n", "[1, 2]\n", '{"id": 1}\n', b"\xff\xfe\n".decode("latin-1")]
 )
-def test_a_damaged_middle_line_is_named_never_skipped(tmp_path, damage):
+def test_a_damaged_middle_line_is_named_never_skipped(finished, tmp_path, damage, capsys):
+    shutil.copytree(finished, tmp_path, dirs_exist_ok=True)
     out = tmp_path / "out"
-    evaluate(_suite(tmp_path), out, workers=1)
     path = out / "results.jsonl"
     first, second = path.read_text(encoding="utf-8").splitlines(keepends=True)
     path.write_bytes(first.encode() + damage.encode("latin-1") + second.encode())
     before = path.read_bytes()
     for args in (["report", str(out)], ["eval", _suite(tmp_path), "--out", str(out), "--resume"]):
-        done = run_cli(*args)
-        assert done.returncode == 2, done.stderr
-        assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
-        assert "results.jsonl:2" in done.stderr and "damaged" in done.stderr
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
+        assert "results.jsonl:2" in err and "damaged" in err
     assert path.read_bytes() == before  # nothing repaired behind the user's back
 
 

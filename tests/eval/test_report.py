@@ -62,7 +62,9 @@ def test_the_log_drops_a_line_cut_short_and_repairs_it(tmp_path):
     path = tmp_path / "results.jsonl"
     log = ResultsLog(path)
     for name in "ab":
-        log.append({"id": name, "block": "x", "cell": {}, "status": "ok", "metrics": {}})
+        log.append(
+            {"id": name, "block": "x", "cell": {}, "seed": 0, "status": "failed", "error": "e"}
+        )
     log.close()
     with open(path, "a", encoding="utf-8") as f:
         f.write('{"id": "c", "sta')  # a crash mid-write
