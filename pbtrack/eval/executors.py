@@ -25,6 +25,7 @@ from typing import Any
 
 from pbtrack.errors import MissingExtraError, ScenarioError
 from pbtrack.eval.episode import run_episode
+from pbtrack.world.bullet import silenced
 
 log = logging.getLogger(__name__)
 
@@ -171,13 +172,14 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
     # a running cluster takes its resources as they are; a local Ray gets ``workers`` CPUs
     local = {} if address else {"num_cpus": workers, "include_dashboard": False}
     try:
-        ray.init(
-            address=address,
-            log_to_driver=False,
-            logging_level=logging.WARNING,
-            ignore_reinit_error=True,
-            **local,
-        )
+        with silenced():  # Ray's C++ client logs each retry; a failure is said in one line
+            ray.init(
+                address=address,
+                log_to_driver=False,
+                logging_level=logging.WARNING,
+                ignore_reinit_error=True,
+                **local,
+            )
     except ConnectionError as exc:
         if not address:
             raise
