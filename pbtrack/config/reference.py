@@ -11,8 +11,8 @@ from typing import Any
 
 from pbtrack.config.schema import Scenario
 
-SCHEMA_ID = "https://github.com/pbtrack/pbtrack/scenario.schema.json"
-"""The schema's ``$id`` (a name, not necessarily a reachable address)."""
+SCHEMA_ID = "urn:pbtrack:scenario"
+"""The schema's ``$id``: a name for it, not an address."""
 
 _SECTION_ORDER_NOTE = (
     "Every section is optional; a key left out takes its default. Unknown keys are errors. "
