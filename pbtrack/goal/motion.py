@@ -198,21 +198,6 @@ class RandomManoeuvres:
         self._complete = False  # the last segment drawn runs past the horizon
         self._draw_segment()
 
-    @classmethod
-    def draw(
-        cls,
-        rng: np.random.Generator,
-        x: float,
-        y: float,
-        heading: float,
-        speed: float,
-        min_turn_radius: float,
-        mean_segment: float,
-        horizon: float,
-    ) -> RandomManoeuvres:
-        """The manoeuvres from ``rng``, starting at (x, y) along ``heading``."""
-        return cls(rng, x, y, heading, speed, min_turn_radius, mean_segment, horizon)
-
     def _draw_segment(self) -> None:
         """Draw the turn rate and duration of the segment that starts last."""
         mean = self._mean_segment

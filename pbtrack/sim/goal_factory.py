@@ -45,7 +45,7 @@ def make_goal_motion(goal: GoalConfig, rng: np.random.Generator, horizon: float)
                 motion.type,
             )
         case RandomMotion():
-            return RandomManoeuvres.draw(
+            return RandomManoeuvres(
                 rng,
                 goal.x,
                 goal.y,

@@ -68,7 +68,7 @@ def test_lazy_draw_matches_the_eager_one_bit_for_bit(name, seed):
         world.duration + 1.0,
     )
     eager = eager_path(np.random.default_rng(scenario.seed), *args)
-    lazy = RandomManoeuvres.draw(np.random.default_rng(scenario.seed), *args)
+    lazy = RandomManoeuvres(np.random.default_rng(scenario.seed), *args)
     ticks = np.arange(round(world.duration * world.control_hz) + 1) / world.control_hz
     for t in ticks:
         x, y, heading, speed = eager(float(t))
@@ -77,6 +77,6 @@ def test_lazy_draw_matches_the_eager_one_bit_for_bit(name, seed):
 
 
 def test_a_very_long_horizon_draws_only_what_is_reached():
-    motion = RandomManoeuvres.draw(np.random.default_rng(3), 0.0, 0.0, 0.0, 0.5, 5.0, 0.01, 1e12)
+    motion = RandomManoeuvres(np.random.default_rng(3), 0.0, 0.0, 0.0, 0.5, 5.0, 0.01, 1e12)
     motion.state(10.0)
     assert len(motion._starts) < 10.0 / 0.005 + 2  # segments last ≥ half the mean

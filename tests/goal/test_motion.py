@@ -13,7 +13,7 @@ MOTIONS = {
     "sinusoid": Weave(0.0, 0.0, 0.3, 0.4, 1.5, 20.0, "sinusoid"),
     "zigzag": Weave(0.0, 0.0, 0.3, 0.4, 1.5, 12.0, "zigzag"),
     "waypoints": Waypoints(((0.0, 0.0), (10.0, 0.0), (10.0, 5.0)), 0.5),
-    "random": RandomManoeuvres.draw(np.random.default_rng(3), 0.0, 0.0, 0.0, 0.5, 5.0, 4.0, 120.0),
+    "random": RandomManoeuvres(np.random.default_rng(3), 0.0, 0.0, 0.0, 0.5, 5.0, 4.0, 120.0),
 }
 
 
@@ -66,8 +66,8 @@ def test_random_manoeuvres_respect_the_turn_radius_and_the_seed():
     motion = MOTIONS["random"]
     assert np.max(np.abs(motion.turn_rates)) <= 0.5 / 5.0
     assert len(motion.starts) > 10
-    same = RandomManoeuvres.draw(np.random.default_rng(3), 0.0, 0.0, 0.0, 0.5, 5.0, 4.0, 120.0)
-    other = RandomManoeuvres.draw(np.random.default_rng(4), 0.0, 0.0, 0.0, 0.5, 5.0, 4.0, 120.0)
+    same = RandomManoeuvres(np.random.default_rng(3), 0.0, 0.0, 0.0, 0.5, 5.0, 4.0, 120.0)
+    other = RandomManoeuvres(np.random.default_rng(4), 0.0, 0.0, 0.0, 0.5, 5.0, 4.0, 120.0)
     assert [same.state(t) for t in (5.0, 50.0)] == [motion.state(t) for t in (5.0, 50.0)]
     assert other.state(50.0) != motion.state(50.0)
     # continuous across segment joins
