@@ -159,8 +159,9 @@ def _alive(pid):
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
 def test_workers_end_when_the_parent_is_killed(tmp_path):
     suite = _suite(tmp_path, TINY_SUITE.replace("world.duration: 1.0", "world.duration: 600.0"))
+    out = tmp_path / "o"
     parent = subprocess.Popen(
-        [sys.executable, "-m", "pbtrack", "eval", suite, "--out", str(tmp_path / "o")],
+        [sys.executable, "-m", "pbtrack", "eval", suite, "--workers", "2", "--out", str(out)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
