@@ -328,9 +328,15 @@ class GoalConfig(Section):
         return self
 
 
+PURSUIT_LAWS = ("pure_pursuit", "deviated_pursuit")
+"""Laws that steer with N = 1 and a fixed c: the heading follows the LOS (plus a lead)."""
+
+
 class GuidanceConfig(Section):
-    law: Literal["pn", "pn_rate"] = "pn"
-    """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇ (21)."""
+    law: Literal["pn", "pn_rate", "pure_pursuit", "deviated_pursuit"] = "pn"
+    """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇
+    (21); ``pure_pursuit``: θR = σ (N = 1, c = 0); ``deviated_pursuit``: θR = σ + δ (N = 1,
+    c = ``lead``), both with the heading loop."""
     N: _real(ge=1.0, le=100.0) = 3.0
     """Navigation constant (N = 1 is pure pursuit)."""
     c: Angle | None = None
@@ -342,6 +348,40 @@ class GuidanceConfig(Section):
     through_point: Point | None = None
     """Choose N in advance, by (33), so that PN to a stationary goal passes this point [m]
     (the paper's special case of an obstacle on the LOS); replaces ``N``."""
+    lead: angle(gt=-math.pi / 2, lt=math.pi / 2) = 0.0
+    """The lead angle δ of ``deviated_pursuit`` [rad]: the heading is σ + δ. Against a goal
+    on a straight line, δ = asin(vG sin(θG − σ) / vR) is the collision course."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _pursuit_defaults(cls, data: object) -> object:
+        """A pursuit law's N is 1 and its c 0 (or the lead), unless written otherwise."""
+        if isinstance(data, dict) and data.get("law") in PURSUIT_LAWS:
+            data = {"N": 1.0, **data}
+            lead = data.get("lead", 0.0) if data["law"] == "deviated_pursuit" else 0.0
+            data.setdefault("c", lead)
+        return data
+
+    @model_validator(mode="after")
+    def _law_keys(self) -> GuidanceConfig:
+        if self.law in PURSUIT_LAWS:
+            lead = self.lead if self.law == "deviated_pursuit" else 0.0
+            wanted = {"N": (self.N, 1.0), "c": (self.c, lead)}
+            for key, (value, fixed) in wanted.items():
+                if value != fixed:
+                    raise KeyedError(
+                        f"guidance.{key}",
+                        f"must be {fixed!r} under law {self.law!r}, which steers with N = 1 "
+                        f"and c = {'lead' if self.law == 'deviated_pursuit' else '0'}; leave "
+                        f"it out (got {value!r})",
+                    )
+            if self.through_point is not None:
+                raise KeyedError("guidance.through_point", f"is for PN, not {self.law!r}")
+        elif self.lead != 0.0:
+            raise KeyedError(
+                "guidance.lead", f"is for law 'deviated_pursuit' (law is {self.law!r})"
+            )
+        return self
 
 
 class CameraConfig(Section):
