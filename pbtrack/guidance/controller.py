@@ -11,7 +11,9 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from pbtrack.angles import wrap_to_pi
-from pbtrack.config.schema import GuidanceConfig
+from pbtrack.config.schema import GuidanceConfig, Scenario
+from pbtrack.errors import ScenarioError
+from pbtrack.guidance.closed_form import solve_through_point
 from pbtrack.guidance.laws import c_from_initial_state, pn_heading, pn_yaw_rate
 
 
@@ -102,6 +104,32 @@ class PNGuidance:
         else:
             yaw_rate = feedforward + self._config.heading_gain * error
         return Command(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
+
+
+def navigation_config(scenario: Scenario, range0: float, los0: float) -> GuidanceConfig:
+    """The guidance section, with N solved by (33) when a through point is asked for, from
+    the start's range r0 [m] and LOS angle σ0 [rad]."""
+    config = scenario.guidance
+    if config.through_point is None:
+        return config
+    px, py = config.through_point
+    gx, gy = scenario.goal.x, scenario.goal.y
+    roots = solve_through_point(
+        range0, los0, math.hypot(gx - px, gy - py), math.atan2(gy - py, gx - px), config.c or 0.0
+    )
+    if not roots:
+        raise ScenarioError(
+            "scenario", "guidance.through_point", "no N ≥ 1 takes PN through that point (33)"
+        )
+    return config.model_copy(update={"N": roots[0]})
+
+
+def starts_navigating(config: GuidanceConfig, los0: float, heading0: float) -> bool:
+    """Whether PN takes over at t0 without heading regulation: the start heading θR(t0)
+    satisfies (32) for the wanted c, or c is taken from the start (23)."""
+    guidance = PNGuidance(config, 0.0)
+    guidance.start(0.0, los0, heading0)
+    return guidance.mode is Mode.NAVIGATE
 
 
 def clamp(value: float, limit: float) -> float:

@@ -18,14 +18,12 @@ import numpy as np
 from pbtrack.actuation.base import BaseState
 from pbtrack.angles import unwrap_next, wrap_to_pi
 from pbtrack.config.schema import Scenario
-from pbtrack.goal.motion import GoalState
+from pbtrack.env.types import Observation
 from pbtrack.perception.blob import Detection, HsvThresholds, detect_blobs
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman
 from pbtrack.sensors.camera import Camera, Frame, Intrinsics, Window
 from pbtrack.sim.stopwatch import Stopwatch
-from pbtrack.world import World
-from pbtrack.world.bullet import pb
 
 GATE_SIGMAS = 6.0
 """A detection whose LOS is farther than this many standard deviations from the filter's
@@ -45,41 +43,33 @@ def range_noise(range_: float) -> float:
 
 
 @dataclass(frozen=True, slots=True)
-class FrameRecord:
-    """What one camera frame saw, against the truth (for metrics and ``frames.csv``)."""
+class FrameSeen:
+    """What perception made of one camera frame (no truth: evaluation adds it)."""
 
     t: float
-    visible: bool  # the goal's centre is in the image and not hidden
     candidates: int  # blobs of the goal's colour found
     detected: bool  # a blob was found
     accepted: bool  # ... and taken as a measurement of the goal
-    false_detection: bool  # a blob was taken that was not the goal
     u: float  # blob centroid [px] (nan if none)
     v: float
-    u_true: float  # the goal centre's true projection [px] (nan if behind the camera)
-    v_true: float
     area: float  # [px]
     range_depth: float  # range from the depth buffer [m]
     range_size: float  # range from the blob's apparent size [m]
     los_measured: float  # [rad]
-    range_true: float  # [m]
     pan: float  # pan-joint angle [rad]
     rendered: float  # pixels rendered for detection, over the whole image's
-
-
-COLUMNS = tuple(FrameRecord.__slots__)
+    position: np.ndarray  # the camera's optical centre when the frame was taken [m]
+    rotation: np.ndarray  # world-from-optical rotation then
 
 
 class VisionPerception:
     """The camera pipeline for one run."""
 
-    def __init__(
-        self, world: World, scenario: Scenario, stopwatch: Stopwatch | None = None
-    ) -> None:
-        self._world = world
+    def __init__(self, scenario: Scenario, stopwatch: Stopwatch | None = None) -> None:
         self._stopwatch = stopwatch or Stopwatch()
         self._scenario = scenario
-        self.camera = Camera(world, scenario.camera)
+        self.camera: Camera | None = None  # the robot's, handed over by each observation
+        self.intrinsics = Intrinsics.from_config(scenario.camera)
         self.frame_every = scenario.world.control_hz // scenario.camera.rate_hz
         p = scenario.perception
         self._thresholds = HsvThresholds.for_color(
@@ -96,7 +86,7 @@ class VisionPerception:
         """Where the goal is said to start [m], searched for until it is first seen."""
         self._sightings: deque[tuple[float, float, float]] = deque()
         self._measured_centre = (math.nan, math.nan)
-        self.frames: list[FrameRecord] = []
+        self.frames: list[FrameSeen] = []
         self.last_frame: Frame | None = None
         self.last_detection: Detection | None = None
         self.whole_frames = False
@@ -104,12 +94,6 @@ class VisionPerception:
         it was rendered for detection."""
 
     # -- the pan head --------------------------------------------------------------------
-    def aim_at(self, state: BaseState, x: float, y: float) -> None:
-        """Point the pan head at (x, y) [m] from the robot's current pose."""
-        camera_position, _ = self.camera.pose()
-        azimuth = math.atan2(y - camera_position[1], x - camera_position[0])
-        self.pan = wrap_to_pi(azimuth - state.yaw)
-
     def point(
         self, state: BaseState, sweep: bool, target: tuple[float, float] | None = None
     ) -> None:
@@ -125,6 +109,7 @@ class VisionPerception:
             self.pan += 0.5 * step
             return
         goal_x, goal_y = target
+        assert self.camera is not None
         camera_position, _ = self.camera.pose()
         azimuth = math.atan2(goal_y - camera_position[1], goal_x - camera_position[0])
         error = wrap_to_pi(azimuth - state.yaw - self.pan)
@@ -151,8 +136,11 @@ class VisionPerception:
         return t - (self.last_detection_time or 0.0)
 
     # -- one control tick ----------------------------------------------------------------
-    def observe(self, tick: int, t: float, state: BaseState, goal: GoalState) -> LosEstimate | None:
-        """σ̂, σ̂̇, r̂ at time ``t``; None until the goal has been seen once."""
+    def observe(self, observation: Observation) -> LosEstimate | None:
+        """σ̂, σ̂̇, r̂ at the observation's time; None until the goal has been seen once."""
+        t, state = observation.t, observation.odometry
+        assert observation.camera is not None
+        self.camera = observation.camera
         # σ̈ is the two bodies' relative lateral acceleration over the range: near the goal
         # the LOS can turn fast, and the filter must expect it (or its gate rejects the goal)
         near = (
@@ -161,40 +149,38 @@ class VisionPerception:
         self._los.predict(t, math.hypot(self._scenario.perception.los_accel_noise, near))
         self._range.predict(t)
         accepted = False
-        if tick % self.frame_every == 0:
-            accepted = self._frame(t, state, goal)
+        if observation.frame_due:
+            accepted = self._frame(t, state)
         if not self._los.initialised:
             return None
         return LosEstimate(self._los.value, self._los.rate, max(self._range.value, 0.0), accepted)
 
-    def _frame(self, t: float, state: BaseState, goal: GoalState) -> bool:
+    def _frame(self, t: float, state: BaseState) -> bool:
         watch = self._stopwatch
         watch.lap("perception")
-        self.camera.set_pan(self.pan)
-        pose = self.camera.pose()
+        camera = self.camera
+        assert camera is not None
+        pose = camera.pose()
         predicted = self._predicted_pixel(pose, state)
         tracking = predicted is not None and self.time_since_detection(t) <= 0.5
         window = None
         if tracking and self._scenario.perception.detection_window:
             assert predicted is not None
-            window = _window(self.camera.intrinsics, predicted)
+            window = _window(self.intrinsics, predicted)
         narrow = window is not None and self._scenario.camera.render_window
-        frame = self.camera.render(window if narrow else None, pose)
+        frame = camera.render(window if narrow else None, pose)
         watch.lap("render")
         rendered = frame.rgb.shape[0] * frame.rgb.shape[1]
         candidates = self._detect(frame, predicted, window) if window else []
         if not candidates:
             if not frame.whole:  # not in the window: render the whole image
                 watch.lap("detect")
-                frame = self.camera.render(None, pose)
+                frame = camera.render(None, pose)
                 watch.lap("render")
                 rendered += frame.rgb.shape[0] * frame.rgb.shape[1]
             candidates = self._detect(frame, predicted, None)
         watch.lap("detect")
-        truth_u, truth_v, visible, truth_radius = self._truth_in_image(frame, goal)
-        watch.lap("evaluation")
-        range_true = math.hypot(goal.x - state.x, goal.y - state.y)
-        accepted = false_detection = False
+        accepted = False
         los_measured = range_depth = range_size = math.nan
         detection = candidates[0] if candidates else None
         for candidate in candidates:  # the best-scoring blob that the filter's gate admits
@@ -205,34 +191,28 @@ class VisionPerception:
                 self.last_detection_time = t
                 self.last_seen = self._measured_centre
                 self._remember(t, *self._measured_centre)
-                # a blob taken that is not on the goal (a partly hidden goal still counts)
-                offset = math.hypot(candidate.u - truth_u, candidate.v - truth_v)
-                false_detection = not offset <= max(3.0, 1.5 * truth_radius)
                 break
         self.frames.append(
-            FrameRecord(
+            FrameSeen(
                 t,
-                visible,
                 len(candidates),
                 detection is not None,
                 accepted,
-                false_detection,
                 detection.u if detection else math.nan,
                 detection.v if detection else math.nan,
-                truth_u,
-                truth_v,
                 float(detection.area) if detection else 0.0,
                 range_depth,
                 range_size,
                 los_measured,
-                range_true,
                 self.pan,
-                rendered / (self.camera.intrinsics.width * self.camera.intrinsics.height),
+                rendered / (self.intrinsics.width * self.intrinsics.height),
+                frame.position,
+                frame.rotation,
             )
         )
         if self.whole_frames and not frame.whole:  # for the video: what the camera sees
             watch.lap("evaluation")
-            frame = self.camera.render(None, pose)
+            frame = camera.render(None, pose)
             watch.lap("video")
         self.last_frame, self.last_detection = frame, detection if accepted else None
         return accepted
@@ -264,7 +244,7 @@ class VisionPerception:
             (predicted[0] - left, predicted[1] - top) if predicted else None,
             predicted[2] if predicted else None,
             frame.depth[rows, cols],
-            self.camera.intrinsics.fx * self._scenario.goal.radius,
+            self.intrinsics.fx * self._scenario.goal.radius,
         )
         if window is None:  # a whole frame: its coordinates are the whole image's
             return found
@@ -302,7 +282,7 @@ class VisionPerception:
         self, detection: Detection, frame: Frame, state: BaseState
     ) -> tuple[float, float, float]:
         """LOS [rad, wrapped] and range [m] from the robot, and the range from apparent size."""
-        intrinsics = self.camera.intrinsics
+        intrinsics = self.intrinsics
         radius = self._scenario.goal.radius
         ray = frame.rotation @ intrinsics.ray(detection.u, detection.v)
         direction = ray / np.linalg.norm(ray)
@@ -330,31 +310,30 @@ class VisionPerception:
     def _project(
         self, pose: tuple[np.ndarray, np.ndarray], point: np.ndarray
     ) -> tuple[float, float, float] | None:
-        position, rotation = pose
-        local = rotation.T @ (point - position)
-        if local[2] <= self._scenario.camera.near:
-            return None
-        k = self.camera.intrinsics
-        return (
-            k.fx * local[0] / local[2] + k.cx,
-            k.fy * local[1] / local[2] + k.cy,
-            k.fx * self._scenario.goal.radius / local[2],
+        return project(
+            pose, point, self.intrinsics, self._scenario.camera.near, self._scenario.goal.radius
         )
 
-    def _truth_in_image(self, frame: Frame, goal: GoalState) -> tuple[float, float, bool, float]:
-        centre = np.array([goal.x, goal.y, self._scenario.goal.radius])
-        projected = self._project((frame.position, frame.rotation), centre)
-        if projected is None:
-            return math.nan, math.nan, False, 0.0
-        u, v, radius = projected
-        k = self.camera.intrinsics
-        inside = 0.0 <= u < k.width and 0.0 <= v < k.height
-        if not inside:
-            return u, v, False, radius
-        hit = pb.rayTest(
-            frame.position.tolist(), centre.tolist(), physicsClientId=self._world.client
-        )[0]
-        return u, v, hit[0] in (-1, self._world.goal_id), radius
+
+def project(
+    pose: tuple[np.ndarray, np.ndarray],
+    point: np.ndarray,
+    intrinsics: Intrinsics,
+    near: float,
+    radius: float,
+) -> tuple[float, float, float] | None:
+    """Where a ball of ``radius`` [m] centred at ``point`` [m] appears from a camera at
+    ``pose``: (u, v, apparent radius) [px]; None nearer than ``near`` [m] or behind."""
+    position, rotation = pose
+    local = rotation.T @ (point - position)
+    if local[2] <= near:
+        return None
+    k = intrinsics
+    return (
+        k.fx * local[0] / local[2] + k.cx,
+        k.fy * local[1] / local[2] + k.cy,
+        k.fx * radius / local[2],
+    )
 
 
 def _window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Window:
@@ -370,10 +349,3 @@ def _window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Wi
         left,
         min(width, max(left + 1, int(u) + half + 1)),
     )
-
-
-def frame_columns(frames: list[FrameRecord]) -> dict[str, np.ndarray]:
-    """Frame records as one array per column."""
-    if not frames:
-        return {name: np.empty(0) for name in COLUMNS}
-    return {name: np.array([getattr(f, name) for f in frames], dtype=float) for name in COLUMNS}

@@ -1,0 +1,1 @@
+"""The environment: world, robot base, goal motion, sensors; observations in, commands out."""

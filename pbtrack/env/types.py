@@ -1,0 +1,64 @@
+"""What crosses the boundary between the environment and the tracker, each control tick."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from pbtrack.actuation.base import BaseState
+from pbtrack.config.schema import BoxObstacle, CylinderObstacle
+from pbtrack.goal.motion import GoalState
+from pbtrack.perception.estimate import LosEstimate
+from pbtrack.sensors.camera import Camera
+from pbtrack.sensors.lidar import Lidar
+
+Claim = Literal["captured", "lost"]
+"""What a tracker may declare to end the episode."""
+
+
+@dataclass(frozen=True, slots=True)
+class OracleView:
+    """What the paper's assumption A4 grants a tracker under ``perception.mode: oracle``:
+    the exact LOS and range to the goal, and the obstacles' true geometry."""
+
+    target: LosEstimate
+    obstacles: tuple[CylinderObstacle | BoxObstacle, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """What the robot's sensors give at one control tick; no truth of the goal.
+
+    The camera and the lidar are handed over as sensors, ready to be read at this tick:
+    a render and a ray cast cost time, so a tracker reads what it needs (a camera frame on
+    ``frame_due`` ticks, a window of it or the whole image; a scan on ``scan_due`` ticks).
+    """
+
+    tick: int
+    t: float  # [s]
+    odometry: BaseState  # the base's measured pose and rates
+    pan: float  # pan encoder [rad]
+    camera: Camera | None  # vision mode only
+    frame_due: bool  # a camera frame is due this tick
+    lidar: Lidar | None  # vision mode with obstacles only
+    scan_due: bool  # a lidar scan is due this tick
+    oracle: OracleView | None  # oracle mode only
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """What a tracker asks of the robot for one control period."""
+
+    speed: float  # forward speed [m/s]
+    yaw_rate: float  # [rad/s]
+    pan: float  # pan-head angle [rad], taken at the next camera frame
+    claim: Claim | None = None  # ends the episode: the goal is caught, or given up
+
+
+@dataclass(frozen=True, slots=True)
+class Truth:
+    """The world's state at one tick, for evaluation only (never for a tracker)."""
+
+    goal: GoalState
+    target: LosEstimate  # the true LOS, its rate and the range from the robot
+    min_clearance: float  # to the nearest obstacle surface [m]; inf without obstacles

@@ -1,0 +1,1 @@
+"""The tracker: perception, the obstacle model and the mode arbiter."""
