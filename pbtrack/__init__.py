@@ -1,3 +1,73 @@
-"""pbtrack: a vision-in-the-loop PyBullet tracker using proportional navigation."""
+"""pbtrack: a vision-in-the-loop PyBullet tracker using proportional navigation.
+
+The Python API (its names load on first use, so that ``import pbtrack`` stays quick)::
+
+    import pbtrack
+    scenario = pbtrack.load_scenario("chase_vision", overrides={"guidance.N": 4}, seed=3)
+    result = pbtrack.run(scenario)            # RunResult: .metrics, .trajectory (columns)
+    with pbtrack.Episode(scenario) as episode:
+        tracker = pbtrack.Tracker(scenario)
+        observation = episode.reset()
+        while not episode.done:
+            observation = episode.step(tracker.act(observation))
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+_EXPORTS = {
+    "load_scenario": "pbtrack.config.load",
+    "Scenario": "pbtrack.config.schema",
+    "ScenarioError": "pbtrack.errors",
+    "run": "pbtrack.sim.runner",
+    "RunResult": "pbtrack.sim.runner",
+    "Episode": "pbtrack.env.episode",
+    "Observation": "pbtrack.env.types",
+    "Command": "pbtrack.env.types",
+    "OracleView": "pbtrack.env.types",
+    "Truth": "pbtrack.env.types",
+    "Tracker": "pbtrack.tracker.tracker",
+    "Decision": "pbtrack.tracker.tracker",
+    "LosEstimate": "pbtrack.perception.estimate",
+}
+"""Each public name and the module it lives in."""
+
+__all__ = [
+    "Command",
+    "Decision",
+    "Episode",
+    "LosEstimate",
+    "Observation",
+    "OracleView",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "Tracker",
+    "Truth",
+    "__version__",
+    "load_scenario",
+    "run",
+]
+
+if TYPE_CHECKING:  # for type checkers and editors; at run time the names load lazily
+    from pbtrack.config.load import load_scenario
+    from pbtrack.config.schema import Scenario
+    from pbtrack.env.episode import Episode
+    from pbtrack.env.types import Command, Observation, OracleView, Truth
+    from pbtrack.errors import ScenarioError
+    from pbtrack.perception.estimate import LosEstimate
+    from pbtrack.sim.runner import RunResult, run
+    from pbtrack.tracker.tracker import Decision, Tracker
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'pbtrack' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value

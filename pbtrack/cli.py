@@ -31,6 +31,13 @@ def _build_parser() -> argparse.ArgumentParser:
         help="log what is done, step by step, and show the traceback of an internal error",
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_run_commands(commands)
+    _add_eval_commands(commands)
+    return parser
+
+
+def _add_run_commands(commands: argparse._SubParsersAction) -> None:
+    """``run``, ``scenarios``, ``validate``, ``schema`` and ``paper``."""
 
     run = _command(
         commands,
@@ -99,6 +106,9 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     _add_set(paper)
 
+
+def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
+    """``eval``, ``report`` and ``suites``."""
     evaluate = _command(
         commands,
         "eval",
@@ -138,7 +148,6 @@ def _build_parser() -> argparse.ArgumentParser:
         "list the bundled evaluation suites",
         "List the bundled evaluation suites with their episode counts.",
     )
-    return parser
 
 
 def _command(

@@ -188,6 +188,10 @@ def _detected(estimate: LosEstimate | None, sensed: bool) -> float:
     return 1.0 if estimate is not None and estimate.detected else 0.0
 
 
+run = run_scenario
+"""``pbtrack.run(scenario)``: the public name of :func:`run_scenario`."""
+
+
 def goal_path(scenario: Scenario, samples: int = 2000) -> np.ndarray:
     """The goal's positions over the scenario's duration (n × 2) [m], as the run will see them."""
     motion = make_goal_motion(
