@@ -33,12 +33,14 @@ _EXPORTS = {
     "Tracker": "pbtrack.tracker.tracker",
     "Decision": "pbtrack.tracker.tracker",
     "LosEstimate": "pbtrack.perception.estimate",
+    "Detection": "pbtrack.perception.detector",
 }
 """Each public name and the module it lives in."""
 
 __all__ = [
     "Command",
     "Decision",
+    "Detection",
     "Episode",
     "LosEstimate",
     "Observation",
@@ -59,6 +61,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
     from pbtrack.env.episode import Episode
     from pbtrack.env.types import Command, Observation, OracleView, Truth
     from pbtrack.errors import ScenarioError
+    from pbtrack.perception.detector import Detection
     from pbtrack.perception.estimate import LosEstimate
     from pbtrack.sim.runner import RunResult, run
     from pbtrack.tracker.tracker import Decision, Tracker

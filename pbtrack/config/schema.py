@@ -14,7 +14,7 @@ import functools
 import itertools
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -27,6 +27,8 @@ from pydantic import (
     field_validator,
     model_validator,
 )
+
+from pbtrack import plugins
 
 MAX_DURATION = 86_400.0
 """Longest duration of anything in a scenario [s] (a day)."""
@@ -414,6 +416,22 @@ class CameraConfig(Section):
 class PerceptionConfig(Section):
     mode: Literal["oracle", "vision"] = "oracle"
     """``oracle``: σ, σ̇ and range from ground truth (assumption A4); ``vision``: the camera."""
+    detector: Annotated[str, Field(min_length=1, max_length=200)] = "hsv_blob"
+    """The goal detector of ``vision``: ``hsv_blob`` (pbtrack's own), or ``module:attribute``
+    naming a factory that ``detector_options`` are passed to; see docs/user-guide.md."""
+    detector_options: dict[str, Any] = {}
+    """Keyword arguments of the detector's factory (``hsv_blob`` takes its own from this
+    section and the goal's colour)."""
+
+    @model_validator(mode="after")
+    def _detector_builds(self) -> PerceptionConfig:
+        if self.detector != "hsv_blob" or self.detector_options:
+            try:
+                plugins.build("detector", self.detector, self.detector_options, "detect")
+            except ValueError as exc:
+                raise KeyedError("perception.detector", str(exc)) from None
+        return self
+
     hue_tolerance: _real(gt=0.0, le=90.0) = 10.0
     """Half-width of the accepted hue band around the goal's hue [OpenCV hue units, 0–180]."""
     min_saturation: Annotated[int, Field(strict=True, ge=0, le=255)] = 120

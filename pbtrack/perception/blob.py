@@ -51,7 +51,7 @@ class HsvThresholds:
 
 
 @dataclass(frozen=True)
-class Detection:
+class Blob:
     """The blob taken for the goal."""
 
     u: float  # centroid column [px]; pixel centres at integer coordinates (OpenCV's convention)
@@ -62,6 +62,7 @@ class Detection:
     confidence: float  # in (0, 1]
     rows: np.ndarray  # the blob's pixels
     cols: np.ndarray
+    from_pixels: bool = True  # (u, v) is the pixels' mean (False: a detector's own centre)
 
     @property
     def radius(self) -> float:
@@ -77,7 +78,7 @@ def detect_blobs(
     predicted_radius: float | None = None,
     depth: np.ndarray | None = None,
     radius_scale: float | None = None,
-) -> list[Detection]:
+) -> list[Blob]:
     """Candidate blobs of the goal's colour in an RGB image, best first.
 
     Colour threshold (HSV), a small closing to mend anti-aliased edges, then connected
@@ -131,7 +132,7 @@ def detect_blobs(
         )
         area = int(stats[label, cv2.CC_STAT_AREA])
         detections.append(
-            Detection(
+            Blob(
                 u=float(cols.mean()),
                 v=float(rows.mean()),
                 area=area,
@@ -153,7 +154,7 @@ def detect_blob(
     predicted_radius: float | None = None,
     depth: np.ndarray | None = None,
     radius_scale: float | None = None,
-) -> Detection | None:
+) -> Blob | None:
     """The best candidate of :func:`detect_blobs`, or None when there is none."""
     candidates = detect_blobs(
         rgb, thresholds, min_area, predicted, predicted_radius, depth, radius_scale

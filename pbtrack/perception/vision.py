@@ -19,7 +19,8 @@ from pbtrack.actuation.base import BaseState
 from pbtrack.angles import unwrap_next, wrap_to_pi
 from pbtrack.config.schema import Scenario
 from pbtrack.env.types import Observation
-from pbtrack.perception.blob import Detection, HsvThresholds, detect_blobs
+from pbtrack.perception.blob import Blob
+from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman
 from pbtrack.sensors.camera import Camera, Frame, Intrinsics, Window
@@ -72,9 +73,7 @@ class VisionPerception:
         self.intrinsics = Intrinsics.from_config(scenario.camera)
         self.frame_every = scenario.world.control_hz // scenario.camera.rate_hz
         p = scenario.perception
-        self._thresholds = HsvThresholds.for_color(
-            scenario.goal.color, p.hue_tolerance, p.min_saturation, p.min_value
-        )
+        self._detector = ScenarioDetector(scenario, self.intrinsics.fx)
         self._los = ConstantRateKalman(p.los_accel_noise)
         self._range = ConstantRateKalman(RANGE_ACCEL_NOISE)
         self._dt = 1.0 / scenario.world.control_hz
@@ -88,7 +87,7 @@ class VisionPerception:
         self._measured_centre = (math.nan, math.nan)
         self.frames: list[FrameSeen] = []
         self.last_frame: Frame | None = None
-        self.last_detection: Detection | None = None
+        self.last_detection: Blob | None = None
         self.whole_frames = False
         """Keep the whole image in ``last_frame`` (for a video) even when only a window of
         it was rendered for detection."""
@@ -230,22 +229,15 @@ class VisionPerception:
         frame: Frame,
         predicted: tuple[float, float, float] | None,
         window: Window | None,
-    ) -> list[Detection]:
+    ) -> list[Blob]:
         """Blobs in the whole frame (``window`` None: only whole frames are searched so), or
         in ``window`` (top, bottom, left, right) [px] of the frame, in the whole image's pixel
         coordinates."""
         top, bottom, left, right = window or frame.window
         rows = slice(top - frame.window[0], bottom - frame.window[0])
         cols = slice(left - frame.window[2], right - frame.window[2])
-        found = detect_blobs(
-            frame.rgb[rows, cols],
-            self._thresholds,
-            self._scenario.perception.min_area,
-            (predicted[0] - left, predicted[1] - top) if predicted else None,
-            predicted[2] if predicted else None,
-            frame.depth[rows, cols],
-            self.intrinsics.fx * self._scenario.goal.radius,
-        )
+        prior = (predicted[0] - left, predicted[1] - top, predicted[2]) if predicted else None
+        found = self._detector.detect(frame.rgb[rows, cols], frame.depth[rows, cols], prior)
         if window is None:  # a whole frame: its coordinates are the whole image's
             return found
         # a blob cut by the window's edge may be bigger than it looks: look at the whole image
@@ -259,7 +251,11 @@ class VisionPerception:
             in_rows, in_cols = d.rows + top, d.cols + left
             bbox = (d.bbox[0] + left, d.bbox[1] + top, d.bbox[2], d.bbox[3])
             # the centroid from the whole image's coordinates, as a whole-image search gives it
-            u, v = float(in_cols.mean()), float(in_rows.mean())
+            u, v = (
+                (float(in_cols.mean()), float(in_rows.mean()))
+                if d.from_pixels
+                else (d.u + left, d.v + top)
+            )
             shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
         return shifted
 
@@ -279,7 +275,7 @@ class VisionPerception:
         return True
 
     def _measure(
-        self, detection: Detection, frame: Frame, state: BaseState
+        self, detection: Blob, frame: Frame, state: BaseState
     ) -> tuple[float, float, float]:
         """LOS [rad, wrapped] and range [m] from the robot, and the range from apparent size."""
         intrinsics = self.intrinsics

@@ -1,0 +1,127 @@
+"""A user's detector, named in the scenario, in `pbtrack run` and in `pbtrack eval` workers."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pbtrack
+from pbtrack.perception.blob import HsvThresholds, detect_blobs
+from pbtrack.perception.detector import ScenarioDetector, _as_blob
+
+EXAMPLES = Path(__file__).parents[2] / "examples"
+PLUGIN = ["--set", "perception.detector=red_threshold:make"]
+
+
+def _pbtrack(*args, cwd=None):
+    env = dict(os.environ, PYTHONPATH=str(EXAMPLES))
+    return subprocess.run(
+        [sys.executable, "-m", "pbtrack", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=300,
+        check=False,
+    )
+
+
+def _bias_angle(bias_px):
+    """The LOS error of a centre moved ``bias_px`` across the image's middle [°]."""
+    scenario = pbtrack.load_scenario("chase_vision")
+    fx = 0.5 * scenario.camera.width / math.tan(0.5 * scenario.camera.hfov)
+    return math.degrees(math.atan(bias_px / fx))
+
+
+def test_a_biased_plugin_shows_its_bias_as_los_error_in_a_run(tmp_path):
+    errors = {}
+    for bias in (0, 3):
+        out = tmp_path / f"bias{bias}"
+        options = f"perception.detector_options={{bias: {bias}}}"
+        done = _pbtrack(
+            "run", "chase_vision", *PLUGIN, "--set", options,
+            "--set", "world.duration=10", "--out", str(out),
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert metrics["detection_rate"] == 1.0
+        errors[bias] = metrics["los_rmse_deg"]
+    assert errors[0] < 0.05  # as good as pbtrack's own (0.012°)
+    assert errors[3] == pytest.approx(_bias_angle(3), rel=0.05)  # 0.61° against 0.62°
+
+
+def test_the_plugin_runs_in_eval_workers(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        "seeds: 2\n"
+        "set: {world.duration: 5.0, perception.detector: 'red_threshold:make',"
+        " perception.detector_options: {bias: 3}}\n"
+        "blocks:\n  - {name: biased, base: chase_vision}\n"
+    )
+    out = tmp_path / "out"
+    done = _pbtrack("eval", str(suite), "--workers", "2", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert len(records) == 2 and all(r["status"] == "ok" for r in records)
+    for record in records:
+        assert record["metrics"]["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+
+
+@pytest.mark.parametrize(
+    ("spec", "words"),
+    [
+        ("no_such_module:make", "cannot import 'no_such_module'"),
+        ("red_threshold:nothing", "no callable 'nothing'"),
+        ("red_threshold:RedThreshold.detect", "no callable"),
+        ("math:floor", "failed"),
+        ("sentinel", "unknown detector"),
+    ],
+)
+def test_a_broken_plugin_is_one_line_when_the_scenario_loads(tmp_path, spec, words):
+    done = _pbtrack("validate", "chase_vision", "--set", f"perception.detector={spec}")
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "perception.detector" in done.stderr
+    assert words in done.stderr and "Traceback" not in done.stderr
+
+
+def test_a_plugin_without_detect_is_refused(tmp_path):
+    (tmp_path / "nodetect.py").write_text("def make():\n    return object()\n")
+    nodetect = "perception.detector=nodetect:make"
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    done = subprocess.run(
+        [sys.executable, "-m", "pbtrack", "validate", "chase_vision", "--set", nodetect],
+        capture_output=True, text=True, env=env, check=False,
+    )  # fmt: skip
+    assert done.returncode == 2 and "without a detect() method" in done.stderr
+
+
+def test_pbtracks_own_detector_goes_through_the_registry_unchanged():
+    scenario = pbtrack.load_scenario("chase_vision")
+    p, fx = scenario.perception, 277.0
+    rng = np.random.default_rng(0)
+    image = rng.integers(0, 60, (60, 80, 3), dtype=np.uint8)
+    image[20:30, 30:41] = (230, 20, 20)  # a red blob
+    depth = np.full((60, 80), 5.0, np.float32)
+    color = scenario.goal.color
+    thresholds = HsvThresholds.for_color(color, p.hue_tolerance, p.min_saturation, p.min_value)
+    direct = detect_blobs(
+        image, thresholds, p.min_area, (35.0, 25.0), 6.0, depth, fx * scenario.goal.radius
+    )
+    registered = ScenarioDetector(scenario, fx).detect(image, depth, (35.0, 25.0, 6.0))
+    assert [(b.u, b.v, b.area, b.confidence) for b in registered] == [
+        (b.u, b.v, b.area, b.confidence) for b in direct
+    ]
+
+
+def test_a_contract_item_becomes_the_pixels_of_its_disc():
+    blob = _as_blob(pbtrack.Detection(u=10.0, v=5.0, radius=2.0, score=0.5), (20, 30, 3))
+    assert (blob.u, blob.v, blob.confidence) == (10.0, 5.0, 0.5)
+    assert blob.area == 13  # the lattice points within 2 px of the centre
+    assert blob.bbox == (8, 3, 5, 5)
+    edge = _as_blob(pbtrack.Detection(u=-3.0, v=0.0, radius=1.0, score=1.0), (20, 30, 3))
+    assert edge.area == 1 and (int(edge.cols[0]), int(edge.rows[0])) == (0, 0)

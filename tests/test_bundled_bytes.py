@@ -1,0 +1,32 @@
+"""Every bundled scenario, cut to 6 s, gives the trajectory.csv and frames.csv bytes it gave
+before the environment and the tracker were split (tests/data/bundled_6s_digests.json,
+made by the commit before the split). A change that moves a trajectory on purpose says so
+and updates the digests in the same commit."""
+
+import hashlib
+import json
+from pathlib import Path
+
+import pytest
+
+from pbtrack.assets import bundled_scenarios
+from pbtrack.config.load import load_scenario
+from pbtrack.output.files import write_columns_csv
+from pbtrack.sim.runner import run_scenario
+
+DIGESTS = json.loads((Path(__file__).parent / "data" / "bundled_6s_digests.json").read_text())
+
+
+def test_the_digests_cover_every_bundled_scenario():
+    assert set(DIGESTS) == set(bundled_scenarios())
+
+
+@pytest.mark.parametrize("name", sorted(DIGESTS))
+def test_a_bundled_scenario_gives_the_same_bytes(name, world, tmp_path):
+    result = run_scenario(load_scenario(name, {"world.duration": 6.0}), world)
+    write_columns_csv(tmp_path / "trajectory.csv", result.trajectory)
+    got = {"trajectory": hashlib.sha256((tmp_path / "trajectory.csv").read_bytes()).hexdigest()}
+    if result.frames is not None:
+        write_columns_csv(tmp_path / "frames.csv", result.frames)
+        got["frames"] = hashlib.sha256((tmp_path / "frames.csv").read_bytes()).hexdigest()
+    assert got == DIGESTS[name]
