@@ -335,10 +335,11 @@ PURSUIT_LAWS = ("pure_pursuit", "deviated_pursuit")
 
 
 class GuidanceConfig(Section):
-    law: Literal["pn", "pn_rate", "pure_pursuit", "deviated_pursuit"] = "pn"
+    law: Literal["pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit"] = "pn"
     """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇
-    (21); ``pure_pursuit``: θR = σ (N = 1, c = 0); ``deviated_pursuit``: θR = σ + δ (N = 1,
-    c = ``lead``), both with the heading loop."""
+    (21); ``apn``: augmented PN, ωR = Nσ̇ + (N/2) a⊥/vR with a⊥ the goal's estimated
+    acceleration across the LOS; ``pure_pursuit``: θR = σ (N = 1, c = 0);
+    ``deviated_pursuit``: θR = σ + δ (N = 1, c = ``lead``), both with the heading loop."""
     N: _real(ge=1.0, le=100.0) = 3.0
     """Navigation constant (N = 1 is pure pursuit)."""
     c: Angle | None = None

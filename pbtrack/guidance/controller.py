@@ -14,7 +14,7 @@ from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import GuidanceConfig, Scenario
 from pbtrack.errors import ScenarioError
 from pbtrack.guidance.closed_form import solve_through_point
-from pbtrack.guidance.laws import c_from_initial_state, pn_heading, pn_yaw_rate
+from pbtrack.guidance.laws import apn_term, c_from_initial_state, pn_heading, pn_yaw_rate
 
 
 class Mode(StrEnum):
@@ -86,8 +86,11 @@ class PNGuidance:
         achieved = heading - self.nav_constant * los
         self.c_at_pn_start = self.c + wrap_to_pi(achieved - self.c)  # same turn as the wanted c
 
-    def step(self, t: float, los: float, los_rate: float, heading: float) -> Command:
-        """The command for this tick from σ̂, σ̂̇ and the measured heading θR."""
+    def step(
+        self, t: float, los: float, los_rate: float, heading: float, accel_across: float = 0.0
+    ) -> Command:
+        """The command for this tick from σ̂, σ̂̇, the measured heading θR and (for ``apn``)
+        the goal's acceleration across the LOS [m/s²]."""
         n, c = self.nav_constant, self.c
         heading_cmd = pn_heading(n, los, c)  # (24)
         error = wrap_to_pi(heading_cmd - heading)
@@ -101,6 +104,8 @@ class PNGuidance:
                 return Command(0.0, yaw_rate, heading_cmd, Mode.REGULATE, n, c)
         if self._config.law == "pn_rate":
             yaw_rate = feedforward
+        elif self._config.law == "apn":
+            yaw_rate = feedforward + apn_term(n, accel_across, self._cruise_speed)
         else:
             yaw_rate = feedforward + self._config.heading_gain * error
         return Command(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)

@@ -41,6 +41,12 @@ def pn_yaw_rate(nav_constant: float, los_rate: float) -> float:
     return nav_constant * los_rate
 
 
+def apn_term(nav_constant: float, accel_across: float, robot_speed: float) -> float:
+    """Augmented PN's addition to the yaw rate, ``(N/2) a⊥ / vR`` [rad/s]: half the goal's
+    acceleration across the LOS a⊥ [m/s²], times N, as a turn rate at speed vR [m/s]."""
+    return 0.5 * nav_constant * accel_across / robot_speed
+
+
 def c_from_initial_state(robot_heading0: float, nav_constant: float, los0: float) -> float:
     """The c that lets PN start without heading regulation, ``c = θR(t0) − N σ(t0)``. (23)"""
     return robot_heading0 - nav_constant * los0

@@ -7,12 +7,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from pbtrack.actuation.base import BaseState
 from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import Scenario
 from pbtrack.env.types import Claim, Command, Observation
 from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Avoidance, detour_speed_factor
 from pbtrack.guidance.controller import Mode, PNGuidance, clamp, navigation_config
+from pbtrack.guidance.goal_accel import GoalAcceleration
 from pbtrack.guidance.safety import TwistGovernor
 from pbtrack.guidance.search import arrived, search_command
 from pbtrack.perception.estimate import LosEstimate
@@ -64,6 +66,7 @@ class Tracker:
             else None
         )
         self.governor = TwistGovernor(scenario.avoidance.margin, robot.speed, dt)
+        self._goal_accel = GoalAcceleration() if scenario.guidance.law == "apn" else None
         self._started = False
         self._was_searching = False
         self._decided: tuple[Mode, float, float, float] = (Mode.NAVIGATE, math.nan, 0.0, 0.0)
@@ -142,7 +145,9 @@ class Tracker:
             self._started = True
         elif self._was_searching:
             guidance.resume(estimate.los, state.yaw)
-        command = guidance.step(t, estimate.los, estimate.los_rate, state.yaw)
+        command = guidance.step(
+            t, estimate.los, estimate.los_rate, state.yaw, self._accel_across(t, state, estimate)
+        )
         speed, yaw_rate = command.speed, command.yaw_rate
         mode, heading, n_now, c_now = command.mode, command.heading, command.nav_constant, command.c
         avoidance = self.avoidance
@@ -172,6 +177,15 @@ class Tracker:
                     guidance.set_constants(n_now, c_now)
         self._decided = (mode, heading, n_now, c_now)
         return speed, clamp(yaw_rate, self.scenario.robot.max_yaw_rate)
+
+    def _accel_across(self, t: float, state: BaseState, estimate: LosEstimate) -> float:
+        """The goal's acceleration across the LOS, for ``apn`` [m/s²]; 0 for other laws."""
+        if self._goal_accel is None:
+            return 0.0
+        x = state.x + estimate.range * math.cos(estimate.los)
+        y = state.y + estimate.range * math.sin(estimate.los)
+        self._goal_accel.update(t, x, y)
+        return self._goal_accel.across(estimate.los)
 
     def _claim(self, estimate: LosEstimate | None, searching: bool, t: float) -> Claim | None:
         """Caught when the estimated range is within the capture radius; lost when nothing
