@@ -100,3 +100,17 @@ def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):
         detected = [row["detected"] for row in csv.DictReader(f)]
     assert sum(value != "nan" for value in detected) == len(rows)
     assert set(detected) <= {"0.0", "1.0", "nan"}
+
+
+def test_the_top_view_draws_a_random_obstacle_field(tmp_path):
+    """`clutter_random` has no fixed obstacles, only a field drawn from the seed."""
+    out = tmp_path / "run"
+    done = run_cli(
+        "run", "clutter_random", "--video", "--set", "world.duration=0.5", "--out", str(out)
+    )
+    assert done.returncode == 0, done.stderr
+    reader = imageio_ffmpeg.read_frames(str(out / "topdown.mp4"))
+    next(reader)
+    first = np.frombuffer(next(reader), np.uint8).reshape(480, 480, 3).astype(int)
+    grey = np.all(np.abs(first - 150) < 12, axis=-1)  # obstacles are drawn (150, 150, 150)
+    assert grey.sum() > 14 * 20  # its 14 obstacles, some 20 px and more each

@@ -27,6 +27,24 @@ from pbtrack.world import World
 from pbtrack.world.obstacle_field import draw_obstacle_field
 
 
+def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstacle, ...]:
+    """The scenario's obstacles, with its random field drawn from the seed: what every
+    episode of it holds."""
+    robot = scenario.robot
+    obstacles = list(scenario.obstacles)
+    if scenario.obstacle_field is not None:
+        try:
+            obstacles += draw_obstacle_field(
+                scenario.obstacle_field,
+                np.random.default_rng([scenario.seed, 2]),
+                [(robot.x, robot.y), (scenario.goal.x, scenario.goal.y)],
+            )
+        except ValueError as exc:
+            problem = str(exc).split(": ", 1)[-1]
+            raise ScenarioError("scenario", "obstacle_field", problem) from None
+    return tuple(obstacles)
+
+
 class Episode:
     """One episode of a scenario in a PyBullet world.
 
@@ -82,7 +100,7 @@ class Episode:
         self.goal_motion: GoalMotion = make_goal_motion(
             scenario.goal, rng, horizon=scenario.world.duration + 1.0
         )
-        self.obstacles = tuple(self._draw_obstacles())
+        self.obstacles = scenario_obstacles(scenario)
         vision = scenario.perception.mode == "vision"
         if vision and scenario.camera.renderer == "egl":
             load_egl(world)  # before the bodies: the plugin draws only shapes made after it
@@ -195,21 +213,6 @@ class Episode:
         camera_position, _ = self.camera.pose()
         azimuth = math.atan2(y - camera_position[1], x - camera_position[0])
         return wrap_to_pi(azimuth - state.yaw)
-
-    def _draw_obstacles(self) -> list[CylinderObstacle | BoxObstacle]:
-        scenario, robot = self.scenario, self.scenario.robot
-        obstacles = list(scenario.obstacles)
-        if scenario.obstacle_field is not None:
-            try:
-                obstacles += draw_obstacle_field(
-                    scenario.obstacle_field,
-                    np.random.default_rng([scenario.seed, 2]),
-                    [(robot.x, robot.y), (scenario.goal.x, scenario.goal.y)],
-                )
-            except ValueError as exc:
-                problem = str(exc).split(": ", 1)[-1]
-                raise ScenarioError("scenario", "obstacle_field", problem) from None
-        return obstacles
 
     def _make_base(self) -> Base:
         cfg_world, robot, world = self.scenario.world, self.scenario.robot, self.world

@@ -19,6 +19,7 @@ import numpy as np
 
 from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
+from pbtrack.env.episode import scenario_obstacles
 from pbtrack.goal.motion import GoalState
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.vision import VisionPerception
@@ -104,7 +105,8 @@ class TopDown:
 
     def __init__(self, scenario: Scenario, goal_path: np.ndarray, size: int = 480) -> None:
         points = [goal_path, np.array([[scenario.robot.x, scenario.robot.y]])]
-        points += [np.array([[o.x, o.y]]) for o in scenario.obstacles]
+        self._obstacles = scenario_obstacles(scenario)  # a random field's too
+        points += [np.array([[o.x, o.y]]) for o in self._obstacles]
         allpts = np.vstack(points)
         lo, hi = allpts.min(axis=0) - 4.0, allpts.max(axis=0) + 4.0
         span = float(max(hi - lo))
@@ -135,7 +137,7 @@ class TopDown:
                 )
                 cv2.line(image, self._px(*ends[0]), self._px(*ends[1]), (225, 225, 225), 1)
                 value += step
-        for o in self._scenario.obstacles:
+        for o in self._obstacles:
             if isinstance(o, CylinderObstacle):
                 cv2.circle(
                     image,
