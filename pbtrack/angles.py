@@ -20,3 +20,8 @@ def unwrap_next(previous: float, wrapped: float) -> float:
 def los_angle(robot_x: float, robot_y: float, goal_x: float, goal_y: float) -> float:
     """Line-of-sight angle robot→goal from the world +x axis, wrapped to (-π, π] [rad]. (9)"""
     return math.atan2(goal_y - robot_y, goal_x - robot_x)
+
+
+def yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
+    """The rotation about z [rad] of a unit quaternion (x, y, z, w)."""
+    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))

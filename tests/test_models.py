@@ -98,3 +98,23 @@ def test_obstacle_models_take_each_builds_sizes(world):
         assert cylinder[1][2] - cylinder[0][2] == pytest.approx(1.5, abs=0.01)
         for axis in range(3):
             assert block[1][axis] - block[0][axis] == pytest.approx(box[axis], abs=0.01)
+
+
+def test_the_footprint_is_the_models(world):
+    """pbtrack.footprint holds the robot's size once; the model as PyBullet builds it agrees."""
+    import numpy as np
+
+    from pbtrack import footprint
+    from pbtrack.config.load import load_scenario
+    from pbtrack.world.bullet import pb
+
+    world.build(load_scenario("paper/ex1_stationary"))
+    world.set_robot_pose(0.0, 0.0, 0.0)
+    lows, highs = [], []
+    for link in range(-1, pb.getNumJoints(world.robot_id, physicsClientId=world.client)):
+        low, high = pb.getAABB(world.robot_id, link, physicsClientId=world.client)
+        lows.append(low)
+        highs.append(high)
+    size = np.max(highs, axis=0) - np.min(lows, axis=0)
+    assert size[0] == pytest.approx(footprint.LENGTH, abs=0.01)
+    assert size[1] == pytest.approx(footprint.WIDTH, abs=0.01)

@@ -14,7 +14,13 @@ from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import GuidanceConfig, Scenario
 from pbtrack.errors import ScenarioError
 from pbtrack.guidance.closed_form import solve_through_point
-from pbtrack.guidance.laws import apn_term, c_from_initial_state, pn_heading, pn_yaw_rate
+from pbtrack.guidance.laws import (
+    apn_term,
+    c_from_initial_state,
+    heading_loop,
+    pn_heading,
+    pn_yaw_rate,
+)
 
 
 class Mode(StrEnum):
@@ -95,19 +101,22 @@ class PNGuidance:
         heading_cmd = pn_heading(n, los, c)  # (24)
         error = wrap_to_pi(heading_cmd - heading)
         feedforward = pn_yaw_rate(n, los_rate)  # (21)
+        loop = heading_loop(self._config.heading_gain, heading_cmd, heading)
         if self.mode is Mode.REGULATE:
             if abs(error) <= self._config.regulation_tolerance:
                 self._begin_pn(t, los, heading)
             else:
                 # Turn in place toward Nσ + c; v = 0 keeps σ still for a stationary goal.
-                yaw_rate = feedforward + self._config.heading_gain * error
+                yaw_rate = feedforward + heading_loop(
+                    self._config.heading_gain, heading_cmd, heading
+                )
                 return Command(0.0, yaw_rate, heading_cmd, Mode.REGULATE, n, c)
         if self._config.law == "pn_rate":
             yaw_rate = feedforward
         elif self._config.law == "apn":
             yaw_rate = feedforward + apn_term(n, accel_across, self._cruise_speed)
         else:
-            yaw_rate = feedforward + self._config.heading_gain * error
+            yaw_rate = feedforward + loop
         return Command(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
 
 

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+from pbtrack.angles import wrap_to_pi
+
 
 def relative_rates(
     range_: float,
@@ -34,6 +36,12 @@ def relative_rates(
 def pn_heading(nav_constant: float, los: float, c: float) -> float:
     """Heading commanded by PN in integrated form, ``θR = N σ + c`` [rad]. (24)"""
     return nav_constant * los + c
+
+
+def heading_loop(gain: float, wanted: float, heading: float) -> float:
+    """The yaw rate [rad/s] that turns ``heading`` toward ``wanted`` [rad], the short way,
+    at ``gain`` [1/s]: every heading command is held by this one loop."""
+    return gain * wrap_to_pi(wanted - heading)
 
 
 def pn_yaw_rate(nav_constant: float, los_rate: float) -> float:

@@ -22,11 +22,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from pbtrack import footprint
 from pbtrack.perception.obstacles import Circle
 
-HALF_LENGTH = 0.99 / 2
+HALF_LENGTH = footprint.LENGTH / 2
 """Half the footprint's length along the heading [m]."""
-HALF_WIDTH = 0.67 / 2
+HALF_WIDTH = footprint.WIDTH / 2
 """Half the footprint's width [m]."""
 FLOOR = 0.05
 """The gap [m] at which motion toward an obstacle stops."""

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 from pbtrack.angles import wrap_to_pi
 from pbtrack.guidance.avoidance import clear_heading
+from pbtrack.guidance.laws import heading_loop
 from pbtrack.perception.obstacles import ObstacleView
 
 SEARCH_TURN_RATE = 0.8
@@ -57,4 +58,4 @@ def search_command(
     error = wrap_to_pi(heading - yaw)
     near = any(v.range - v.radius < SLOW_WITHIN for v in views)
     speed = (SEARCH_SPEED if near else 1.0) * cruise_speed
-    return speed * max(0.0, math.cos(error)), heading_gain * error
+    return speed * max(0.0, math.cos(error)), heading_loop(heading_gain, heading, yaw)

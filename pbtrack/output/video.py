@@ -17,6 +17,7 @@ import cv2
 import imageio_ffmpeg
 import numpy as np
 
+from pbtrack import footprint
 from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.episode import scenario_obstacles
@@ -182,8 +183,7 @@ class TopDown:
         overlay = image.copy()
         cv2.fillPoly(overlay, [wedge], (255, 230, 120))
         image = cv2.addWeighted(overlay, 0.4, image, 0.6, 0)
-        # robot body (0.99 x 0.67 m)
-        body = ((state.x, state.y), (0.99, 0.67), math.degrees(state.yaw))
+        body = ((state.x, state.y), (footprint.LENGTH, footprint.WIDTH), math.degrees(state.yaw))
         corners = np.array([self._px(*c) for c in cv2.boxPoints(body)], np.int32)
         cv2.fillPoly(image, [corners], (230, 180, 20))
         tip = (state.x + 0.7 * math.cos(state.yaw), state.y + 0.7 * math.sin(state.yaw))

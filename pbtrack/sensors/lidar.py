@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pbtrack.angles import yaw_from_quaternion
 from pbtrack.config.schema import LidarConfig
 from pbtrack.world import World
 from pbtrack.world.bullet import pb
@@ -67,7 +68,7 @@ class Lidar:
         )
         x, y, z = state[4]
         qx, qy, qz, qw = state[5]
-        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        yaw = yaw_from_quaternion(qx, qy, qz, qw)
         angles = yaw + self._offsets
         reach = self.config.range
         z += OPTICAL_HEIGHT

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from pbtrack import footprint
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.types import Observation
 from pbtrack.guidance.histogram import polar_histogram
@@ -24,7 +25,7 @@ from pbtrack.perception.obstacles import (
 )
 from pbtrack.sim.stopwatch import Stopwatch
 
-ROBOT_RADIUS = math.hypot(0.99 / 2, 0.67 / 2)
+ROBOT_RADIUS = footprint.RADIUS
 """Radius of the circle that encloses the robot's footprint [m]: C_i grow B_i by it."""
 
 

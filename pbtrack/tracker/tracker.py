@@ -8,13 +8,13 @@ import math
 from dataclasses import dataclass
 
 from pbtrack.actuation.base import BaseState
-from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import Scenario
 from pbtrack.env.types import Claim, Command, Observation
 from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Avoidance, detour_speed_factor
 from pbtrack.guidance.controller import Mode, PNGuidance, clamp, navigation_config
 from pbtrack.guidance.goal_accel import GoalAcceleration
+from pbtrack.guidance.laws import heading_loop
 from pbtrack.guidance.safety import TwistGovernor
 from pbtrack.guidance.search import arrived, search_command
 from pbtrack.perception.estimate import LosEstimate
@@ -169,7 +169,7 @@ class Tracker:
             if override is not None:
                 heading, n_now, c_now = override
                 gain = self.scenario.guidance.heading_gain
-                yaw_rate = avoidance.command_rate + gain * wrap_to_pi(heading - state.yaw)
+                yaw_rate = avoidance.command_rate + heading_loop(gain, heading, state.yaw)
                 if avoidance.active:
                     mode = Mode.AVOID
                     speed = command.speed * detour_speed_factor(avoidance.lag)

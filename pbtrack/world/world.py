@@ -13,6 +13,7 @@ from types import TracebackType
 
 import numpy as np
 
+from pbtrack.angles import yaw_from_quaternion
 from pbtrack.assets import urdf_path
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.world.bullet import pb, silenced
@@ -210,7 +211,7 @@ class World:
         (x, y, _), (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(
             self.robot_id, physicsClientId=self.client
         )
-        return x, y, math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return x, y, yaw_from_quaternion(qx, qy, qz, qw)
 
     def robot_velocity(self) -> tuple[float, float]:
         """The robot's forward speed [m/s] (along its heading) and yaw rate [rad/s]."""
@@ -218,7 +219,7 @@ class World:
         _, (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(
             self.robot_id, physicsClientId=self.client
         )
-        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        yaw = yaw_from_quaternion(qx, qy, qz, qw)
         return vx * math.cos(yaw) + vy * math.sin(yaw), wz
 
     def obstacles_in_contact(self) -> set[int]:
