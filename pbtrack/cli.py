@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import logging
+import signal
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, NoReturn
 
 from pbtrack import __version__
 
@@ -18,8 +21,15 @@ EXIT_INTERRUPTED = 130
 log = logging.getLogger("pbtrack")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a wrong argument said in one line (and exit 2), like any bad input."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"pbtrack: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="pbtrack",
         description="A PyBullet robot chases a moving goal by proportional navigation.",
     )
@@ -30,7 +40,9 @@ def _build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="log what is done, step by step, and show the traceback of an internal error",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    commands = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
     _add_run_commands(commands)
     _add_eval_commands(commands)
     return parser
@@ -194,6 +206,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "report": _cmd_report,
         "suites": _cmd_suites,
     }
+    previous = _stop_on_signals()
     try:
         return commands[args.command](args)
     except (ScenarioError, NotYetAvailableError, MissingExtraError) as exc:
@@ -207,7 +220,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     except OSError as exc:  # the environment failed: disk full, permission denied, …
         where = f"{exc.filename}: " if exc.filename else ""
-        return _fail(f"{where}{exc.strerror or exc}", EXIT_ENVIRONMENT)
+        status = EXIT_BAD_INPUT if exc.errno == errno.ENAMETOOLONG else EXIT_ENVIRONMENT
+        return _fail(f"{where}{exc.strerror or exc}", status)
     except MemoryError:
         return _fail("out of memory", EXIT_ENVIRONMENT)
     except Exception as exc:  # a defect of pbtrack's: one line, the traceback with -v
@@ -218,11 +232,37 @@ def main(argv: Sequence[str] | None = None) -> int:
             "and please report it)",
             EXIT_ENVIRONMENT,
         )
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+MAX_MESSAGE = 400
+"""Longest message printed [characters]: a hostile input is not echoed whole."""
 
 
 def _fail(message: str, status: int) -> int:
-    print(f"pbtrack: {' '.join(message.split())}", file=sys.stderr)
+    line = " ".join(message.split())
+    if len(line) > MAX_MESSAGE:  # keep the start (the file, the key) and the problem
+        line = line[: MAX_MESSAGE // 2] + " … " + line[-MAX_MESSAGE // 2 :]
+    print(f"pbtrack: {line}", file=sys.stderr)
     return status
+
+
+def _stop_on_signals() -> dict[int, Any]:
+    """SIGTERM (a batch scheduler, ``timeout``, ``docker stop``) and SIGHUP stop a command
+    as Ctrl-C does: what is half-written is removed and the command says so. Returns the
+    handlers they had, to put back."""
+
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signum = getattr(signal, name)
+            previous[signum] = signal.signal(signum, stop)
+    return previous
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -241,12 +281,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
             "--video and --frames record the onboard camera: they need 'vision' "
             "(add --set perception.mode=vision)",
         )
+    if args.video and (scenario.camera.width % 2 or scenario.camera.height % 2):
+        raise ScenarioError(
+            args.scenario,
+            "camera.width",
+            "--video needs an even camera.width and camera.height (H.264's 4:2:0 colour) "
+            f"(got {scenario.camera.width}×{scenario.camera.height})",
+        )
     out = args.out if args.out is not None else default_folder(scenario.name)
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:
         staging = folder.staging
         with Recording(
-            staging, scenario, goal_path(scenario), args.video, args.frames
+            staging,
+            scenario,
+            goal_path(scenario) if args.video else None,
+            args.video,
+            args.frames,
         ) as recording:
             result = run_scenario(scenario, sinks=[recording] if args.video or args.frames else ())
         write_run(staging, result)
@@ -302,7 +353,11 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from pbtrack.paper import EXPERIMENTS, experiment_runs, run_paper
 
     overrides = dict(parse_override(text) for text in args.overrides)
-    names = args.experiments or [name for name, _ in EXPERIMENTS]
+    names = list(
+        dict.fromkeys(n.removesuffix(".yaml") for n in args.experiments)
+        if args.experiments
+        else (name for name, _ in EXPERIMENTS)
+    )
     total = sum(len(experiment_runs(load_scenario(name, overrides))) for name in names)
     started = time.perf_counter()
     out = args.out if args.out is not None else default_folder("paper")
@@ -326,24 +381,27 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+MAX_WORKERS = 1024
+"""The most worker processes ``pbtrack eval`` starts on one machine."""
+
+
 def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
     import shlex
-    import signal
 
     from pbtrack.errors import ScenarioError
     from pbtrack.eval.run import evaluate
 
     if args.workers < 1:
         raise ScenarioError("--workers", None, f"must be ≥ 1 (got {args.workers})")
+    if args.workers > MAX_WORKERS:
+        raise ScenarioError("--workers", None, f"must be ≤ {MAX_WORKERS} (got {args.workers})")
     if args.retry_failed and not args.resume:
         raise ScenarioError("--retry-failed", None, "needs --resume")
+    if args.address and args.executor != "ray":
+        raise ScenarioError("--address", None, "joins a Ray cluster: it needs --executor ray")
     out = args.out or Path("runs") / "eval" / Path(args.suite).stem
     command = "pbtrack " + shlex.join(sys.argv[1:] if argv is None else list(argv))
 
-    def stop(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt  # a SIGTERM (e.g. from a batch scheduler) stops like Ctrl-C
-
-    previous = signal.signal(signal.SIGTERM, stop)
     started = time.perf_counter()
     try:
         outcome = evaluate(
@@ -364,8 +422,6 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     total = len(outcome.suite.episodes)
     print(
         f"{outcome.suite.name}: {outcome.ran} episodes run"
@@ -382,7 +438,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from pbtrack.eval.results import ResultsLog, read_manifest
 
     results = ResultsLog(args.folder / "results.jsonl")
-    if not results.path.is_file():
+    if not results.path.exists():
         raise ScenarioError(
             str(args.folder), None, "holds no results.jsonl (not a `pbtrack eval` folder?)"
         )

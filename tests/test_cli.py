@@ -89,3 +89,24 @@ def test_paper_reruns_never_replace_or_merge_and_each_variant_has_a_folder(tmp_p
         assert len(variants) == 6, variants  # "c = π/4" and "c = −π/4" apart
         assert "N_3_c_pi_over_4" in variants and "N_3_c_-pi_over_4" in variants
         assert (folder / "paper.md").is_file()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP])
+def test_sigterm_or_sighup_during_a_run_stop_it_as_ctrl_c_does(tmp_path, signum):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pbtrack", "run", "chase_vision", "--out", "o"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list(tmp_path.glob(".o.partial-*")):
+        time.sleep(0.05)
+    time.sleep(0.5)
+    assert process.poll() is None, "the run ended before it could be stopped"
+    process.send_signal(signum)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert err.count("\n") == 1 and "interrupted" in err
+    assert list(tmp_path.iterdir()) == []

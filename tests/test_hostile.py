@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import errno
 import io
+import json
 import os
 import sys
 from collections import Counter
@@ -810,7 +811,76 @@ OUTPUT_CASES = [
     ),
 ]
 
-ALL = CASES + OUTPUT_CASES
+
+def _fifo(at: str) -> Callable[[pytest.MonkeyPatch, Path], None]:
+    def make(monkeypatch: pytest.MonkeyPatch, root: Path) -> None:
+        (root / at).parent.mkdir(parents=True, exist_ok=True)
+        os.mkfifo(root / at)
+
+    return make
+
+
+def _record(**metrics: object) -> str:
+    record = {"id": "b/seed=0", "block": "b", "cell": {}, "seed": 0, "status": "ok"}
+    return json.dumps({**record, "metrics": {"captured": False, **metrics}}) + "\n"
+
+
+COLLIDING = """\
+seeds: 1
+blocks:
+  - name: b
+    base: paper/ex1_stationary
+    factors:
+      a: {"p,b=q": {guidance.N: 2.0}, "p": {guidance.N: 3.0}}
+      b: {"r": {}, "q,b=r": {guidance.N: 4.0}}
+"""
+SHORT_GOOD = {"s.yaml": GOOD}
+
+HUNT_CASES: list[Case] = [
+    Case("argument of the wrong type", "files", ["run", "s.yaml", "--seed", "abc"], 2,
+         ("--seed", "invalid int"), SHORT_GOOD),
+    Case("no command at all", "files", [], 2, ("COMMAND",)),
+    Case("an unknown option", "files", ["run", "s.yaml", "--bogus"], 2, ("--bogus",), SHORT_GOOD),
+    Case("eval --workers 100000", "output", ["eval", "suite.yaml", "--workers", "100000"], 2,
+         ("--workers", "≤"), {"suite.yaml": SUITE}),
+    Case("eval --address without ray", "output",
+         ["eval", "suite.yaml", "--address", "10.255.255.1:6379", "--out", "o"], 2,
+         ("--executor ray",), {"suite.yaml": SUITE}),
+    Case("run --out inside a run's folder", "output", ["run", "s.yaml", "--out", "r1/sub"], 2,
+         ("inside", "metrics.json"), {"s.yaml": GOOD, "r1/metrics.json": "{}"}),
+    Case("eval --out inside an eval folder", "output",
+         ["eval", "suite.yaml", "--out", "ev/inner"], 2, ("inside", "suite.json"),
+         {"suite.yaml": SUITE, "ev/suite.json": "{}"}),
+    Case("run --out of 300 characters", "output", ["run", "s.yaml", "--out", "x" * 300], 2,
+         ("too long",), SHORT_GOOD),
+    Case("results.jsonl a FIFO", "output", ["report", "r"], 2, ("regular file",),
+         fault=_fifo("r/results.jsonl")),
+    Case("suite.json a FIFO on resume", "output",
+         ["eval", "suite.yaml", "--out", "r", "--resume"], 2, ("regular file",),
+         {"suite.yaml": SUITE, "r/results.jsonl": ""}, fault=_fifo("r/suite.json")),
+    Case("a metric that is not a number", "output", ["report", "r"], 2, ("not a number",),
+         {"r/results.jsonl": _record(los_rmse_deg="abc")}),
+    Case("a metric that is not finite", "output", ["report", "r"], 2, ("not finite",),
+         {"r/results.jsonl": _record(min_clearance=float("nan"))}),
+    Case("--video at an odd image size", "cross",
+         ["run", "s.yaml", "--video", "--set", "perception.mode=vision",
+          "--set", "camera.width=17"], 2, ("even",), SHORT_GOOD),
+    Case("the robot starts inside an obstacle", "cross", ["validate", "s.yaml"], 2,
+         ("obstacles.0", "robot's start"),
+         {"s.yaml": with_("obstacles: [{type: cylinder, x: 0.2, y: 0.0, radius: 0.5}]")}),
+    Case("a field that cannot be placed", "cross", ["validate", "s.yaml"], 2,
+         ("obstacle_field", "could not place"),
+         {"s.yaml": with_("obstacle_field: {count: 500, x: [0, 1], y: [0, 1], spacing: 10}")}),
+    Case("a variant overridden wrong", "experiment",
+         ["validate", "paper/ex1_stationary", "--set",
+          "experiment.variants.0.set.guidance.N=0.5"], 2, ("variants.0", "guidance.N")),
+    Case("suite levels whose ids collide", "suite", ["validate", "suite.yaml"], 2,
+         ("two episodes",), {"suite.yaml": COLLIDING}),
+    Case("a 5000-character key", "overrides", ["validate", "s.yaml", "--set", "a" * 5000 + "=1"],
+         2, ("unknown key",), SHORT_GOOD),
+]  # fmt: skip
+
+ALL = CASES + OUTPUT_CASES + HUNT_CASES
 
 
 def _snapshot(root: Path) -> dict[str, tuple[int, int]]:

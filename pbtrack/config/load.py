@@ -235,7 +235,12 @@ def build_scenario(
     )
     # variants are checked on the scenario as written: an override may remove what a
     # variant changes (``--set obstacles=[]``) in a run that does not use the variants
-    written = deepcopy(data) if pairs and isinstance(data.get("experiment"), dict) else data
+    touches_experiment = any(key.split(".")[0] == "experiment" for key, _ in pairs)
+    written = (
+        deepcopy(data)
+        if pairs and not touches_experiment and isinstance(data.get("experiment"), dict)
+        else data
+    )
     for key, value in pairs:
         apply_override(data, key, value, source)
     if seed is not None:
@@ -245,7 +250,7 @@ def build_scenario(
     scenario = validate_scenario(data, source, overridden=overridden)
     if scenario.experiment is not None:
         written.setdefault("name", default_name)
-        _check_variants(written, source, [])
+        _check_variants(written, source, overridden if written is data else [])
     return scenario
 
 

@@ -578,6 +578,16 @@ class ExperimentConfig(Section):
         return variants
 
 
+def _inside(obstacle: CylinderObstacle | BoxObstacle, x: float, y: float) -> bool:
+    """Whether the point (x, y) [m] is inside the obstacle's footprint."""
+    dx, dy = x - obstacle.x, y - obstacle.y
+    if isinstance(obstacle, CylinderObstacle):
+        return math.hypot(dx, dy) < obstacle.radius
+    cos, sin = math.cos(obstacle.yaw), math.sin(obstacle.yaw)
+    along, across = cos * dx + sin * dy, -sin * dx + cos * dy
+    return abs(along) < obstacle.size[0] / 2 and abs(across) < obstacle.size[1] / 2
+
+
 class Scenario(Section):
     @model_validator(mode="after")
     def _camera_rate_divides(self) -> Scenario:
@@ -608,7 +618,19 @@ class Scenario(Section):
                 f"(got {self.perception.min_area})",
             )
         self._through_point_reachable()
+        self._starts_clear()
         return self
+
+    def _starts_clear(self) -> None:
+        """Neither the robot nor the goal may start inside a fixed obstacle."""
+        starts = {"robot": (self.robot.x, self.robot.y), "goal": (self.goal.x, self.goal.y)}
+        for index, obstacle in enumerate(self.obstacles):
+            for who, (x, y) in starts.items():
+                if _inside(obstacle, x, y):
+                    raise KeyedError(
+                        f"obstacles.{index}",
+                        f"contains the {who}'s start ({x}, {y}); move one of them",
+                    )
 
     def _through_point_reachable(self) -> None:
         """(33) must have a root, from the robot's and goal's starts; otherwise the run would

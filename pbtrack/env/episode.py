@@ -41,7 +41,10 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
             )
         except ValueError as exc:
             problem = str(exc).split(": ", 1)[-1]
-            raise ScenarioError("scenario", "obstacle_field", problem) from None
+            source = scenario.name or "scenario"
+            raise ScenarioError(
+                source, "obstacle_field", f"{problem} (seed {scenario.seed})"
+            ) from None
     return tuple(obstacles)
 
 

@@ -171,6 +171,7 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
         check_reachable(address)
     # a running cluster takes its resources as they are; a local Ray gets ``workers`` CPUs
     local = {} if address else {"num_cpus": workers, "include_dashboard": False}
+    ours = signal.getsignal(signal.SIGTERM)  # Ray puts its own in; a SIGTERM stays ours
     try:
         with silenced():  # Ray's C++ client logs each retry; a failure is said in one line
             ray.init(
@@ -186,6 +187,8 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
         raise ScenarioError(
             "--address", None, f"no Ray cluster could be joined at {address} ({exc})"
         ) from None
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, ours)
     try:
         yield
     finally:

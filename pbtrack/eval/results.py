@@ -11,6 +11,7 @@ from __future__ import annotations
 import fcntl
 import json
 import logging
+import math
 import os
 from pathlib import Path
 from types import TracebackType
@@ -72,6 +73,7 @@ class FolderLock:
 
 def read_manifest(path: Path) -> dict[str, Any]:
     """A suite folder's ``suite.json``; a clear error if it is missing or damaged."""
+    _check_regular(path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -87,6 +89,22 @@ def read_manifest(path: Path) -> dict[str, Any]:
         raise ScenarioError(str(path), None, "is damaged (not a JSON object)")
     return data
 
+
+MAX_RESULTS_BYTES = 4 << 30
+"""The largest results.jsonl read [bytes] (a million episodes take about 2 GB)."""
+
+
+def _check_regular(path: Path) -> None:
+    """A file of the folder must be a regular file of a sane size, not a FIFO or a device
+    (which would hang or never end)."""
+    if path.exists() and not path.is_file():
+        raise ScenarioError(str(path), None, "is not a regular file")
+    if path.is_file() and path.stat().st_size > MAX_RESULTS_BYTES:
+        raise ScenarioError(str(path), None, f"is larger than {MAX_RESULTS_BYTES >> 30} GiB")
+
+
+_NUMBERS = ("capture_time", "los_rmse_deg", "detection_rate", "min_clearance", "collisions")
+"""Metrics the reports compute with: each a finite number or null."""
 
 _REQUIRED = {"id": str, "block": str, "cell": dict, "status": str}
 
@@ -109,6 +127,14 @@ def _check_record(record: Any) -> str | None:
         time = metrics.get("capture_time")
         if metrics["captured"] and (not isinstance(time, int | float) or isinstance(time, bool)):
             return "a caught episode without a number 'metrics.capture_time'"
+        for name in _NUMBERS:
+            value = metrics.get(name)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                return f"'metrics.{name}' is not a number"
+            if not math.isfinite(value):
+                return f"'metrics.{name}' is not finite"
     return None
 
 
@@ -132,6 +158,7 @@ class ResultsLog:
         """The records, and whether the last line was cut short (by a crash mid-write)."""
         if not self.path.exists():
             return [], False
+        _check_regular(self.path)
         lines = self.path.read_bytes().split(b"\n")
         cut = lines.pop() != b""  # the text after the last newline: a line cut short
         records = []

@@ -17,6 +17,7 @@ from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import Suite, bundled_suites, load_suite, resolve_suite_path
 from pbtrack.output.files import atomic_open, write_json
+from pbtrack.output.folders import check_not_inside_results
 
 log = logging.getLogger(__name__)
 
@@ -52,6 +53,7 @@ def evaluate(
     source = resolve_suite_path(suite_name)
     if out.exists() and not out.is_dir():
         raise ScenarioError(str(out), None, "is a file, not a folder; choose another --out")
+    check_not_inside_results(out)
     connected = ray_session(workers, address) if executor == "ray" else contextlib.nullcontext()
     with connected:
         out.mkdir(parents=True, exist_ok=True)

@@ -145,7 +145,8 @@ class Suite:
     description: str
     episodes: list[Episode] = field(default_factory=list)
     digest: str = ""
-    """A hash of every episode's definition: a resumed suite must match it."""
+    """A hash of every episode's definition and of its base file's bytes: a resumed suite
+    must match it."""
 
 
 def bundled_suites() -> dict[str, Path]:
@@ -222,10 +223,26 @@ def load_suite(
         episodes: list[Episode] = []
         for plan in plans:
             episodes += plan.episodes(checker, extra, bar.update)
+    ids = [e.id for e in episodes]
+    if len(set(ids)) != len(ids):
+        twice = next(i for i in ids if ids.count(i) > 1)
+        raise ScenarioError(
+            source,
+            None,
+            f"two episodes have the id {twice!r}: level labels with ',' or '=' can read "
+            "alike; rename them",
+        )
+    bases = {e.base: _file_digest(e.base) for e in episodes}
+    definition = {"episodes": [e.spec() for e in episodes], "bases": bases}
     digest = hashlib.sha256(
-        json.dumps([e.spec() for e in episodes], sort_keys=True, default=str).encode()
+        json.dumps(definition, sort_keys=True, default=str).encode()
     ).hexdigest()[:16]
     return Suite(path.stem, source, suite.description, episodes, digest)
+
+
+def _file_digest(base: str) -> str:
+    """A hash of a base scenario file's bytes: a suite whose base changed is another."""
+    return hashlib.sha256(resolve_scenario_path(base).read_bytes()).hexdigest()[:16]
 
 
 def _key_of(raw: Any, error: Mapping[str, Any]) -> str:
@@ -418,6 +435,9 @@ def validate_file(name_or_path: str, overrides: Iterable[str] = ()) -> str:
             f"block{'s' if blocks != 1 else ''}"
         )
     scenario: Scenario = load_scenario(name_or_path, overrides)
+    from pbtrack.env.episode import scenario_obstacles  # (imports PyBullet: only here)
+
+    scenario_obstacles(scenario)  # a random field that cannot be placed fails now, not later
     runs = len(scenario.experiment.variants) if scenario.experiment else 0
     return (
         f"{scenario.name}: valid scenario ({scenario.perception.mode}, "

@@ -49,6 +49,24 @@ def check_free(path: Path) -> None:
         )
 
 
+RESULT_MARKERS = ("metrics.json", "suite.json", "results.jsonl", "paper.md")
+"""Files that make a folder a run's, a suite's or a paper reproduction's results."""
+
+
+def check_not_inside_results(path: Path) -> None:
+    """Raise a :class:`ScenarioError` when ``path`` lies inside another result's folder: a
+    folder of results holds those results alone."""
+    for parent in path.absolute().parents:
+        marker = next((name for name in RESULT_MARKERS if (parent / name).is_file()), None)
+        if marker is not None:
+            raise ScenarioError(
+                str(path),
+                None,
+                f"is inside {parent}, which holds results of its own ({marker}); "
+                "choose a folder outside it",
+            )
+
+
 def default_folder(name: str, parent: Path = Path("runs")) -> Path:
     """``parent/NAME-YYYYmmdd-HHMMSS``, the name made safe as a single folder name."""
     safe = re.sub(r"[^\w.+-]+", "_", name).strip("._") or "run"
@@ -67,6 +85,7 @@ class StagedFolder:
     def __init__(self, final: Path, *, numbered: bool = False) -> None:
         if not numbered:
             check_free(final)
+        check_not_inside_results(final)
         self.final = final
         self.numbered = numbered
         self.path: Path | None = None

@@ -22,6 +22,7 @@ from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.episode import scenario_obstacles
 from pbtrack.goal.motion import GoalState
+from pbtrack.output.files import atomic_open
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.vision import VisionPerception
 
@@ -55,11 +56,20 @@ class Mp4Writer:
         this one and shift every later one)."""
         if rgb.shape != (self.size[1], self.size[0], 3):
             raise ValueError(f"{self.path.name}: a {rgb.shape} frame in a {self.size} video")
-        self._writer.send(np.ascontiguousarray(rgb))
+        try:
+            self._writer.send(np.ascontiguousarray(rgb))
+        except OSError as exc:  # ffmpeg stopped (a full disk): not a closed pipe of ours
+            raise OSError(errno.EIO, f"the encoder stopped ({exc})", str(self.path)) from None
         self.frames += 1
 
     def close(self, keep: bool = True) -> None:
-        self._writer.close()
+        try:
+            self._writer.close()
+        except OSError as exc:
+            self._partial.unlink(missing_ok=True)
+            if keep:
+                raise OSError(errno.EIO, f"the encoder failed ({exc})", str(self.path)) from None
+            return
         if keep and self.frames:
             os.replace(self._partial, self.path)
         else:
@@ -213,7 +223,12 @@ class Recording:
     """
 
     def __init__(
-        self, out_dir: Path, scenario: Scenario, goal_path: np.ndarray, video: bool, frames: bool
+        self,
+        out_dir: Path,
+        scenario: Scenario,
+        goal_path: np.ndarray | None,
+        video: bool,
+        frames: bool,
     ) -> None:
         self._camera = self._topdown_video = None
         self._topdown: TopDown | None = None
@@ -223,6 +238,7 @@ class Recording:
         fps = scenario.camera.rate_hz
         self._hfov = scenario.camera.hfov
         if video:
+            assert goal_path is not None, "a video's top view draws the goal's path"
             size = (scenario.camera.width, scenario.camera.height)
             self._camera = Mp4Writer(out_dir / "camera.mp4", size, fps)
             self._topdown = TopDown(scenario, goal_path)
@@ -246,13 +262,13 @@ class Recording:
                 self._topdown.render(state, goal, vision.pan, self._hfov, estimate, t)
             )
         if self._frames_dir is not None:
-            final = self._frames_dir / f"{self._count:06d}.png"
-            partial = self._frames_dir / f".{self._count:06d}.partial.png"
             if annotated.shape != self._view:
                 raise ValueError(f"frame {self._count}: {annotated.shape}, not {self._view}")
-            if not cv2.imwrite(str(partial), cv2.cvtColor(annotated, cv2.COLOR_RGB2BGR)):
-                raise OSError(errno.EIO, "could not write the PNG frame", str(partial))
-            os.replace(partial, final)
+            encoded, png = cv2.imencode(".png", cv2.cvtColor(annotated, cv2.COLOR_RGB2BGR))
+            if not encoded:
+                raise ValueError(f"frame {self._count} could not be encoded as PNG")
+            with atomic_open(self._frames_dir / f"{self._count:06d}.png", "wb") as f:
+                f.write(png.tobytes())
         self._count += 1
 
     def __enter__(self) -> Recording:

@@ -212,3 +212,18 @@ def test_the_manifest_names_the_suite(tmp_path):
     out = tmp_path / "out"
     evaluate(_suite(tmp_path), out, workers=1)
     assert json.loads((out / "suite.json").read_text())["suite"] == "tiny"
+
+
+def test_resume_refuses_a_suite_whose_base_file_changed(tmp_path):
+    base = tmp_path / "base.yaml"
+    base.write_text("robot: {x: 0.0, y: 0.0, yaw: aligned}\ngoal: {x: 5.0, y: 5.0}\n")
+    suite = _suite(
+        tmp_path, "seeds: 2\nset: {world.duration: 0.5}\nblocks:\n  - {name: b, base: base.yaml}\n"
+    )
+    out = tmp_path / "out"
+    evaluate(suite, out, workers=1)
+    path = out / "results.jsonl"
+    path.write_text(path.read_text().splitlines(keepends=True)[0])  # as if interrupted
+    base.write_text(base.read_text().replace("x: 5.0, y: 5.0", "x: 1.0, y: 1.0"))
+    with pytest.raises(ScenarioError, match="another suite or another definition"):
+        evaluate(suite, out, workers=1, resume=True)

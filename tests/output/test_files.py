@@ -36,3 +36,22 @@ def test_json_refuses_nan_rather_than_writing_invalid_json(tmp_path):
     with pytest.raises(ValueError):
         write_json(tmp_path / "m.json", {"x": float("nan")})
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_full_disk_names_the_file_and_leaves_nothing(tmp_path, monkeypatch):
+    import errno
+    import os
+
+    import pytest
+
+    from pbtrack.output import files
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(files.os, "fsync", full)
+    with pytest.raises(OSError) as error:
+        files.write_text(tmp_path / "metrics.json", "{}")
+    assert error.value.errno == errno.ENOSPC
+    assert error.value.filename == str(tmp_path / "metrics.json")
+    assert os.listdir(tmp_path) == []
