@@ -10,7 +10,7 @@ from typing import Any
 
 Factory = Callable[..., Any]
 
-_BUILT_IN: dict[str, dict[str, Factory]] = {"detector": {}}
+_BUILT_IN: dict[str, dict[str, Factory]] = {"detector": {}, "guidance law": {}}
 """Each kind of plug-in: its built-ins by name."""
 
 

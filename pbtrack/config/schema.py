@@ -335,11 +335,17 @@ PURSUIT_LAWS = ("pure_pursuit", "deviated_pursuit")
 
 
 class GuidanceConfig(Section):
-    law: Literal["pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit"] = "pn"
+    law: (
+        Literal["pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit"]
+        | Annotated[str, Field(pattern=r"^[\w.]+:[\w.]+$", max_length=200)]
+    ) = "pn"
     """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇
     (21); ``apn``: augmented PN, ωR = Nσ̇ + (N/2) a⊥/vR with a⊥ the goal's estimated
     acceleration across the LOS; ``pure_pursuit``: θR = σ (N = 1, c = 0);
-    ``deviated_pursuit``: θR = σ + δ (N = 1, c = ``lead``), both with the heading loop."""
+    ``deviated_pursuit``: θR = σ + δ (N = 1, c = ``lead``), both with the heading loop; or
+    ``module:attribute``, a user's law (see ``law_options`` and docs/user-guide.md)."""
+    law_options: dict[str, Any] = {}
+    """Keyword arguments of a user's law factory."""
     N: _real(ge=1.0, le=100.0) = 3.0
     """Navigation constant (N = 1 is pure pursuit)."""
     c: Angle | None = None
@@ -384,6 +390,13 @@ class GuidanceConfig(Section):
             raise KeyedError(
                 "guidance.lead", f"is for law 'deviated_pursuit' (law is {self.law!r})"
             )
+        if ":" in self.law:
+            try:
+                plugins.build("guidance law", self.law, self.law_options, "yaw_rate")
+            except ValueError as exc:
+                raise KeyedError("guidance.law", str(exc)) from None
+        elif self.law_options:
+            raise KeyedError("guidance.law_options", f"are for a user's law, not {self.law!r}")
         return self
 
 

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 from enum import StrEnum
 
+from pbtrack import plugins
 from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import GuidanceConfig, Scenario
 from pbtrack.errors import ScenarioError
@@ -44,6 +45,20 @@ class Command:
     c: float  # c in force [rad]
 
 
+@dataclass(frozen=True, slots=True)
+class LawInput:
+    """What a user's guidance law is given each tick (``law.yaw_rate(law_input)`` gives the
+    yaw rate [rad/s]; the speed is the cruise speed)."""
+
+    t: float  # [s]
+    los: float  # σ̂ [rad], unwrapped
+    los_rate: float  # σ̂̇ [rad/s]
+    range: float  # r̂ [m]
+    heading: float  # θR, measured [rad]
+    speed: float  # vR, the cruise speed [m/s]
+    nav_constant: float  # guidance.N
+
+
 class PNGuidance:
     """PN guidance with optional heading regulation, for one run.
 
@@ -55,6 +70,11 @@ class PNGuidance:
     def __init__(self, config: GuidanceConfig, cruise_speed: float) -> None:
         self._config = config
         self._cruise_speed = cruise_speed
+        self._user_law = (
+            plugins.build("guidance law", config.law, config.law_options, "yaw_rate")
+            if ":" in config.law
+            else None
+        )
         self.nav_constant = config.N
         self.c = 0.0 if config.c is None else config.c
         self.mode = Mode.NAVIGATE
@@ -78,6 +98,9 @@ class PNGuidance:
 
     def start(self, t: float, los: float, heading: float) -> None:
         """Begin at time ``t`` [s] with LOS angle σ(t0) and heading θR(t0) [rad]."""
+        if self._user_law is not None:  # a user's law steers from the first tick
+            self._begin_pn(t, los, heading)
+            return
         if self._config.c is None:
             self.c = c_from_initial_state(heading, self.nav_constant, los)  # (23)
         error = wrap_to_pi(pn_heading(self.nav_constant, los, self.c) - heading)
@@ -93,11 +116,21 @@ class PNGuidance:
         self.c_at_pn_start = self.c + wrap_to_pi(achieved - self.c)  # same turn as the wanted c
 
     def step(
-        self, t: float, los: float, los_rate: float, heading: float, accel_across: float = 0.0
+        self,
+        t: float,
+        los: float,
+        los_rate: float,
+        heading: float,
+        accel_across: float = 0.0,
+        range_: float = math.nan,
     ) -> Command:
-        """The command for this tick from σ̂, σ̂̇, the measured heading θR and (for ``apn``)
-        the goal's acceleration across the LOS [m/s²]."""
+        """The command for this tick from σ̂, σ̂̇, the measured heading θR, (for ``apn``)
+        the goal's acceleration across the LOS [m/s²] and (for a user's law) the range [m]."""
         n, c = self.nav_constant, self.c
+        if self._user_law is not None:
+            law_input = LawInput(t, los, los_rate, range_, heading, self._cruise_speed, n)
+            yaw_rate = float(self._user_law.yaw_rate(law_input))
+            return Command(self._cruise_speed, yaw_rate, math.nan, Mode.NAVIGATE, n, c)
         heading_cmd = pn_heading(n, los, c)  # (24)
         error = wrap_to_pi(heading_cmd - heading)
         feedforward = pn_yaw_rate(n, los_rate)  # (21)

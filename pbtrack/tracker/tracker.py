@@ -145,8 +145,9 @@ class Tracker:
             self._started = True
         elif self._was_searching:
             guidance.resume(estimate.los, state.yaw)
+        accel_across = self._accel_across(t, state, estimate)
         command = guidance.step(
-            t, estimate.los, estimate.los_rate, state.yaw, self._accel_across(t, state, estimate)
+            t, estimate.los, estimate.los_rate, state.yaw, accel_across, estimate.range
         )
         speed, yaw_rate = command.speed, command.yaw_rate
         mode, heading, n_now, c_now = command.mode, command.heading, command.nav_constant, command.c
