@@ -93,9 +93,7 @@ def test_no_function_in_the_package_is_longer_than_80_lines():
 
 
 def test_the_readme_example_runs_and_its_loop_ends_as_run_does():
-    readme = Path(pbtrack.__file__).parents[1] / "README.md"
-    if not readme.is_file():
-        pytest.skip("the README is not beside an installed package")
+    readme = Path(__file__).parents[1] / "README.md"
     code = re.search(r"```python\n(.*?)```", readme.read_text(encoding="utf-8"), re.S)
     assert code is not None
     names: dict = {}
