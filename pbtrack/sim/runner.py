@@ -101,8 +101,10 @@ class _Observer:
             self._fits = FitJudge(episode.obstacles)
         if tracker.obstacles.fitted:
             self._fits.judge(tracker.obstacles.circles, state.x, state.y)
+            watch.lap("evaluation")
         if vision is not None and observation.frame_due:
             self._frames.judge(vision.frames[-1], truth.goal, state)
+            watch.lap("evaluation")
             if vision.last_frame is not None:
                 watch.lap("perception")
                 for sink in self._sinks:
