@@ -59,25 +59,6 @@ def test_verbose_logs_what_is_done(tmp_path):
     assert quiet.stderr == ""
 
 
-def test_ctrl_c_during_a_run_leaves_no_folder(tmp_path):
-    process = subprocess.Popen(
-        [sys.executable, "-m", "pbtrack", "run", "chase_vision", "--video", "--frames"],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not list(tmp_path.glob("runs/.*/frames/*.png")):
-        time.sleep(0.05)
-    assert process.poll() is None, "the run ended before it could be interrupted"
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err
-    assert err.count("\n") == 1 and "interrupted" in err
-    assert list((tmp_path / "runs").iterdir()) == []
-
-
 def test_paper_reruns_never_replace_or_merge_and_each_variant_has_a_folder(tmp_path):
     for _ in range(2):
         done = run_cli("paper", "--experiment", "paper/ex5_circle", cwd=tmp_path)
@@ -91,19 +72,27 @@ def test_paper_reruns_never_replace_or_merge_and_each_variant_has_a_folder(tmp_p
         assert (folder / "paper.md").is_file()
 
 
-@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP])
-def test_sigterm_or_sighup_during_a_run_stop_it_as_ctrl_c_does(tmp_path, signum):
+@pytest.mark.parametrize(
+    ("signum", "wait_for", "extra"),
+    [
+        (signal.SIGINT, ".o.partial-*/frames/*.png", ["--video", "--frames"]),
+        (signal.SIGTERM, ".o.partial-*", []),
+        (signal.SIGHUP, ".o.partial-*", []),
+    ],
+)
+def test_a_signal_during_a_run_stops_it_and_leaves_no_folder(tmp_path, signum, wait_for, extra):
+    """Ctrl-C, a batch scheduler's SIGTERM and a closed terminal's SIGHUP alike."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "pbtrack", "run", "chase_vision", "--out", "o"],
+        [sys.executable, "-m", "pbtrack", "run", "chase_vision", "--out", "o", *extra],
         cwd=tmp_path,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not list(tmp_path.glob(".o.partial-*")):
+    while time.monotonic() < deadline and not list(tmp_path.glob(wait_for)):
         time.sleep(0.05)
-    time.sleep(0.5)
+    time.sleep(0.3)
     assert process.poll() is None, "the run ended before it could be stopped"
     process.send_signal(signum)
     _, err = process.communicate(timeout=60)
