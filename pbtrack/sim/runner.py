@@ -3,6 +3,7 @@ capture, timeout, escape or loss, observed from outside by the recorder and the 
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Sequence
@@ -26,6 +27,8 @@ from pbtrack.sim.recorder import Recorder
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Decision, Tracker
 from pbtrack.world import World
+
+log = logging.getLogger(__name__)
 
 
 class FrameSink(Protocol):
@@ -77,11 +80,22 @@ def run_scenario(
             tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
         observer = _Observer(episode, tracker, sinks)
         observation = episode.reset()
+        log.info("%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles))
         while not episode.done:
             command = tracker.act(observation)
             observer.after_act(observation)
             observation = episode.step(command)
-        return observer.result(wall_start)
+        result = observer.result(wall_start)
+        m = result.metrics
+        log.info(
+            "%s: %s at t = %.2f s after %d ticks, in %.2f s of wall time",
+            scenario.name,
+            m["end_reason"],
+            m["sim_time"],
+            episode.tick + 1,
+            m["wall_time_s"],
+        )
+        return result
 
 
 class _Observer:
