@@ -232,7 +232,7 @@ def load_suite(
             f"two episodes have the id {twice!r}: level labels with ',' or '=' can read "
             "alike; rename them",
         )
-    bases = {e.base: _file_digest(e.base) for e in episodes}
+    bases = {base: _file_digest(base) for base in sorted({e.base for e in episodes})}
     definition = {"episodes": [e.spec() for e in episodes], "bases": bases}
     digest = hashlib.sha256(
         json.dumps(definition, sort_keys=True, default=str).encode()

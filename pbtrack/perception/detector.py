@@ -33,6 +33,7 @@ class Detection:
     score: float  # higher is better
 
 
+@register("detector", "hsv_blob")
 class HsvBlobDetector:
     """Colour threshold in HSV, connected components, scored by shape, hue, size against
     depth and nearness to the prior (:func:`~pbtrack.perception.blob.detect_blobs`)."""
@@ -65,11 +66,6 @@ class HsvBlobDetector:
             depth,
             self._radius_scale,
         )
-
-
-@register("detector", "hsv_blob")
-def make_hsv_blob(**options: Any) -> HsvBlobDetector:
-    return HsvBlobDetector(**options)
 
 
 class ScenarioDetector:

@@ -78,8 +78,8 @@ def run_scenario(
         tracker = Tracker(scenario, watch)
         if tracker.vision is not None:
             tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
-        observer = _Observer(episode, tracker, sinks)
         observation = episode.reset()
+        observer = _Observer(episode, tracker, sinks)
         log.info("%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles))
         while not episode.done:
             command = tracker.act(observation)
@@ -106,13 +106,11 @@ class _Observer:
         self._episode, self._tracker, self._sinks = episode, tracker, sinks
         self._recorder = Recorder()
         self._frames = FrameJudge(episode.world, episode.scenario)
-        self._fits: FitJudge | None = None
+        self._fits = FitJudge(episode.obstacles)  # the episode is reset: its obstacles drawn
 
     def after_act(self, observation: Observation) -> None:
         episode, tracker, watch = self._episode, self._tracker, self._episode.watch
         truth, state, vision = episode.truth(), observation.odometry, tracker.vision
-        if self._fits is None:
-            self._fits = FitJudge(episode.obstacles)
         if tracker.obstacles.fitted:
             self._fits.judge(tracker.obstacles.circles, state.x, state.y)
             watch.lap("evaluation")
@@ -181,7 +179,6 @@ class _Observer:
             metrics["avoidance_switches"] = 0 if avoidance is None else len(avoidance.switches)
             metrics["scans"] = tracker.obstacles.scans
             metrics["back_offs"] = tracker.governor.back_offs
-            assert self._fits is not None
             metrics.update(self._fits.metrics())
         totals = episode.watch.totals
         metrics["stage_seconds"] = dict(sorted(totals.items(), key=lambda kv: -kv[1]))
