@@ -194,7 +194,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         level=logging.INFO if args.verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
     )
-    from pbtrack.errors import MissingExtraError, NotYetAvailableError, ScenarioError
+    from pbtrack.errors import MissingExtraError, NotYetAvailableError, PluginError, ScenarioError
 
     commands = {
         "run": _cmd_run,
@@ -211,6 +211,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return commands[args.command](args)
     except (ScenarioError, NotYetAvailableError, MissingExtraError) as exc:
         return _fail(str(exc), EXIT_BAD_INPUT)
+    except PluginError as exc:  # the user's code failed: not pbtrack's defect
+        if args.verbose:
+            raise
+        return _fail(f"{exc} (run with -v for the traceback)", EXIT_ENVIRONMENT)
     except RecursionError:
         return _fail("the input is nested too deeply to be read", EXIT_BAD_INPUT)
     except KeyboardInterrupt:

@@ -18,6 +18,19 @@ class ScenarioError(PbtrackError, ValueError):
         super().__init__(f"{where}: {problem}")
 
 
+class PluginError(PbtrackError):
+    """A user's plug-in failed during a run: names its scenario key and what went wrong."""
+
+    def __init__(self, key: str, spec: str, problem: str) -> None:
+        self.key, self.spec, self.problem = key, spec, problem
+        super().__init__(f"{key}: {spec!r} failed during the run: {problem}")
+
+    @classmethod
+    def of(cls, key: str, spec: str, exc: BaseException) -> PluginError:
+        """From the exception the plug-in raised."""
+        return cls(key, spec, f"{type(exc).__name__}: {exc}")
+
+
 class NotYetAvailableError(PbtrackError):
     """A feature the scenario asks for has not been built yet."""
 

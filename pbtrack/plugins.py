@@ -1,17 +1,49 @@
 """Plug-ins chosen by name in a scenario: pbtrack's own, registered here, or a user's
 factory named ``"module:attribute"``, imported in every process that runs the scenario
-(``pbtrack eval`` workers included, which import it afresh)."""
+(``pbtrack eval`` workers included, which import it afresh) from ``PYTHONPATH`` or, after
+it, the current folder."""
 
 from __future__ import annotations
 
 import importlib
+import math
+import os
+import sys
+import sysconfig
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
+
+import numpy as np
+
+from pbtrack.errors import PluginError
+from pbtrack.goal.motion import GoalState
 
 Factory = Callable[..., Any]
 
-_BUILT_IN: dict[str, dict[str, Factory]] = {"detector": {}, "guidance law": {}}
+_BUILT_IN: dict[str, dict[str, Factory]] = {"detector": {}, "guidance law": {}, "goal motion": {}}
 """Each kind of plug-in: its built-ins by name."""
+
+
+_USER_MODULES: set[str] = set()
+"""The top-level modules of the users' plug-ins imported so far."""
+
+
+def user_sources() -> list[str]:
+    """The files or package folders of the users' plug-ins imported so far, except those
+    installed as packages (those must be installed where they run, as pbtrack is): what a
+    Ray cluster's workers are sent to import."""
+    installed = {Path(sysconfig.get_paths()[key]).resolve() for key in ("purelib", "platlib")}
+    found = []
+    for name in sorted(_USER_MODULES):
+        file = getattr(sys.modules.get(name), "__file__", None)
+        if file is None:
+            continue
+        path = Path(file).resolve()
+        source = path.parent if path.name == "__init__.py" else path
+        if not any(source.is_relative_to(folder) for folder in installed):
+            found.append(str(source))
+    return found
 
 
 def register(kind: str, name: str) -> Callable[[Factory], Factory]:
@@ -45,10 +77,13 @@ def resolve(kind: str, spec: str) -> Factory:
             "'module:attribute' naming your factory"
         )
     module_name, _, attribute = spec.partition(":")
+    if os.getcwd() not in sys.path:  # as ``python -m`` would: the user's folder, last
+        sys.path.append(os.getcwd())
     try:
         module = importlib.import_module(module_name)
     except Exception as exc:  # an ImportError, or the module's own error on import
         raise ValueError(f"cannot import {module_name!r} ({type(exc).__name__}: {exc})") from None
+    _USER_MODULES.add(module_name.partition(".")[0])
     factory = getattr(module, attribute, None)
     if not callable(factory):
         raise ValueError(f"{module_name!r} has no callable {attribute!r}")
@@ -72,6 +107,56 @@ def build(kind: str, spec: str, options: Mapping[str, Any], contract: str) -> An
     return made
 
 
+def build_motion(
+    spec: str,
+    start: tuple[float, float],
+    options: Mapping[str, Any],
+    rng: np.random.Generator | None = None,
+) -> PluggedMotion:
+    """A user's goal motion: ``factory(start=start, rng=rng, **options)``, checked to give a
+    finite state at t = 0 (``rng`` seeded 0 when none is given, as at loading).
+
+    Raises:
+        ValueError: a one-line reason.
+    """
+    factory = resolve("goal motion", spec)
+    rng = np.random.default_rng(0) if rng is None else rng
+    try:
+        made = factory(start=start, rng=rng, **options)
+    except Exception as exc:
+        raise ValueError(
+            f"{spec!r}(start=…, rng=…, **options) failed ({type(exc).__name__}: {exc})"
+        ) from None
+    if not callable(getattr(made, "state", None)):
+        raise ValueError(f"{spec!r} made a {type(made).__name__} without a state() method")
+    motion = PluggedMotion(made, spec)
+    try:
+        motion.state(0.0)
+    except PluginError as exc:
+        raise ValueError(f"{spec!r}: {exc.problem}") from None
+    return motion
+
+
 def _load_built_ins() -> None:
     if not _BUILT_IN["detector"]:
         importlib.import_module("pbtrack.perception.detector")  # registers hsv_blob
+
+
+class PluggedMotion:
+    """A user's goal motion, whose ``state(t)`` is checked to be four finite numbers."""
+
+    def __init__(self, motion: Any, spec: str) -> None:
+        self._motion, self._spec = motion, spec
+
+    def state(self, t: float) -> GoalState:
+        try:
+            x, y, heading, speed = (float(v) for v in self._motion.state(t))
+        except Exception as exc:
+            raise PluginError(
+                "goal.motion.type",
+                self._spec,
+                f"state({t:g}) did not give (x, y, heading, speed) ({type(exc).__name__}: {exc})",
+            ) from exc
+        if not all(math.isfinite(v) for v in (x, y, heading, speed)):
+            raise PluginError("goal.motion.type", self._spec, f"state({t:g}) is not finite")
+        return GoalState(x, y, heading, speed)

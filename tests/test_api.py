@@ -81,6 +81,22 @@ def test_a_command_drives_the_kinematic_robot_by_the_unicycle_model(world):
     assert (state.x, state.y) == pytest.approx((2.0, 2.0), abs=1e-9)
 
 
+@pytest.mark.parametrize(
+    ("name", "moving"),
+    [
+        ("paper/ex1_stationary", True),  # yaw: aligned, oracle
+        ("vision/ex1_stationary", True),  # yaw: aligned, vision, dynamic base
+        ("chase_vision", False),  # yaw 0 with c = 0: heading regulation first
+    ],
+)
+def test_a_robot_on_its_pn_heading_starts_at_the_cruise_speed(name, moving, world):
+    """PN from t0 means already moving at vR, as the paper assumes; regulation, at rest."""
+    scenario = pbtrack.load_scenario(name, overrides={"world.duration": 0.1})
+    with pbtrack.Episode(scenario, world) as episode:
+        speed = episode.reset().odometry.speed
+    assert speed == pytest.approx(scenario.robot.speed if moving else 0.0, abs=1e-6)
+
+
 def test_no_function_in_the_package_is_longer_than_80_lines():
     long = []
     for path in sorted(Path(pbtrack.__file__).parent.rglob("*.py")):

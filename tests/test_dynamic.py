@@ -85,7 +85,7 @@ def test_paper_shows_both_actuation_modes_side_by_side(tmp_path):
 
 
 OBSTACLE_IN_THE_WAY = {
-    "avoidance": {"enabled": False},  # drive straight into it
+    "avoidance": {"enabled": False, "governor": False},  # drive straight into it
     "world": {"duration": 12.0, "capture_radius": 0.5},
     "robot": {"x": 0.0, "y": 0.0, "yaw": "aligned"},
     "goal": {"x": 10.0, "y": 0.0, "motion": {"type": "stationary"}},

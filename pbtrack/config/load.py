@@ -16,12 +16,15 @@ from pydantic import BaseModel, ValidationError
 
 from pbtrack.assets import bundled_scenarios, scenarios_dir
 from pbtrack.config.schema import (
+    MOTION_TYPES,
     NAME_LENGTH,
+    PLUGIN_TAG,
     BoxObstacle,
     CylinderObstacle,
     KeyedError,
     Motion,
     Scenario,
+    UserMotion,
 )
 from pbtrack.config.yaml_text import MAX_BYTES, YamlLimitError, parse_yaml
 from pbtrack.errors import ScenarioError
@@ -323,7 +326,7 @@ def _replaced_type_hint(data: Mapping[str, Any], key: str, overridden: list[str]
 
 
 def _model_of_type(tag: object) -> type[BaseModel] | None:
-    for model in (*typing.get_args(typing.get_args(Motion)[0]), CylinderObstacle, BoxObstacle):
+    for model in (*_models_in(Motion), CylinderObstacle, BoxObstacle):
         if tag in typing.get_args(model.model_fields["type"].annotation):
             return model
     return None
@@ -380,7 +383,10 @@ def describe_problem(error: Mapping[str, Any]) -> str:
         at_item = bool(error["loc"]) and isinstance(error["loc"][-1], int)
         return "too few items" if at_item else "required key is missing"
     if kind == "union_tag_invalid":
-        return f"unknown type {ctx.get('tag')!r}; expected one of {ctx.get('expected_tags')}"
+        expected = ctx.get("expected_tags")
+        if PLUGIN_TAG in str(expected):  # the goal's motions: zigzag shares a member's tag
+            expected = ", ".join(repr(t) for t in (*MOTION_TYPES, PLUGIN_TAG))
+        return f"unknown type {ctx.get('tag')!r}; expected one of {expected}"
     if kind == "union_tag_not_found":
         return "needs a 'type' key"
     bounds = {
@@ -437,5 +443,7 @@ def _tagged_member(model: type[BaseModel], tag: str) -> type[BaseModel] | None:
         return None
     for member in model.members:
         if tag in typing.get_args(member.model_fields["type"].annotation):
+            return member
+        if tag == PLUGIN_TAG and member is UserMotion:
             return member
     return None

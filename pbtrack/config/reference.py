@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from pbtrack.config.schema import Scenario
+from pbtrack.config.schema import PLUGIN_TAG, Scenario
 
 SCHEMA_ID = "urn:pbtrack:scenario"
 """The schema's ``$id``: a name for it, not an address."""
@@ -102,6 +102,8 @@ def _models(prop: dict[str, Any], defs: dict[str, Any]) -> list[tuple[str | None
         model = _deref(option["$ref"], defs)
         tag = model.get("properties", {}).get("type", {})
         tags = [tag["const"]] if "const" in tag else tag.get("enum", [])
+        if not tags and "pattern" in tag:  # a user's plug-in
+            tags = [PLUGIN_TAG]
         found.append(("type: " + " | ".join(tags) if tags else None, model))
     return found
 

@@ -20,8 +20,10 @@ from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
+    Discriminator,
     Field,
     StrictBool,
+    Tag,
     ValidationInfo,
     WithJsonSchema,
     field_validator,
@@ -283,9 +285,49 @@ class WaypointsMotion(Section):
     """After the last point, go back to the start and round again."""
 
 
+PLUGIN = Annotated[str, Field(pattern=r"^[\w.]+:[\w.]+$", max_length=200)]
+"""A user's plug-in: ``module:attribute``."""
+PLUGIN_TAG = "module:attribute"
+"""The tag of a user's section in a tagged union."""
+
+
+class UserMotion(Section):
+    """A user's goal motion; its other keys are the factory's keyword arguments."""
+
+    model_config = ConfigDict(extra="allow")
+    type: PLUGIN
+    """``module:attribute`` naming a factory, called as ``factory(start=(x, y), rng=rng,
+    **other_keys)`` with the goal's start [m] and the episode's seeded
+    ``numpy.random.Generator``; what it returns has ``state(t) -> (x, y, heading, speed)``
+    (SI units; see docs/user-guide.md)."""
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """The factory's keyword arguments: the section's keys other than ``type``."""
+        return dict(self.model_extra or {})
+
+
+def _motion_tag(value: object) -> str | None:
+    """The member of :data:`Motion` that ``value`` is: its ``type``, or a user's."""
+    kind = value.get("type") if isinstance(value, dict) else getattr(value, "type", None)
+    if kind is None:
+        return None
+    if not isinstance(kind, str):
+        return repr(kind)  # an unknown type
+    if ":" in kind:
+        return PLUGIN_TAG
+    return "sinusoid" if kind == "zigzag" else kind
+
+
 Motion = Annotated[
-    StationaryMotion | LineMotion | CircleMotion | WeaveMotion | RandomMotion | WaypointsMotion,
-    Field(discriminator="type"),
+    Annotated[StationaryMotion, Tag("stationary")]
+    | Annotated[LineMotion, Tag("line")]
+    | Annotated[CircleMotion, Tag("circle")]
+    | Annotated[WeaveMotion, Tag("sinusoid")]
+    | Annotated[RandomMotion, Tag("random")]
+    | Annotated[WaypointsMotion, Tag("waypoints")]
+    | Annotated[UserMotion, Tag(PLUGIN_TAG)],
+    Discriminator(_motion_tag),
 ]
 MOTION_TYPES = ("stationary", "line", "circle", "sinusoid", "zigzag", "random", "waypoints")
 
@@ -306,7 +348,12 @@ class GoalConfig(Section):
     def _motion_fits_start(self) -> GoalConfig:
         motion = self.motion
         start = (self.x, self.y)
-        if isinstance(motion, CircleMotion):
+        if isinstance(motion, UserMotion):
+            try:
+                plugins.build_motion(motion.type, start, motion.options)
+            except ValueError as exc:
+                raise KeyedError("goal.motion.type", str(exc)) from None
+        elif isinstance(motion, CircleMotion):
             if math.dist(start, motion.center) < 1e-6:
                 raise KeyedError(
                     "goal.motion.center",
@@ -335,10 +382,7 @@ PURSUIT_LAWS = ("pure_pursuit", "deviated_pursuit")
 
 
 class GuidanceConfig(Section):
-    law: (
-        Literal["pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit"]
-        | Annotated[str, Field(pattern=r"^[\w.]+:[\w.]+$", max_length=200)]
-    ) = "pn"
+    law: Literal["pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit"] | PLUGIN = "pn"
     """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇
     (21); ``apn``: augmented PN, ωR = Nσ̇ + (N/2) a⊥/vR with a⊥ the goal's estimated
     acceleration across the LOS; ``pure_pursuit``: θR = σ (N = 1, c = 0);
@@ -483,6 +527,9 @@ class LidarConfig(Section):
 class AvoidanceConfig(Section):
     enabled: StrictBool = True
     """Run the paper's obstacle-avoidance mode (40)–(43)."""
+    governor: StrictBool = True
+    """Hold back, in every mode, the parts of the twist that would close on an obstacle (the
+    safety governor); off, a guidance law's own collisions show."""
     activation_range: Length = 4.0
     """The paper's R_act: an obstacle this close on a collision course starts avoidance [m]."""
     margin: NonNegativeFloat = 0.25

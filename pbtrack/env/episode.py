@@ -123,7 +123,7 @@ class Episode:
         c = 0.0 if guidance.c is None else guidance.c
         yaw = pn_heading(guidance.N, first.los, c) if robot.yaw == "aligned" else robot.yaw
         # PN from t0 means already moving at vR, as the paper assumes; otherwise at rest.
-        moving = not vision and starts_navigating(guidance, first.los, yaw)
+        moving = starts_navigating(guidance, first.los, yaw)
         self.base.reset(robot.x, robot.y, yaw, robot.speed if moving else 0.0)
         self.pan = 0.0
         if self.camera is not None and scenario.camera.initial_pan == "goal":

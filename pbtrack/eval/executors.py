@@ -23,6 +23,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from pbtrack import plugins
 from pbtrack.errors import MissingExtraError, ScenarioError
 from pbtrack.eval.episode import run_episode
 from pbtrack.world.bullet import silenced
@@ -169,17 +170,23 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
         ) from None
     if address:
         check_reachable(address)
-    # a running cluster takes its resources as they are; a local Ray gets ``workers`` CPUs
-    local = {} if address else {"num_cpus": workers, "include_dashboard": False}
+    # A running cluster takes its resources as they are, and is sent the users' plug-ins;
+    # a local Ray gets ``workers`` CPUs, and its workers import plug-ins as this process does.
+    sources = plugins.user_sources()
+    options = (
+        ({"runtime_env": {"py_modules": sources}} if sources else {})
+        if address
+        else {"num_cpus": workers, "include_dashboard": False}
+    )
     ours = signal.getsignal(signal.SIGTERM)  # Ray puts its own in; a SIGTERM stays ours
     try:
         with silenced():  # Ray's C++ client logs each retry; a failure is said in one line
             ray.init(
-                address=address,
+                address=address or "local",  # a Ray of its own, even beside a running one
                 log_to_driver=False,
                 logging_level=logging.WARNING,
                 ignore_reinit_error=True,
-                **local,
+                **options,
             )
     except ConnectionError as exc:
         if not address:

@@ -13,7 +13,7 @@ from enum import StrEnum
 from pbtrack import plugins
 from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import GuidanceConfig, Scenario
-from pbtrack.errors import ScenarioError
+from pbtrack.errors import PluginError, ScenarioError
 from pbtrack.guidance.closed_form import solve_through_point
 from pbtrack.guidance.laws import (
     apn_term,
@@ -96,12 +96,14 @@ class PNGuidance:
         """The start heading that satisfies (32) for the wanted c (0 when none is given) [rad]."""
         return pn_heading(self.nav_constant, los0, self.c)
 
-    def start(self, t: float, los: float, heading: float) -> None:
-        """Begin at time ``t`` [s] with LOS angle σ(t0) and heading θR(t0) [rad]."""
+    def start(self, t: float, los: float, heading: float, c_from_start: bool = False) -> None:
+        """Begin at time ``t`` [s] with LOS angle σ(t0) and heading θR(t0) [rad]; with
+        ``c_from_start`` (the goal first seen late, after a search) c is taken from (23)
+        even where the scenario asks for one: that c was meant for the start's geometry."""
         if self._user_law is not None:  # a user's law steers from the first tick
             self._begin_pn(t, los, heading)
             return
-        if self._config.c is None:
+        if self._config.c is None or c_from_start:
             self.c = c_from_initial_state(heading, self.nav_constant, los)  # (23)
         error = wrap_to_pi(pn_heading(self.nav_constant, los, self.c) - heading)
         if abs(error) <= self._config.regulation_tolerance:
@@ -129,7 +131,12 @@ class PNGuidance:
         n, c = self.nav_constant, self.c
         if self._user_law is not None:
             law_input = LawInput(t, los, los_rate, range_, heading, self._cruise_speed, n)
-            yaw_rate = float(self._user_law.yaw_rate(law_input))
+            try:
+                yaw_rate = float(self._user_law.yaw_rate(law_input))
+            except Exception as exc:
+                raise PluginError.of("guidance.law", self._config.law, exc) from exc
+            if not math.isfinite(yaw_rate):
+                raise PluginError("guidance.law", self._config.law, f"yaw_rate() gave {yaw_rate}")
             return Command(self._cruise_speed, yaw_rate, math.nan, Mode.NAVIGATE, n, c)
         heading_cmd = pn_heading(n, los, c)  # (24)
         error = wrap_to_pi(heading_cmd - heading)

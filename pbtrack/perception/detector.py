@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from pbtrack.config.schema import Scenario
+from pbtrack.errors import PluginError
 from pbtrack.perception.blob import Blob, HsvThresholds, detect_blobs
 from pbtrack.plugins import build, register
 
@@ -84,6 +85,7 @@ class ScenarioDetector:
                 "radius_scale": fx * scenario.goal.radius,
                 **options,
             }
+        self._spec = p.detector
         self._detector = build("detector", p.detector, options, "detect")
         parameters = inspect.signature(self._detector.detect).parameters
         self._takes_prior = "prior" in parameters
@@ -94,11 +96,16 @@ class ScenarioDetector:
         depth: np.ndarray | None,
         prior: tuple[float, float, float] | None,
     ) -> list[Blob]:
-        if self._takes_prior:
-            found = self._detector.detect(image, depth, prior=prior)
-        else:
-            found = self._detector.detect(image, depth)
-        blobs = [item if isinstance(item, Blob) else _as_blob(item, image.shape) for item in found]
+        try:
+            if self._takes_prior:
+                found = self._detector.detect(image, depth, prior=prior)
+            else:
+                found = self._detector.detect(image, depth)
+            blobs = [
+                item if isinstance(item, Blob) else _as_blob(item, image.shape) for item in found
+            ]
+        except Exception as exc:  # the user's code, or what it gave back
+            raise PluginError.of("perception.detector", self._spec, exc) from exc
         return sorted(blobs, key=lambda blob: -blob.confidence)  # stable: ties keep their order
 
 

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from pbtrack import plugins
 from pbtrack.config.schema import (
     CircleMotion,
     GoalConfig,
     LineMotion,
     RandomMotion,
     StationaryMotion,
+    UserMotion,
     WaypointsMotion,
     WeaveMotion,
 )
@@ -58,4 +60,6 @@ def make_goal_motion(goal: GoalConfig, rng: np.random.Generator, horizon: float)
         case WaypointsMotion():
             points = ((goal.x, goal.y), *motion.points)
             return Waypoints(points, motion.speed, motion.loop)
+        case UserMotion():
+            return plugins.build_motion(motion.type, (goal.x, goal.y), motion.options, rng)
     raise TypeError(f"unknown goal motion {motion!r}")  # pragma: no cover (schema forbids it)

@@ -178,7 +178,8 @@ class _Observer:
             metrics["time_in_avoidance"] = float(np.sum(in_avoidance) * episode.dt)
             metrics["avoidance_switches"] = 0 if avoidance is None else len(avoidance.switches)
             metrics["scans"] = tracker.obstacles.scans
-            metrics["back_offs"] = tracker.governor.back_offs
+            governor = tracker.governor
+            metrics["back_offs"] = 0 if governor is None else governor.back_offs
             metrics.update(self._fits.metrics())
         totals = episode.watch.totals
         metrics["stage_seconds"] = dict(sorted(totals.items(), key=lambda kv: -kv[1]))

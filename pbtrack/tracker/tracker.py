@@ -58,14 +58,18 @@ class Tracker:
         if self.vision is not None:
             self.vision.cue = (goal.x, goal.y)  # searched for there until first seen
         self.obstacles = ObstacleModel(scenario, self.watch)
-        has_obstacles = bool(scenario.obstacles) or scenario.obstacle_field is not None
+        self._has_obstacles = bool(scenario.obstacles) or scenario.obstacle_field is not None
         dt = 1.0 / scenario.world.control_hz
         self.avoidance = (
             Avoidance(scenario.avoidance, self.guidance.nav_constant, dt, robot.speed)
-            if scenario.avoidance.enabled and has_obstacles
+            if scenario.avoidance.enabled and self._has_obstacles
             else None
         )
-        self.governor = TwistGovernor(scenario.avoidance.margin, robot.speed, dt)
+        self.governor = (
+            TwistGovernor(scenario.avoidance.margin, robot.speed, dt)
+            if scenario.avoidance.governor
+            else None
+        )
         self._goal_accel = GoalAcceleration() if scenario.guidance.law == "apn" else None
         self._started = False
         self._was_searching = False
@@ -84,13 +88,15 @@ class Tracker:
         searching = vision is not None and (
             estimate is None or vision.time_since_detection(t) > search_after
         )
+        if self._has_obstacles:  # in every mode: the governor acts on these circles
+            self.obstacles.update(observation, None if searching else estimate)
         if searching:
             decision = self._search(observation)
         else:
             assert estimate is not None
             decision = self._navigate(observation, estimate)
         speed, yaw_rate = decision
-        if self.obstacles.circles:
+        if self.governor is not None and self.obstacles.circles:
             speed, yaw_rate = self.governor(
                 speed, yaw_rate, state.x, state.y, state.yaw, self.obstacles.circles
             )
@@ -122,7 +128,6 @@ class Tracker:
         state, robot = observation.odometry, self.scenario.robot
         if self.avoidance is not None:
             self.avoidance.cancel()
-        self.obstacles.update(observation, None)
         self._search_target = self.vision.predicted_goal(observation.t)
         speed, yaw_rate = search_command(
             state.x,
@@ -140,8 +145,8 @@ class Tracker:
     def _navigate(self, observation: Observation, estimate: LosEstimate) -> tuple[float, float]:
         """Regulate, then PN; around an obstacle, the avoidance mode's detour (40)–(43)."""
         guidance, state, t = self.guidance, observation.odometry, observation.t
-        if not self._started:
-            guidance.start(t, estimate.los, state.yaw)
+        if not self._started:  # first seen after a search: c from (23), as on a resume
+            guidance.start(t, estimate.los, state.yaw, c_from_start=self._was_searching)
             self._started = True
         elif self._was_searching:
             guidance.resume(estimate.los, state.yaw)
@@ -153,7 +158,6 @@ class Tracker:
         mode, heading, n_now, c_now = command.mode, command.heading, command.nav_constant, command.c
         avoidance = self.avoidance
         if avoidance is not None and command.mode is Mode.NAVIGATE:
-            self.obstacles.update(observation, estimate)
             model = self.obstacles
             override = avoidance.step(
                 t,

@@ -1,5 +1,6 @@
 """The tracker's mode arbiter on constructed observations, without PyBullet."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,6 +12,7 @@ from pbtrack.guidance.controller import Mode
 from pbtrack.kinematics import unicycle_step
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
+from pbtrack.sensors.lidar import Scan
 from pbtrack.sim.goal_factory import make_goal_motion
 
 DT = 1.0 / 60.0  # the bundled scenarios' control period [s]
@@ -118,3 +120,140 @@ def test_an_obstacle_on_the_way_is_avoided_with_42s_c_and_passed():
     for s in switches:  # (42): the heading command is continuous at each switch
         assert s.c_after == pytest.approx(s.c_before + (s.n_before - s.n_after) * s.los)
     assert tracker.guidance.nav_constant == 3.0
+
+
+def test_a_goal_first_seen_after_a_search_starts_pn_with_23s_c():
+    """chase_vision asks for c = 0; a goal first seen late, far off that geometry, starts PN
+    with c = θR − Nσ̂ (23), as a resume does, so the robot does not turn away from it."""
+    scenario = pbtrack.load_scenario("chase_vision")
+    assert scenario.guidance.c == 0.0
+    tracker = pbtrack.Tracker(scenario)
+    vision = tracker.vision = ScriptedVision()
+    state = BaseState(0.0, 0.0, 0.0, 0.0, 0.0)
+    ticks = math.ceil(scenario.perception.search_after / DT) + 2
+    for tick in range(ticks):  # nothing in sight from the start
+        tracker.act(_observation(tick, state))
+    assert tracker.last.mode is Mode.SEARCH
+    vision.los = math.radians(-87.0)  # first seen behind the robot's right
+    tracker.act(_observation(ticks, state))
+    n = tracker.guidance.nav_constant
+    assert tracker.last.mode is Mode.NAVIGATE  # no regulation toward Nσ̂ + 0 = +99°
+    assert tracker.guidance.c == pytest.approx(0.0 - n * vision.los)
+    assert tracker.last.heading == pytest.approx(0.0)
+
+
+def test_a_goal_in_sight_at_the_start_is_chased_with_the_scenarios_c():
+    scenario = pbtrack.load_scenario("chase_vision")
+    tracker = pbtrack.Tracker(scenario)
+    vision = tracker.vision = ScriptedVision()
+    vision.los = 0.5
+    tracker.act(_observation(0, BaseState(0.0, 0.0, 0.0, 0.0, 0.0)))
+    assert tracker.last.mode is Mode.REGULATE and tracker.guidance.c == 0.0  # (32) first
+
+
+# The governor in every mode. Robot at the origin facing +x (footprint 0.99 × 0.67 m);
+# avoidance.margin = 0.25 m is the governor's zone, its floor 0.05 m; cruise 1 m/s.
+BESIDE = {"type": "cylinder", "x": -0.3, "y": 0.335 + 0.1 + 0.5, "radius": 0.5, "height": 1.0}
+"""0.1 m off the rear half of the left flank: a clockwise turn swings the flank into it."""
+AHEAD = {"type": "cylinder", "x": 0.495 + 0.15 + 0.5, "y": 0.0, "radius": 0.5, "height": 1.0}
+"""0.15 m ahead of the front face."""
+ALLOWED = (0.1 - 0.05) / (0.25 - 0.05)  # [m/s] toward BESIDE
+AHEAD_SPEED = (0.15 - 0.05) / (0.25 - 0.05)  # [m/s] toward AHEAD
+
+
+def _oracle_tracker(obstacle, governor, goal=(10.0, -10.0), **overrides):
+    scenario = pbtrack.load_scenario(
+        "paper/ex1_stationary",
+        overrides={
+            "experiment": None,
+            "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0},
+            "goal.x": goal[0],
+            "goal.y": goal[1],
+            "obstacles": [obstacle],
+            "avoidance.governor": governor,
+            **overrides,
+        },
+    )
+    return scenario, pbtrack.Tracker(scenario)
+
+
+def _oracle_act(scenario, tracker, state, tick=0):
+    goal = scenario.goal
+    target = OraclePerception().observe(
+        state.x, state.y, state.yaw, state.speed, make_goal_motion(goal, None, 1.0).state(0.0)
+    )
+    view = pbtrack.OracleView(target, tuple(scenario.obstacles))
+    return tracker.act(_observation(tick, state, view, scan_due=True))
+
+
+@pytest.mark.parametrize("avoidance", [True, False])
+def test_the_governor_slows_a_turn_in_place_during_heading_regulation(avoidance):
+    at_rest = BaseState(0.0, 0.0, 0.0, 0.0, 0.0)
+    commands = {}
+    for governor in (True, False):
+        scenario, tracker = _oracle_tracker(
+            BESIDE, governor, **{"guidance.c": 0.0, "avoidance.enabled": avoidance}
+        )
+        commands[governor] = _oracle_act(scenario, tracker, at_rest)
+        assert tracker.last.mode is Mode.REGULATE  # Nσ + c = −135°: a clockwise turn
+    assert commands[False].speed == 0.0 and commands[False].yaw_rate < -1.0
+    assert commands[True].speed == 0.0
+    assert commands[True].yaw_rate == pytest.approx(-ALLOWED / 0.3)  # the corner's lever arm
+
+
+@pytest.mark.parametrize("avoidance", [True, False])
+def test_the_governor_slows_navigation_toward_an_obstacle_ahead(avoidance):
+    """PN drives at a goal straight behind a pillar; without avoidance only the governor
+    stands between the robot and the pillar."""
+    moving = BaseState(0.0, 0.0, 0.0, 1.0, 0.0)
+    commands = {}
+    for governor in (True, False):
+        scenario, tracker = _oracle_tracker(
+            AHEAD, governor, goal=(10.0, 0.0), **{"avoidance.enabled": avoidance}
+        )
+        commands[governor] = _oracle_act(scenario, tracker, moving)
+        modes = {Mode.AVOID} if avoidance else {Mode.NAVIGATE}
+        assert tracker.last.mode in modes
+    assert commands[False].speed > 0.5
+    assert commands[True].speed == pytest.approx(AHEAD_SPEED * (commands[False].speed > 0))
+    if not avoidance:
+        assert commands[False].speed == 1.0 and commands[True].yaw_rate == 0.0
+
+
+class ArcLidar:
+    """Stands for the lidar: returns from the near half of one circle."""
+
+    def __init__(self, circle):
+        self.circle = circle
+
+    def scan(self):
+        x, y, r = self.circle
+        angles = np.linspace(-math.pi / 2, math.pi / 2, 61) + math.atan2(-y, -x)
+        points = np.column_stack([x + r * np.cos(angles), y + r * np.sin(angles)])
+        bearings = np.arctan2(points[:, 1], points[:, 0])
+        return Scan(
+            np.zeros(2), bearings, np.hypot(points[:, 0], points[:, 1]), np.ones(61, bool), None
+        )
+
+
+def test_the_governor_slows_the_search_turn_near_an_obstacle():
+    """Searching under vision (the goal unseen), the robot turns toward where the goal should
+    be; the flank beside a pillar, found by the lidar, holds that turn back."""
+    yaw_rates = {}
+    for governor in (True, False):
+        scenario = pbtrack.load_scenario(
+            "chase_vision", overrides={"obstacles": [BESIDE], "avoidance.governor": governor}
+        )
+        tracker = pbtrack.Tracker(scenario)
+        tracker.vision = ScriptedVision()
+        tracker.vision.predicted_goal = lambda t: (5.0, -5.0)  # behind on the right
+        state = BaseState(0.0, 0.0, 0.0, 0.0, 0.0)
+        observation = dataclasses.replace(
+            _observation(0, state, scan_due=True),
+            lidar=ArcLidar((BESIDE["x"], BESIDE["y"], BESIDE["radius"])),
+        )
+        command = tracker.act(observation)
+        assert tracker.last.mode is Mode.SEARCH
+        yaw_rates[governor] = command.yaw_rate
+    assert yaw_rates[False] < -1.0
+    assert yaw_rates[True] == pytest.approx(-ALLOWED / 0.3, rel=0.05)  # a fitted circle
