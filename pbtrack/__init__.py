@@ -34,6 +34,9 @@ _EXPORTS = {
     "Decision": "pbtrack.tracker.tracker",
     "LosEstimate": "pbtrack.perception.estimate",
     "Detection": "pbtrack.perception.detector",
+    "LawInput": "pbtrack.guidance.controller",
+    "GoalState": "pbtrack.goal.motion",
+    "PluginError": "pbtrack.errors",
 }
 """Each public name and the module it lives in."""
 
@@ -42,9 +45,12 @@ __all__ = [
     "Decision",
     "Detection",
     "Episode",
+    "GoalState",
+    "LawInput",
     "LosEstimate",
     "Observation",
     "OracleView",
+    "PluginError",
     "RunResult",
     "Scenario",
     "ScenarioError",
@@ -60,7 +66,9 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
     from pbtrack.config.schema import Scenario
     from pbtrack.env.episode import Episode
     from pbtrack.env.types import Command, Observation, OracleView, Truth
-    from pbtrack.errors import ScenarioError
+    from pbtrack.errors import PluginError, ScenarioError
+    from pbtrack.goal.motion import GoalState
+    from pbtrack.guidance.controller import LawInput
     from pbtrack.perception.detector import Detection
     from pbtrack.perception.estimate import LosEstimate
     from pbtrack.sim.runner import RunResult, run

@@ -56,7 +56,7 @@ def cluster(tmp_path):
         head.kill()
 
 
-def test_a_cluster_gets_the_users_detector_law_and_motion(cluster, tmp_path):
+def _plugged_suite(tmp_path):
     suite = tmp_path / "suite.yaml"
     suite.write_text(
         "seeds: 2\n"
@@ -65,13 +65,18 @@ def test_a_cluster_gets_the_users_detector_law_and_motion(cluster, tmp_path):
         " goal.motion: {type: 'figure_eight:make', size: 4}}\n"
         "blocks:\n  - {name: plugged, base: chase_vision}\n"
     )
+    return suite
+
+
+def _eval(tmp_path, *args):
+    """``pbtrack eval`` with the plug-ins on the driver's PYTHONPATH alone."""
     driver = tmp_path / "driver"
     driver.mkdir()
     paths = os.pathsep.join([str(ROOT / "examples"), str(ROOT / "tests")])
     done = subprocess.run(
         [
-            sys.executable, "-m", "pbtrack", "eval", str(suite), "--executor", "ray",
-            "--address", cluster, "--out", str(tmp_path / "out"),
+            sys.executable, "-m", "pbtrack", "eval", str(_plugged_suite(tmp_path)),
+            "--executor", "ray", "--out", str(tmp_path / "out"), *args,
         ],
         cwd=driver, env=dict(os.environ, PYTHONPATH=paths), capture_output=True, text=True,
         timeout=300, check=False,
@@ -87,14 +92,11 @@ def test_a_cluster_gets_the_users_detector_law_and_motion(cluster, tmp_path):
         assert record["metrics"]["los_rmse_deg"] == pytest.approx(bias, rel=0.1)
 
 
-def test_a_local_ray_starts_its_own_beside_a_running_cluster(cluster, tmp_path):
-    """Without --address, a Ray of its own, not the cluster that `ray start` left."""
-    done = subprocess.run(
-        [
-            sys.executable, "-m", "pbtrack", "eval", "smoke", "--executor", "ray",
-            "--workers", "2", "--out", str(tmp_path / "out"),
-        ],
-        env=dict(os.environ, PYTHONPATH=""), capture_output=True, text=True, timeout=300,
-        check=False,
-    )  # fmt: skip
-    assert done.returncode == 0, done.stderr
+def test_a_cluster_gets_the_users_detector_law_and_motion(cluster, tmp_path):
+    _eval(tmp_path, "--address", cluster)
+
+
+def test_a_local_ray_of_its_own_beside_a_running_cluster_imports_them_too(cluster, tmp_path):
+    """Without --address, a Ray of its own (not the cluster `ray start` left), whose workers
+    import the plug-ins as the driver does."""
+    _eval(tmp_path, "--workers", "2")

@@ -11,7 +11,12 @@ from conftest import run_cli
 from pbtrack.errors import ScenarioError
 from pbtrack.output import folders
 from pbtrack.output.files import write_text
-from pbtrack.output.folders import StagedFolder, check_free, default_folder
+from pbtrack.output.folders import (
+    StagedFolder,
+    check_free,
+    check_not_inside_results,
+    default_folder,
+)
 from pbtrack.paper import _slug
 
 
@@ -132,3 +137,13 @@ def test_variant_labels_that_look_alike_get_folders_of_their_own():
     slugs = [_slug(label, taken) for label in labels]
     assert len(set(slugs)) == len(labels)
     assert slugs[:4] == ["c_pi_over_4", "c_-pi_over_4", "N_2", "N_over_2"]
+
+
+def test_a_folder_is_results_by_the_files_pbtrack_writes_there(tmp_path):
+    """docs/ beside its paper.md page is not a `pbtrack paper` folder; one with paper.json is."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "paper.md").write_text("# a page\n")
+    check_not_inside_results(tmp_path / "docs" / "standard")
+    (tmp_path / "docs" / "paper.json").write_text("{}")
+    with pytest.raises(ScenarioError, match=r"paper\.json"):
+        check_not_inside_results(tmp_path / "docs" / "standard")
