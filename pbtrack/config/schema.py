@@ -444,6 +444,13 @@ class GuidanceConfig(Section):
         return self
 
 
+class CameraNoise(Section):
+    shot: _real(ge=0.0, le=1.0) = 0.0
+    """Shot noise: σ at full intensity, in linear intensity (σ² grows with the signal)."""
+    read: _real(ge=0.0, le=1.0) = 0.0
+    """Read noise: σ at every intensity, in linear intensity."""
+
+
 class CameraConfig(Section):
     width: Annotated[int, Field(strict=True, ge=16, le=4096)] = 320
     """Image width [px]."""
@@ -466,6 +473,9 @@ class CameraConfig(Section):
     image's. Needs ``perception.detection_window``."""
     pan_rate: TurnRate = 3.0
     """Fastest pan-joint rate [rad/s]."""
+    noise: CameraNoise | None = None
+    """The image sensor's noise, in linear intensity [0, 1], seeded per frame from ``seed``;
+    none by default (an ideal image). E.g. ``{shot: 0.02, read: 0.005}``."""
     initial_pan: Angle | Literal["goal"] = "goal"
     """Pan angle at the start [rad], or ``goal``: pointed at the goal, as a tracker is
     started with its target in view. Otherwise the robot searches for it first."""

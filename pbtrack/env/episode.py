@@ -110,7 +110,7 @@ class Episode:
         world.build(scenario, obstacles=list(self.obstacles))
         self.base = self._make_base()
         self._oracle = OraclePerception()
-        self.camera = Camera(world, scenario.camera) if vision else None
+        self.camera = Camera(world, scenario.camera, scenario.seed) if vision else None
         self.lidar = (
             Lidar(world, scenario.lidar, np.random.default_rng([scenario.seed, 1]))
             if vision
@@ -169,6 +169,7 @@ class Episode:
         if frame_due:
             assert self.camera is not None
             self.camera.set_pan(self.pan)
+            self.camera.begin_frame(tick)
         self.watch.lap("world")
         min_clearance = math.inf
         if self.world.obstacle_ids:

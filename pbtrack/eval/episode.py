@@ -30,6 +30,7 @@ METRICS = (
     "collisions",
     "min_clearance",
     "los_rmse_deg",
+    "los_rmse_all_deg",
     "los_p95_deg",
     "detection_rate",
     "false_detections",

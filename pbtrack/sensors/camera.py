@@ -14,6 +14,7 @@ import numpy as np
 
 from pbtrack.config.schema import CameraConfig
 from pbtrack.errors import NotYetAvailableError
+from pbtrack.sensors.imaging import FrameNoise, noisy
 from pbtrack.world import World
 from pbtrack.world.bullet import pb, silenced
 
@@ -91,9 +92,12 @@ class Frame:
 class Camera:
     """Renders the view from the robot's ``camera_link`` at a given pan angle."""
 
-    def __init__(self, world: World, config: CameraConfig) -> None:
+    def __init__(self, world: World, config: CameraConfig, seed: int = 0) -> None:
         self._world = world
         self.config = config
+        self._noise = (
+            FrameNoise(seed, (config.height, config.width)) if config.noise is not None else None
+        )
         self.intrinsics = Intrinsics.from_config(config)
         self._link = world.links["camera_link"]
         self._pan_joint = world.joints["camera_pan_joint"]
@@ -111,6 +115,11 @@ class Camera:
                     "camera.renderer: 'egl' must be loaded before the world is built"
                 )
             self._renderer = pb.ER_BULLET_HARDWARE_OPENGL
+
+    def begin_frame(self, tick: int) -> None:
+        """A frame is taken at control tick ``tick``: its pixels get that frame's noise."""
+        if self._noise is not None:
+            self._noise.begin(tick)
 
     def set_pan(self, angle: float) -> None:
         """Put the pan joint at ``angle`` [rad] (the pan servo is modelled as kinematic)."""
@@ -169,6 +178,9 @@ class Camera:
                 physicsClientId=client,
             )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        if self._noise is not None:
+            assert c.noise is not None
+            rgb = noisy(rgb, c.noise, self._noise.normals(window))
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
         return Frame(rgb, depth, position, rotation, window, (c.height, c.width))

@@ -52,7 +52,7 @@ def compute_metrics(
 
 
 def _oracle_perception() -> dict[str, Any]:
-    return {"los_rmse_deg": 0.0, "detection_rate": 1.0}
+    return {"los_rmse_deg": 0.0, "los_rmse_all_deg": 0.0, "detection_rate": 1.0}
 
 
 VISION_MIN_RANGE = 2.0
@@ -85,8 +85,10 @@ def vision_metrics(
     gaps = np.diff(np.concatenate([[0.0], detection_times, [trajectory["t"][-1]]]))
     visible_far = visible & far
     los_rmse = rms(los_error[judged])
+    los_rmse_all = rms(_every_tick_los_error(trajectory, frames, visible))
     return {
         "los_rmse_deg": None if los_rmse is None else math.degrees(los_rmse),
+        "los_rmse_all_deg": None if los_rmse_all is None else math.degrees(los_rmse_all),
         "los_p95_deg": math.degrees(float(np.percentile(los_error[judged], 95)))
         if judged.any()
         else None,
@@ -103,6 +105,20 @@ def vision_metrics(
         "longest_loss_s": float(np.max(gaps)) if len(gaps) else None,
         "render_fraction": float(np.mean(frames["rendered"][:n])) if n else None,
     }
+
+
+def _every_tick_los_error(
+    trajectory: dict[str, np.ndarray], frames: dict[str, np.ndarray], visible: np.ndarray
+) -> np.ndarray:
+    """|LOS error| [rad] at every control tick at which the last frame saw the goal visible,
+    the goal is more than :data:`VISION_MIN_RANGE` away and there is an estimate: the error
+    PN flies on, between frames too."""
+    t = trajectory["t"]
+    last_frame = np.searchsorted(frames["t"][: len(visible)], t, side="right") - 1
+    seen = (last_frame >= 0) & visible[np.maximum(last_frame, 0)]
+    estimate = trajectory["los_est"]
+    judged = seen & (trajectory["range_true"] > VISION_MIN_RANGE) & np.isfinite(estimate)
+    return np.abs(np.angle(np.exp(1j * (estimate - trajectory["los_true"])[judged])))
 
 
 def _judged_frames(

@@ -1,0 +1,67 @@
+"""What a real image sensor adds to the rendered image: shot and read noise, in linear
+intensity, with one realisation per frame (however many times a frame's pixels are
+rendered, a window or the whole image, they get the same noise).
+
+The model: a pixel of linear intensity I ∈ [0, 1] (sRGB decoded) reads I + σ(I)·z, with z
+standard normal and σ(I)² = shot²·I + read² (photon shot noise grows with the signal, read
+noise does not), clipped to [0, 1], encoded to sRGB and rounded to 8 bits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pbtrack.config.schema import CameraNoise
+
+_LINEAR = np.where(
+    (levels := np.arange(256) / 255.0) <= 0.04045,
+    levels / 12.92,
+    ((levels + 0.055) / 1.055) ** 2.4,
+).astype(np.float32)
+"""sRGB level → linear intensity."""
+
+
+def to_linear(rgb: np.ndarray) -> np.ndarray:
+    """uint8 sRGB → float32 linear intensity in [0, 1]."""
+    return _LINEAR[rgb]
+
+
+def to_srgb(linear: np.ndarray) -> np.ndarray:
+    """Linear intensity (clipped to [0, 1]) → uint8 sRGB."""
+    x = np.clip(linear, 0.0, 1.0)
+    encoded = np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+    return np.rint(encoded * 255.0).astype(np.uint8)
+
+
+def noisy(rgb: np.ndarray, noise: CameraNoise, z: np.ndarray) -> np.ndarray:
+    """``rgb`` (uint8, h × w × 3) with the sensor's noise, ``z`` its standard normals."""
+    linear = to_linear(rgb)
+    sigma = np.sqrt(noise.shot**2 * linear + noise.read**2)
+    return to_srgb(linear + sigma * z)
+
+
+class FrameNoise:
+    """The standard normals of each frame's pixels: a field of normals twice the image's
+    size, drawn once from ``[seed, 3]``, seen through a window at an offset drawn per frame
+    from ``[seed, 3, tick]``. Pixels are independent within a frame and, with the offsets,
+    from frame to frame; a frame's window and its whole image carry the same noise; and a
+    frame costs no new draws of its pixels."""
+
+    def __init__(self, seed: int, size: tuple[int, int]) -> None:
+        self._seed, self._size = seed, size
+        height, width = size
+        rng = np.random.default_rng([seed, 3])
+        self._field = rng.standard_normal((2 * height, 2 * width, 3), dtype=np.float32)
+        self._offset = (0, 0)
+
+    def begin(self, tick: int) -> None:
+        """A new frame, taken at control tick ``tick``."""
+        height, width = self._size
+        rng = np.random.default_rng([self._seed, 3, tick])
+        self._offset = (int(rng.integers(height)), int(rng.integers(width)))
+
+    def normals(self, window: tuple[int, int, int, int]) -> np.ndarray:
+        """This frame's normals in ``window`` (top, bottom, left, right) [px]."""
+        top, bottom, left, right = window
+        dy, dx = self._offset
+        return self._field[dy + top : dy + bottom, dx + left : dx + right]

@@ -1,0 +1,75 @@
+"""The image sensor's noise: measured on flat images and on rendered frames."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pbtrack.config.load import load_scenario
+from pbtrack.config.schema import CameraNoise
+from pbtrack.sensors.camera import Camera
+from pbtrack.sensors.imaging import FrameNoise, noisy, to_linear, to_srgb
+
+NOISE = CameraNoise(shot=0.05, read=0.01)
+
+
+def test_srgb_round_trips_every_level():
+    levels = np.arange(256, dtype=np.uint8)
+    assert np.array_equal(to_srgb(to_linear(levels)), levels)
+
+
+@pytest.mark.parametrize("level", [40, 100, 160, 220])
+def test_noise_on_a_flat_image_has_the_set_sigma(level):
+    """σ(I)² = shot²·I + read², measured in linear intensity over 200 × 200 flat pixels."""
+    flat = np.full((200, 200, 3), level, dtype=np.uint8)
+    z = np.random.default_rng(0).standard_normal(flat.shape, dtype=np.float32)
+    measured = to_linear(noisy(flat, NOISE, z)).std()
+    intensity = float(to_linear(np.uint8(level)))
+    expected = math.sqrt(NOISE.shot**2 * intensity + NOISE.read**2)
+    assert measured == pytest.approx(expected, rel=0.10)
+
+
+def _camera(world, noise, seed=0):
+    scenario = load_scenario(
+        "chase_vision", {"goal.x": 4.0, "goal.y": 1.0, "camera.noise": noise, "seed": seed}
+    )
+    world.build(scenario)
+    camera = Camera(world, scenario.camera, scenario.seed)
+    camera.set_pan(math.atan2(1.0, 4.0))
+    return camera
+
+
+def test_a_rendered_frame_carries_the_set_noise(world):
+    clean = _camera(world, None).render().rgb
+    camera = _camera(world, NOISE.model_dump())
+    camera.begin_frame(0)
+    frame = camera.render().rgb
+    inside = (clean > 30) & (clean < 230)  # away from either end of the range: no clipping
+    assert inside.mean() > 0.3
+    lit = to_linear(clean[inside])
+    scaled = (to_linear(frame[inside]) - lit) / np.sqrt(NOISE.shot**2 * lit + NOISE.read**2)
+    assert scaled.std() == pytest.approx(1.0, rel=0.10)
+    assert abs(scaled.mean()) < 0.05
+
+
+def test_a_frame_has_one_noise_for_its_window_and_its_whole_image(world):
+    camera = _camera(world, NOISE.model_dump(), seed=4)
+    camera.begin_frame(30)
+    whole, window = camera.render(), camera.render((42, 106, 130, 194))
+    assert np.array_equal(window.rgb, whole.rgb[42:106, 130:194])
+    camera.begin_frame(34)  # the next frame: other noise
+    assert not np.array_equal(camera.render().rgb, whole.rgb)
+    again = _camera(world, NOISE.model_dump(), seed=4)  # the same seed: the same noise
+    again.begin_frame(30)
+    assert np.array_equal(again.render().rgb, whole.rgb)
+
+
+def test_frame_offsets_decorrelate_frames():
+    noise = FrameNoise(1, (240, 320))
+    noise.begin(0)
+    first = noise.normals((0, 240, 0, 320)).copy()
+    noise.begin(4)
+    second = noise.normals((0, 240, 0, 320))
+    assert abs(np.corrcoef(first.ravel(), second.ravel())[0, 1]) < 0.01
