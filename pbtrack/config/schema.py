@@ -473,6 +473,14 @@ class CameraConfig(Section):
     image's. Needs ``perception.detection_window``."""
     pan_rate: TurnRate = 3.0
     """Fastest pan-joint rate [rad/s]."""
+    latency: _real(ge=0.0, le=2.0) = 0.0
+    """Time from a frame's capture to its delivery to the tracker [s], rounded to control
+    ticks; the tracker fuses it at its capture time (``perception.latency_compensation``)."""
+    jitter: _real(ge=0.0, le=1.0) = 0.0
+    """Extra delivery delay, uniform in [0, jitter] per frame [s], seeded; a frame that
+    arrives after a later one is dropped."""
+    drop_rate: _real(ge=0.0, lt=1.0) = 0.0
+    """Share of frames that never arrive, drawn per frame from the seed."""
     noise: CameraNoise | None = None
     """The image sensor's noise, in linear intensity [0, 1], seeded per frame from ``seed``;
     none by default (an ideal image). E.g. ``{shot: 0.02, read: 0.005}``."""
@@ -512,6 +520,9 @@ class PerceptionConfig(Section):
     """Standard deviation of one LOS measurement, for the filter [rad]."""
     los_accel_noise: _real(gt=0.0, le=1000.0) = 0.2
     """Process noise of the LOS filter: white LOS acceleration density [rad/s²/√Hz]."""
+    latency_compensation: StrictBool = True
+    """Fuse each frame's measurement at its capture time (the filter rewound and brought
+    forward again); false: as if it were taken when it arrives."""
     detection_window: StrictBool = True
     """Look for the goal first in a window around its predicted pixel (4× its predicted
     radius each way, at least 24 px), and in the whole image only if it is not there."""

@@ -4,6 +4,7 @@ clearance, and when an episode ends. It decides nothing for the robot."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from types import TracebackType
 
 import numpy as np
@@ -15,11 +16,11 @@ from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.types import Command, Observation, OracleView, Truth
 from pbtrack.errors import ScenarioError
-from pbtrack.goal.motion import GoalMotion
+from pbtrack.goal.motion import GoalMotion, GoalState
 from pbtrack.guidance.controller import navigation_config, starts_navigating
 from pbtrack.guidance.laws import pn_heading
 from pbtrack.perception.oracle import OraclePerception
-from pbtrack.sensors.camera import Camera, load_egl
+from pbtrack.sensors.camera import Camera, CapturedView, load_egl
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.stopwatch import Stopwatch
@@ -46,6 +47,21 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
                 source, "obstacle_field", f"{problem} (seed {scenario.seed})"
             ) from None
     return tuple(obstacles)
+
+
+@dataclass(frozen=True)
+class _Capture:
+    """A frame in flight from the camera to the tracker."""
+
+    view: CapturedView  # the scene it shows
+    goal: GoalState  # the goal then
+    odometry: BaseState  # the robot's then
+    due: int  # arrives at this tick
+
+    @property
+    def tick(self) -> int:
+        """Captured at this control tick."""
+        return self.view.tick
 
 
 class Episode:
@@ -130,6 +146,11 @@ class Episode:
             self.pan = self._bearing_from_camera(self.base.state(), start.x, start.y)
         elif self.camera is not None:
             self.pan = scenario.camera.initial_pan
+        camera = scenario.camera
+        self._delayed = bool(camera.latency or camera.jitter or camera.drop_rate)
+        self._in_flight: list[_Capture] = []
+        self._delivered: _Capture | None = None
+        self.frames_dropped = 0
         self.tick, self.done, self.end_reason = 0, False, None
         self.collisions, self._touching = 0, set()
         self.watch.lap("setup")
@@ -170,6 +191,9 @@ class Episode:
             assert self.camera is not None
             self.camera.set_pan(self.pan)
             self.camera.begin_frame(tick)
+        delivered = self._deliver(frame_due, state, goal) if self._delayed else None
+        if self._delayed:
+            frame_due = delivered is not None
         self.watch.lap("world")
         min_clearance = math.inf
         if self.world.obstacle_ids:
@@ -189,8 +213,48 @@ class Episode:
             lidar=self.lidar,
             scan_due=tick % self._every(scenario.lidar.rate_hz) == 0,
             oracle=oracle,
+            frame_tick=None if delivered is None else delivered.tick,
+            frame_t=None if delivered is None else delivered.tick * self.dt,
+            frame_odometry=None if delivered is None else delivered.odometry,
         )
         return self._last
+
+    def _deliver(self, captured: bool, state: BaseState, goal: GoalState) -> _Capture | None:
+        """A camera with latency, jitter or drops: the frame captured now (if one is) is put
+        in flight, to arrive ``latency`` plus up to ``jitter`` later unless it is dropped;
+        the newest frame arriving now is delivered, and any older one that arrives with it or
+        after it is dropped."""
+        camera, config = self.camera, self.scenario.camera
+        assert camera is not None
+        if captured:
+            rng = np.random.default_rng([self.scenario.seed, 4, self.tick])
+            dropped = rng.random() < config.drop_rate
+            delay = config.latency + rng.random() * config.jitter
+            if dropped:
+                self.frames_dropped += 1
+            else:
+                due = self.tick + round(delay / self.dt)
+                base = self.world.base_pose()
+                view = CapturedView(self.tick, camera.pose(), base, self.pan, (goal.x, goal.y))
+                self._in_flight.append(_Capture(view, goal, state, due))
+        arriving = [c for c in self._in_flight if c.due <= self.tick]
+        self._in_flight = [c for c in self._in_flight if c.due > self.tick]
+        newest = max(arriving, key=lambda c: c.tick, default=None)
+        last = self._delivered
+        if newest is not None and last is not None and newest.tick < last.tick:
+            newest = None  # overtaken by a later frame
+        self.frames_dropped += len(arriving) - (newest is not None)
+        if newest is not None:
+            self._delivered = newest
+        camera.deliver(None if newest is None else newest.view)
+        return newest
+
+    def frame_truth(self) -> tuple[GoalState, BaseState]:
+        """The goal and the robot when the frame due now was captured (for evaluation)."""
+        delivered = self._delivered
+        if self._delayed and delivered is not None and self._last.frame_tick == delivered.tick:
+            return delivered.goal, delivered.odometry
+        return self._truth.goal, self._last.odometry
 
     def _end_reason(self, command: Command) -> str | None:
         if command.claim == "captured":

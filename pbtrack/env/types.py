@@ -43,6 +43,16 @@ class Observation:
     lidar: Lidar | None  # vision mode with obstacles only
     scan_due: bool  # a lidar scan is due this tick
     oracle: OracleView | None  # oracle mode only
+    frame_tick: int | None = None  # when the frame due now was captured (None: this tick)
+    frame_t: float | None = None  # ... [s] (None: ``t``)
+    frame_odometry: BaseState | None = None  # the odometry then (None: ``odometry``)
+
+    def capture(self) -> tuple[float, BaseState]:
+        """When the frame due now was captured [s], and the odometry then: this tick's,
+        unless the camera has latency."""
+        if self.frame_t is None or self.frame_odometry is None:
+            return self.t, self.odometry
+        return self.frame_t, self.frame_odometry
 
 
 @dataclass(frozen=True, slots=True)

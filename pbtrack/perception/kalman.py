@@ -9,6 +9,8 @@ tick, coasts through gaps with a growing, honest uncertainty, and gates outliers
 from __future__ import annotations
 
 import math
+from collections import deque
+from typing import Any
 
 import numpy as np
 
@@ -74,3 +76,49 @@ class ConstantRateKalman:
     @property
     def value_std(self) -> float:
         return math.sqrt(float(self.p[0, 0]))
+
+
+class FilterHistory:
+    """What a filter was at each of the last control ticks, so that a late measurement is
+    fused at the tick it was taken: the filter is put back as it was then, updated, and
+    brought forward again tick by tick with the process noise each tick had.
+
+    Args:
+        kalman: the filter to keep.
+        ticks: how many ticks to keep (the longest delay, and some).
+    """
+
+    def __init__(self, kalman: ConstantRateKalman, ticks: int) -> None:
+        self._kalman = kalman
+        self._entries: deque[list[Any]] = deque(maxlen=ticks)  # [t, noise, x, p, filter t]
+        self._rewound: int | None = None
+
+    def record(self, t: float, accel_noise: float | None = None) -> None:
+        """After this tick's prediction."""
+        k = self._kalman
+        self._entries.append([t, accel_noise, k.x.copy(), k.p.copy(), k.t])
+
+    def rewind(self, t: float) -> bool:
+        """Put the filter back as it was at tick time ``t`` [s]; False if that is too long
+        ago (the filter is left as it is)."""
+        for index in range(len(self._entries) - 1, -1, -1):
+            entry = self._entries[index]
+            if entry[0] == t:
+                k = self._kalman
+                k.x, k.p, k.t = entry[2].copy(), entry[3].copy(), entry[4]
+                self._rewound = index
+                return True
+        return False
+
+    def replay(self) -> None:
+        """After the update at the rewound tick: bring the filter forward to the newest tick,
+        rewriting what the history holds from there."""
+        index, k = self._rewound, self._kalman
+        if index is None:
+            return
+        for position in range(index, len(self._entries)):
+            entry = self._entries[position]
+            if position > index:
+                k.predict(entry[0], entry[1])
+            entry[2], entry[3], entry[4] = k.x.copy(), k.p.copy(), k.t
+        self._rewound = None

@@ -22,7 +22,7 @@ from pbtrack.env.types import Observation
 from pbtrack.perception.blob import Blob
 from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
-from pbtrack.perception.kalman import ConstantRateKalman
+from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
 from pbtrack.sensors.camera import Camera, Frame, Intrinsics, Window
 from pbtrack.sim.stopwatch import Stopwatch
 
@@ -77,6 +77,16 @@ class VisionPerception:
         self._los = ConstantRateKalman(p.los_accel_noise)
         self._range = ConstantRateKalman(RANGE_ACCEL_NOISE)
         self._dt = 1.0 / scenario.world.control_hz
+        camera = scenario.camera
+        longest = camera.latency + camera.jitter  # [s]
+        self._histories = (
+            tuple(
+                FilterHistory(k, round(longest / self._dt) + self.frame_every + 2)
+                for k in (self._los, self._range)
+            )
+            if longest > 0.0
+            else ()
+        )
         self.pan = 0.0
         self.last_detection_time: float | None = None
         self.last_seen: tuple[float, float] | None = None
@@ -145,21 +155,35 @@ class VisionPerception:
         near = (
             RELATIVE_ACCEL_NOISE / max(self._range.value, 0.5) if self._range.initialised else 0.0
         )
-        self._los.predict(t, math.hypot(self._scenario.perception.los_accel_noise, near))
+        los_noise = math.hypot(self._scenario.perception.los_accel_noise, near)
+        self._los.predict(t, los_noise)
         self._range.predict(t)
+        los_history, range_history = self._histories or (None, None)
+        if los_history is not None and range_history is not None:
+            los_history.record(t, los_noise)
+            range_history.record(t)
         accepted = False
         if observation.frame_due:
-            accepted = self._frame(t, state)
+            taken, state = observation.capture()
+            late = taken < t and self._scenario.perception.latency_compensation
+            if late and all(h.rewind(taken) for h in self._histories):
+                accepted = self._frame(taken, state, taken)  # fused when it was taken
+                for history in self._histories:
+                    history.replay()
+            else:
+                accepted = self._frame(t, state, taken)
         if not self._los.initialised:
             return None
         return LosEstimate(self._los.value, self._los.rate, max(self._range.value, 0.0), accepted)
 
-    def _frame(self, t: float, state: BaseState) -> bool:
+    def _frame(self, t: float, state: BaseState, taken: float) -> bool:
+        """Render, detect and fuse the frame due now, taken at ``taken`` [s] from the robot's
+        ``state`` then, as a measurement at ``t`` [s] (the filter is as it was then)."""
         watch = self._stopwatch
         watch.lap("perception")
         camera = self.camera
         assert camera is not None
-        pose = camera.pose()
+        pose = camera.frame_pose()
         predicted = self._predicted_pixel(pose, state)
         tracking = predicted is not None and self.time_since_detection(t) <= 0.5
         window = None
@@ -193,7 +217,7 @@ class VisionPerception:
                 break
         self.frames.append(
             FrameSeen(
-                t,
+                taken,
                 len(candidates),
                 detection is not None,
                 accepted,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,6 +90,19 @@ class Frame:
         return self.depth[rows - self.window[0], cols - self.window[2]]
 
 
+@dataclass(frozen=True)
+class CapturedView:
+    """A frame captured earlier and delivered now (a camera with latency): the scene as it
+    was when the frame was taken (the camera's pose, the robot's base and pan head, the
+    goal), put back for the render and then undone."""
+
+    tick: int  # the control tick of the capture
+    pose: tuple[np.ndarray, np.ndarray]  # the camera's
+    base: tuple[tuple[float, ...], tuple[float, ...]]  # the robot base's position, orientation
+    pan: float  # [rad]
+    goal: tuple[float, float]  # [m]
+
+
 class Camera:
     """Renders the view from the robot's ``camera_link`` at a given pan angle."""
 
@@ -98,6 +112,7 @@ class Camera:
         self._noise = (
             FrameNoise(seed, (config.height, config.width)) if config.noise is not None else None
         )
+        self._view: CapturedView | None = None
         self.intrinsics = Intrinsics.from_config(config)
         self._link = world.links["camera_link"]
         self._pan_joint = world.joints["camera_pan_joint"]
@@ -120,6 +135,16 @@ class Camera:
         """A frame is taken at control tick ``tick``: its pixels get that frame's noise."""
         if self._noise is not None:
             self._noise.begin(tick)
+
+    def deliver(self, view: CapturedView | None) -> None:
+        """The frame due now was captured at ``view`` (None: it is taken now)."""
+        self._view = view
+        if view is not None:
+            self.begin_frame(view.tick)
+
+    def frame_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The pose of the frame due now: where it was captured."""
+        return self.pose() if self._view is None else self._view.pose
 
     def set_pan(self, angle: float) -> None:
         """Put the pan joint at ``angle`` [rad] (the pan servo is modelled as kinematic)."""
@@ -151,7 +176,7 @@ class Camera:
         rare pixel differs by one level in its shading), at a cost that falls with their
         number.
         """
-        position, rotation = pose or self.pose()
+        position, rotation = pose or self.frame_pose()
         forward, up = rotation[:, 2], -rotation[:, 1]
         client = self._world.client
         view = pb.computeViewMatrix(
@@ -166,7 +191,10 @@ class Camera:
         top, bottom, left, right = window
         width, height = right - left, bottom - top
         # the EGL plugin prints its vendor from C on its first renders: keep stdout clean
-        with silenced() if self._renderer != pb.ER_TINY_RENDERER else contextlib.nullcontext():
+        with (
+            silenced() if self._renderer != pb.ER_TINY_RENDERER else contextlib.nullcontext(),
+            self._scene_then(),
+        ):
             _, _, rgba, depth_buffer, _ = pb.getCameraImage(
                 width,
                 height,
@@ -184,6 +212,30 @@ class Camera:
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
         return Frame(rgb, depth, position, rotation, window, (c.height, c.width))
+
+    @contextlib.contextmanager
+    def _scene_then(self) -> Iterator[None]:
+        """With a frame delivered late: the robot, its pan head and the goal where they were
+        when it was taken, for the render, then back exactly where they are."""
+        then = self._view
+        if then is None:
+            yield
+            return
+        world, client = self._world, self._world.client
+        base_now = pb.getBasePositionAndOrientation(world.robot_id, physicsClientId=client)
+        velocity_now = pb.getBaseVelocity(world.robot_id, physicsClientId=client)
+        goal_now = pb.getBasePositionAndOrientation(world.goal_id, physicsClientId=client)
+        pan_now = pb.getJointState(world.robot_id, self._pan_joint, physicsClientId=client)[0]
+        pb.resetBasePositionAndOrientation(world.robot_id, *then.base, physicsClientId=client)
+        self.set_pan(then.pan)
+        world.set_goal_position(*then.goal)
+        try:
+            yield
+        finally:
+            pb.resetBasePositionAndOrientation(world.robot_id, *base_now, physicsClientId=client)
+            pb.resetBaseVelocity(world.robot_id, *velocity_now, physicsClientId=client)
+            pb.resetBasePositionAndOrientation(world.goal_id, *goal_now, physicsClientId=client)
+            self.set_pan(pan_now)
 
     def _window_projection(self, window: Window) -> tuple[float, ...]:
         """The projection of the whole image's frustum cut down to ``window``."""

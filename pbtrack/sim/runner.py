@@ -115,7 +115,7 @@ class _Observer:
             self._fits.judge(tracker.obstacles.circles, state.x, state.y)
             watch.lap("evaluation")
         if vision is not None and observation.frame_due:
-            self._frames.judge(vision.frames[-1], truth.goal, state)
+            self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when it was taken
             watch.lap("evaluation")
             if vision.last_frame is not None:
                 watch.lap("perception")
@@ -172,6 +172,9 @@ class _Observer:
             frames=frames,
         )
         episode.watch.lap("record")
+        camera = episode.scenario.camera
+        if tracker.vision is not None and (camera.latency or camera.jitter or camera.drop_rate):
+            metrics["frames_dropped"] = episode.frames_dropped
         avoidance = tracker.avoidance
         if episode.obstacles:
             in_avoidance = trajectory["mode"] == "avoid"

@@ -146,7 +146,9 @@ class Tracker:
         """Regulate, then PN; around an obstacle, the avoidance mode's detour (40)–(43)."""
         guidance, state, t = self.guidance, observation.odometry, observation.t
         if not self._started:  # first seen after a search: c from (23), as on a resume
-            guidance.start(t, estimate.los, state.yaw, c_from_start=self._was_searching)
+            assert self.vision is None or self.vision.frames  # this sighting's frame
+            missed = self.vision is not None and len(self.vision.frames) > 1
+            guidance.start(t, estimate.los, state.yaw, c_from_start=self._was_searching and missed)
             self._started = True
         elif self._was_searching:
             guidance.resume(estimate.los, state.yaw)

@@ -206,6 +206,13 @@ class World:
         )
 
     # -- queries -------------------------------------------------------------------------
+    def base_pose(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The robot base's position [m] and orientation (quaternion), as PyBullet holds them."""
+        position, orientation = pb.getBasePositionAndOrientation(
+            self.robot_id, physicsClientId=self.client
+        )
+        return tuple(position), tuple(orientation)
+
     def robot_pose(self) -> tuple[float, float, float]:
         """The robot's base position (x, y) [m] and yaw [rad, wrapped]."""
         (x, y, _), (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(

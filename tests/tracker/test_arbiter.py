@@ -40,6 +40,7 @@ class ScriptedVision:
         self.whole_frames, self.cue, self.last_frame = False, None, None
 
     def observe(self, observation):
+        self.frames.append(observation.t)  # every tick is a frame here
         if self.los is None:
             return None if self.last_seen_at is None else LosEstimate(0.3, 0.0, 8.0, False)
         self.last_seen_at = observation.t

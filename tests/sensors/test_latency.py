@@ -1,0 +1,92 @@
+"""A camera with latency, jitter and drops: frames arrive late or never, and the tracker
+fuses each at the time it was taken."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pbtrack
+from pbtrack.perception.vision import VisionPerception
+
+DT = 1.0 / 60.0
+
+
+def _deliveries(world, **camera):
+    """(tick, capture tick) of every frame delivered while the robot drives a fixed arc."""
+    overrides = {f"camera.{key}": value for key, value in camera.items()}
+    scenario = pbtrack.load_scenario("chase_vision", {"world.duration": 10.0, **overrides})
+    delivered = []
+    with pbtrack.Episode(scenario, world) as episode:
+        observation = episode.reset()
+        pan = episode.pan
+        while not episode.done:
+            if observation.frame_due:
+                delivered.append((observation.tick, observation.capture()[0]))
+            observation = episode.step(pbtrack.Command(0.5, 0.05, pan))
+        return delivered, episode.frames_dropped
+
+
+def test_a_latency_of_k_ticks_delays_every_frame_by_k_ticks(world):
+    delivered, dropped = _deliveries(world, latency=3 * DT)
+    assert dropped == 0
+    ticks = np.array([tick for tick, _ in delivered])
+    taken = np.array([round(t / DT) for _, t in delivered])
+    assert np.array_equal(ticks - taken, np.full(len(ticks), 3))
+    assert np.array_equal(taken, np.arange(len(taken)) * 4)  # every frame, 15 Hz
+
+
+def test_drops_and_jitter_lose_frames_but_never_reorder_them(world):
+    delivered, dropped = _deliveries(world, latency=0.05, jitter=0.2, drop_rate=0.3)
+    taken = [t for _, t in delivered]
+    assert taken == sorted(taken) and len(set(taken)) == len(taken)
+    delays = [tick * DT - t for tick, t in delivered]
+    assert min(delays) >= 0.05 - DT / 2 and max(delays) <= 0.25 + DT / 2
+    captured = 10.0 * 15 + 1
+    assert dropped + len(delivered) <= captured  # the last ones may still be in flight
+    assert 0.3 * captured <= dropped <= 0.6 * captured  # drawn drops, and overtaken frames
+
+
+def _frames_seen(world, latency):
+    """Each frame's LOS measurement [rad] by its capture time, the robot on a fixed arc."""
+    scenario = pbtrack.load_scenario(
+        "chase_vision", {"world.duration": 6.0, "camera.latency": latency}
+    )
+    vision = VisionPerception(scenario)
+    with pbtrack.Episode(scenario, world) as episode:
+        observation = episode.reset()
+        pan = episode.pan
+        vision.pan = pan
+        while not episode.done:
+            vision.observe(observation)
+            observation = episode.step(pbtrack.Command(0.5, 0.05, pan))
+    return {round(f.t / DT): f.los_measured for f in vision.frames}
+
+
+def test_a_late_frame_shows_the_scene_when_it_was_taken(world):
+    """The same frames, taken at the same ticks, measure the same LOS whether they arrive at
+    once or 12 ticks (0.2 s) later."""
+    now, late = _frames_seen(world, 0.0), _frames_seen(world, 0.2)
+    common = sorted(set(now) & set(late))
+    assert len(common) >= 80
+    for tick in common:
+        assert late[tick] == pytest.approx(now[tick], abs=1e-7), tick
+
+
+def test_fusing_at_the_capture_time_pays_for_the_latency(world):
+    metrics = {
+        compensate: pbtrack.run(
+            pbtrack.load_scenario(
+                "chase_vision",
+                {
+                    "world.duration": 15.0,
+                    "camera.latency": 0.2,
+                    "perception.latency_compensation": compensate,
+                },
+            ),
+            world,
+        ).metrics
+        for compensate in (True, False)
+    }
+    assert metrics[True]["los_rmse_all_deg"] < 0.5 * metrics[False]["los_rmse_all_deg"]
+    assert metrics[True]["frames_dropped"] == 0
