@@ -214,7 +214,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PluginError as exc:  # the user's code failed: not pbtrack's defect
         if args.verbose:
             raise
-        return _fail(f"{exc} (run with -v for the traceback)", EXIT_ENVIRONMENT)
+        where = f"{exc.source}: " if exc.source else ""
+        return _fail(f"{where}{exc} (run with -v for the traceback)", EXIT_ENVIRONMENT)
     except RecursionError:
         return _fail("the input is nested too deeply to be read", EXIT_BAD_INPUT)
     except KeyboardInterrupt:
@@ -310,7 +311,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         outcome = f"caught the goal at t = {m['capture_time']:.2f} s"
     else:
         outcome = (
-            f"ended by {m['end_reason']} at t = {m['sim_time']:.2f} s, "
+            f"ended ({m['end_reason']}) at t = {m['sim_time']:.2f} s, "
             f"min range {m['min_range']:.2f} m"
         )
     print(
@@ -420,8 +421,14 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
             command=command,
         )
     except KeyboardInterrupt:
+        results = out / "results.jsonl"
+        kept = (
+            f"every finished episode is in {results}"
+            if results.is_file() and results.stat().st_size
+            else "no episode had finished"
+        )
         print(
-            f"pbtrack: interrupted; every finished episode is in {out / 'results.jsonl'}; "
+            f"pbtrack: interrupted; {kept}; "
             f"`pbtrack eval {args.suite} --out {out} --resume` finishes the suite",
             file=sys.stderr,
         )

@@ -23,6 +23,8 @@ class PluginError(PbtrackError):
 
     def __init__(self, key: str, spec: str, problem: str) -> None:
         self.key, self.spec, self.problem = key, spec, problem
+        self.source: str | None = None
+        """The scenario that was running (set by the runner)."""
         super().__init__(f"{key}: {spec!r} failed during the run: {problem}")
 
     @classmethod

@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import importlib
 import math
+import numbers
 import os
+import re
 import sys
 import sysconfig
 from collections.abc import Callable, Mapping
@@ -46,6 +48,19 @@ def user_sources() -> list[str]:
     return found
 
 
+def call(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """Call a user's code: a ``sys.exit`` there becomes an error like any other, and a change
+    of the working folder is undone (pbtrack's paths stay where the user gave them)."""
+    folder = os.getcwd()
+    try:
+        return function(*args, **kwargs)
+    except SystemExit as exc:
+        raise RuntimeError(f"called sys.exit({exc.code!r})") from None
+    finally:
+        if os.getcwd() != folder:
+            os.chdir(folder)
+
+
 def register(kind: str, name: str) -> Callable[[Factory], Factory]:
     """Register a built-in factory of ``kind`` under ``name`` (as a decorator)."""
 
@@ -76,11 +91,13 @@ def resolve(kind: str, spec: str) -> Factory:
             f"unknown {kind} {spec!r}: a built-in ({', '.join(built_in(kind))}) or "
             "'module:attribute' naming your factory"
         )
+    if not re.fullmatch(r"[\w.]+:[\w.]+", spec):
+        raise ValueError(f"{spec!r} is not 'module:attribute'")
     module_name, _, attribute = spec.partition(":")
     if os.getcwd() not in sys.path:  # as ``python -m`` would: the user's folder, last
         sys.path.append(os.getcwd())
     try:
-        module = importlib.import_module(module_name)
+        module = call(importlib.import_module, module_name)
     except Exception as exc:  # an ImportError, or the module's own error on import
         raise ValueError(f"cannot import {module_name!r} ({type(exc).__name__}: {exc})") from None
     _USER_MODULES.add(module_name.partition(".")[0])
@@ -99,11 +116,11 @@ def build(kind: str, spec: str, options: Mapping[str, Any], contract: str) -> An
     """
     factory = resolve(kind, spec)
     try:
-        made = factory(**options)
+        made = call(factory, **options)
     except Exception as exc:
         raise ValueError(f"{spec!r}(**options) failed ({type(exc).__name__}: {exc})") from None
     if not callable(getattr(made, contract, None)):
-        raise ValueError(f"{spec!r} made a {type(made).__name__} without a {contract}() method")
+        raise ValueError(f"{spec!r} made {_a(type(made).__name__)} without a {contract}() method")
     return made
 
 
@@ -122,13 +139,13 @@ def build_motion(
     factory = resolve("goal motion", spec)
     rng = np.random.default_rng(0) if rng is None else rng
     try:
-        made = factory(start=start, rng=rng, **options)
+        made = call(factory, start=start, rng=rng, **options)
     except Exception as exc:
         raise ValueError(
             f"{spec!r}(start=…, rng=…, **options) failed ({type(exc).__name__}: {exc})"
         ) from None
     if not callable(getattr(made, "state", None)):
-        raise ValueError(f"{spec!r} made a {type(made).__name__} without a state() method")
+        raise ValueError(f"{spec!r} made {_a(type(made).__name__)} without a state() method")
     motion = PluggedMotion(made, spec)
     try:
         motion.state(0.0)
@@ -142,15 +159,33 @@ def _load_built_ins() -> None:
         importlib.import_module("pbtrack.perception.detector")  # registers hsv_blob
 
 
+def _a(noun: str) -> str:
+    return f"{'an' if noun[:1].lower() in 'aeiou' else 'a'} {noun}"
+
+
+def real(value: Any) -> float:
+    """A plug-in's number as a float: a real number, not a string or a bool.
+
+    Raises:
+        TypeError: it is not one.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{value!r} is not a number")
+    return float(value)
+
+
 class PluggedMotion:
     """A user's goal motion, whose ``state(t)`` is checked to be four finite numbers."""
 
     def __init__(self, motion: Any, spec: str) -> None:
+        from pbtrack.config.schema import MAX_COORDINATE, MAX_SPEED  # the scenario's bounds
+
         self._motion, self._spec = motion, spec
+        self._bounds = (MAX_COORDINATE, MAX_SPEED)
 
     def state(self, t: float) -> GoalState:
         try:
-            x, y, heading, speed = (float(v) for v in self._motion.state(t))
+            x, y, heading, speed = (real(v) for v in call(self._motion.state, t))
         except Exception as exc:
             raise PluginError(
                 "goal.motion.type",
@@ -159,4 +194,12 @@ class PluggedMotion:
             ) from exc
         if not all(math.isfinite(v) for v in (x, y, heading, speed)):
             raise PluginError("goal.motion.type", self._spec, f"state({t:g}) is not finite")
+        reach, fastest = self._bounds
+        if max(abs(x), abs(y)) > reach or not 0.0 <= speed <= fastest:
+            raise PluginError(
+                "goal.motion.type",
+                self._spec,
+                f"state({t:g}) = ({x:g}, {y:g}, {heading:g}, {speed:g}) is out of bounds: "
+                f"|x|, |y| ≤ {reach:g} m and 0 ≤ speed ≤ {fastest:g} m/s",
+            )
         return GoalState(x, y, heading, speed)

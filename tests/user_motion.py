@@ -1,6 +1,7 @@
 """Users' goal motions for the tests."""
 
 import math
+import os
 
 
 class Line:
@@ -54,3 +55,45 @@ def fails_later(start, rng):
             return (*start, 0.0, 0.0)
 
     return Later()
+
+
+def exits_later(start, rng):
+    class Exits:
+        def state(self, t):
+            if t > 1.0:
+                raise SystemExit(0)
+            return (*start, 0.0, 0.0)
+
+    return Exits()
+
+
+def exits_at_once(start, rng):
+    raise SystemExit(3)
+
+
+def moves_away(start, rng):
+    """Changes the working folder while the run runs."""
+
+    class Away:
+        def state(self, t):
+            if t > 1.0:
+                os.chdir("/")
+            return (*start, 0.0, 0.0)
+
+    return Away()
+
+
+def strings(start, rng):
+    class Strings:
+        def state(self, t):
+            return ("1.0", "2.0", "0", "0.5")
+
+    return Strings()
+
+
+def far_away(start, rng):
+    class Far:
+        def state(self, t):
+            return (1e300, 0.0, 0.0, 0.0)
+
+    return Far()

@@ -11,6 +11,7 @@ below): a value outside is a mistake found when the scenario is loaded, not mid-
 from __future__ import annotations
 
 import functools
+import inspect
 import itertools
 import math
 import re
@@ -24,7 +25,9 @@ from pydantic import (
     Field,
     StrictBool,
     Tag,
+    ValidationError,
     ValidationInfo,
+    ValidatorFunctionWrapHandler,
     WithJsonSchema,
     field_validator,
     model_validator,
@@ -381,6 +384,10 @@ PURSUIT_LAWS = ("pure_pursuit", "deviated_pursuit")
 """Laws that steer with N = 1 and a fixed c: the heading follows the LOS (plus a lead)."""
 
 
+LAWS = ("pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit")
+"""The built-in guidance laws."""
+
+
 class GuidanceConfig(Section):
     law: Literal["pn", "pn_rate", "apn", "pure_pursuit", "deviated_pursuit"] | PLUGIN = "pn"
     """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇
@@ -404,6 +411,17 @@ class GuidanceConfig(Section):
     lead: angle(gt=-math.pi / 2, lt=math.pi / 2) = 0.0
     """The lead angle δ of ``deviated_pursuit`` [rad]: the heading is σ + δ. Against a goal
     on a straight line, δ = asin(vG sin(θG − σ) / vR) is the collision course."""
+
+    @field_validator("law", mode="wrap")
+    @classmethod
+    def _law_named(cls, law: object, handler: ValidatorFunctionWrapHandler) -> object:
+        try:
+            return handler(law)
+        except ValidationError:
+            raise ValueError(
+                f"unknown law: one of {', '.join(map(repr, LAWS))}, or "
+                "'module:attribute' naming your factory"
+            ) from None
 
     @model_validator(mode="before")
     @classmethod
@@ -501,6 +519,14 @@ class PerceptionConfig(Section):
 
     @model_validator(mode="after")
     def _detector_builds(self) -> PerceptionConfig:
+        if self.detector == "hsv_blob" and self.detector_options:
+            known = inspect.signature(plugins.resolve("detector", "hsv_blob")).parameters
+            for key in self.detector_options:
+                if key not in known:
+                    raise KeyedError(
+                        f"perception.detector_options.{key}",
+                        f"unknown option of 'hsv_blob' (it takes {', '.join(known)})",
+                    )
         if self.detector != "hsv_blob" or self.detector_options:
             try:
                 plugins.build("detector", self.detector, self.detector_options, "detect")

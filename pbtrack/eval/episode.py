@@ -75,7 +75,7 @@ def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
             "wall_time_s": result.metrics["wall_time_s"],
             "realtime_factor": result.metrics["realtime_factor"],
         }
-    except Exception as exc:  # recorded, and the suite goes on
+    except (Exception, SystemExit) as exc:  # recorded, and the suite goes on
         record.update(
             status="failed",
             error=f"{type(exc).__name__}: {exc}",

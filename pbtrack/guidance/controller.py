@@ -132,7 +132,7 @@ class PNGuidance:
         if self._user_law is not None:
             law_input = LawInput(t, los, los_rate, range_, heading, self._cruise_speed, n)
             try:
-                yaw_rate = float(self._user_law.yaw_rate(law_input))
+                yaw_rate = plugins.real(plugins.call(self._user_law.yaw_rate, law_input))
             except Exception as exc:
                 raise PluginError.of("guidance.law", self._config.law, exc) from exc
             if not math.isfinite(yaw_rate):

@@ -87,12 +87,15 @@ class StagedFolder:
             check_free(final)
         check_not_inside_results(final)
         self.final = final
+        self._where = final.absolute()  # where it goes, even if a plug-in changes the folder
         self.numbered = numbered
         self.path: Path | None = None
         try:
-            final.parent.mkdir(parents=True, exist_ok=True)
+            self._where.parent.mkdir(parents=True, exist_ok=True)
             self.staging = Path(
-                tempfile.mkdtemp(prefix=f".{final.name[:MAX_NAME]}.partial-", dir=final.parent)
+                tempfile.mkdtemp(
+                    prefix=f".{final.name[:MAX_NAME]}.partial-", dir=self._where.parent
+                )
             )
         except OSError as exc:  # named by the folder asked for, not the temporary one
             raise OSError(exc.errno, exc.strerror, str(final)) from None
@@ -114,10 +117,11 @@ class StagedFolder:
 
     def _publish(self) -> Path:
         for n in range(1, 10_000):
-            target = self.final if n == 1 else self.final.with_name(f"{self.final.name}-{n}")
+            name = self.final.name if n == 1 else f"{self.final.name}-{n}"
+            target = self._where.with_name(name)
             try:
                 os.rename(self.staging, target)
-                return target
+                return self.final.with_name(name)
             except OSError as exc:
                 if exc.errno not in _TAKEN and not (exc.errno == errno.ENOTDIR and target.exists()):
                     raise

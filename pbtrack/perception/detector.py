@@ -21,7 +21,7 @@ import numpy as np
 from pbtrack.config.schema import Scenario
 from pbtrack.errors import PluginError
 from pbtrack.perception.blob import Blob, HsvThresholds, detect_blobs
-from pbtrack.plugins import build, register
+from pbtrack.plugins import build, call, real, register
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,9 +98,9 @@ class ScenarioDetector:
     ) -> list[Blob]:
         try:
             if self._takes_prior:
-                found = self._detector.detect(image, depth, prior=prior)
+                found = call(self._detector.detect, image, depth, prior=prior)
             else:
-                found = self._detector.detect(image, depth)
+                found = call(self._detector.detect, image, depth)
             blobs = [
                 item if isinstance(item, Blob) else _as_blob(item, image.shape) for item in found
             ]
@@ -111,10 +111,16 @@ class ScenarioDetector:
 
 def _as_blob(item: Any, shape: tuple[int, ...]) -> Blob:
     """A contract item as a blob: the pixels of its disc, inside the image."""
-    u, v, radius, score = (float(getattr(item, name)) for name in ("u", "v", "radius", "score"))
+    u, v, radius, score = (real(getattr(item, name)) for name in ("u", "v", "radius", "score"))
     if not all(map(math.isfinite, (u, v, radius, score))):
         raise ValueError(f"a detection with a non-finite field: {item!r}")
     height, width = shape[:2]
+    size = max(height, width)
+    if not (0.0 <= radius <= size and -size <= u <= 2 * size and -size <= v <= 2 * size):
+        raise ValueError(
+            f"a detection out of bounds for a {width}×{height} image (u, v within one image "
+            f"of it, 0 ≤ radius ≤ {size}): {item!r}"
+        )
     reach = max(radius, 0.5)
     top, bottom = max(0, math.floor(v - reach)), min(height, math.ceil(v + reach) + 1)
     left, right = max(0, math.floor(u - reach)), min(width, math.ceil(u + reach) + 1)

@@ -16,6 +16,7 @@ from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.episode import Episode
 from pbtrack.env.types import Observation
+from pbtrack.errors import PluginError
 from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
 from pbtrack.perception.estimate import LosEstimate
@@ -78,13 +79,19 @@ def run_scenario(
         tracker = Tracker(scenario, watch)
         if tracker.vision is not None:
             tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
-        observation = episode.reset()
-        observer = _Observer(episode, tracker, sinks)
-        log.info("%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles))
-        while not episode.done:
-            command = tracker.act(observation)
-            observer.after_act(observation)
-            observation = episode.step(command)
+        try:
+            observation = episode.reset()
+            observer = _Observer(episode, tracker, sinks)
+            log.info(
+                "%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles)
+            )
+            while not episode.done:
+                command = tracker.act(observation)
+                observer.after_act(observation)
+                observation = episode.step(command)
+        except PluginError as exc:
+            exc.source = scenario.name
+            raise
         result = observer.result(wall_start)
         m = result.metrics
         log.info(

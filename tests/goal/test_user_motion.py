@@ -112,3 +112,56 @@ def test_a_motion_that_fails_mid_run_is_one_line_naming_its_key(tmp_path):
     assert done.returncode == 1 and done.stderr.count("\n") == 1
     assert "goal.motion.type" in done.stderr and "out of track" in done.stderr
     assert "internal error" not in done.stderr and not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize(
+    ("motion", "words"),
+    [
+        ("user_motion:exits_at_once", "called sys.exit(3)"),
+        ("user_motion:strings", "'1.0' is not a number"),
+        ("user_motion:far_away", "out of bounds"),
+    ],
+)
+def test_a_hostile_motion_is_refused_when_the_scenario_loads(motion, words):
+    with pytest.raises(ScenarioError, match=r"goal\.motion\.type") as caught:
+        pbtrack.load_scenario(
+            "paper/ex4_line", {"experiment": None, "goal.motion": {"type": motion}}
+        )
+    assert words in str(caught.value)
+
+
+def test_a_motion_that_exits_mid_run_is_one_line_naming_the_scenario(tmp_path):
+    done = _pbtrack(
+        "run", "paper/ex4_line", "--set", "experiment=null", "--set", "world.duration=3",
+        "--set", "goal.motion={type: 'user_motion:exits_later'}", "--out", str(tmp_path / "r"),
+    )  # fmt: skip
+    assert done.returncode == 1 and done.stderr.count("\n") == 1
+    assert done.stderr.startswith("pbtrack: paper/ex4_line: goal.motion.type:")
+    assert "sys.exit(0)" in done.stderr and not (tmp_path / "r").exists()
+
+
+def test_a_motion_that_changes_the_folder_leaves_the_outputs_where_asked(tmp_path):
+    done = _pbtrack(
+        "run", "paper/ex4_line", "--set", "experiment=null", "--set", "world.duration=3",
+        "--set", "goal.motion={type: 'user_motion:moves_away'}", "--out", "here", cwd=tmp_path,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["here"]
+    assert (tmp_path / "here" / "metrics.json").is_file()
+
+
+def test_an_episode_whose_motion_exits_fails_alone(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        "seeds: 1\n"
+        "set: {world.duration: 3.0, experiment: null}\n"
+        "blocks:\n"
+        "  - name: a\n    base: paper/ex4_line\n    factors:\n      goal.motion:\n"
+        "        - {type: 'user_motion:exits_later'}\n        - {type: 'user_motion:line'}\n"
+    )
+    done = _pbtrack("eval", str(suite), "--workers", "2", "--out", str(tmp_path / "out"))
+    assert done.returncode == 0, done.stderr
+    lines = (tmp_path / "out" / "results.jsonl").read_text().splitlines()
+    status = sorted((r["status"], r.get("error", "")[:40]) for r in map(json.loads, lines))
+    assert [s for s, _ in status] == ["failed", "ok"]
+    assert "PluginError" in status[0][1]

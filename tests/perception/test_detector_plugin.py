@@ -80,6 +80,7 @@ def test_the_plugin_runs_in_eval_workers(tmp_path):
         ("red_threshold:RedThreshold.detect", "no callable"),
         ("math:floor", "failed"),
         ("sentinel", "unknown detector"),
+        ("a:b:c", "is not 'module:attribute'"),
     ],
 )
 def test_a_broken_plugin_is_one_line_when_the_scenario_loads(tmp_path, spec, words):
@@ -125,3 +126,8 @@ def test_a_contract_item_becomes_the_pixels_of_its_disc():
     assert blob.bbox == (8, 3, 5, 5)
     edge = _as_blob(pbtrack.Detection(u=-3.0, v=0.0, radius=1.0, score=1.0), (20, 30, 3))
     assert edge.area == 1 and (int(edge.cols[0]), int(edge.rows[0])) == (0, 0)
+
+
+def test_an_unknown_option_of_hsv_blob_names_its_key():
+    with pytest.raises(pbtrack.ScenarioError, match=r"detector_options\.x: unknown option"):
+        pbtrack.load_scenario("chase_vision", {"perception.detector_options": {"x": 1}})
