@@ -1,0 +1,66 @@
+"""What the camera's defects cost: `chase_vision` with each knob of the sensor model,
+one at a time: capture, LOS error over frames and over every control tick, frames lost,
+and the wall time each knob adds per camera frame.
+
+Run: ``python benchmarks/sensing.py [--repeats 3]``. Not part of the test suite. The runs
+are deterministic; wall times are the median of ``--repeats``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+from typing import Any
+
+from pbtrack.config.load import load_scenario
+from pbtrack.sim.runner import run_scenario
+from pbtrack.world import World
+
+CASES: list[tuple[str, dict[str, Any]]] = [
+    ("ideal camera", {}),
+    ("noise shot 0.02, read 0.005", {"camera.noise": {"shot": 0.02, "read": 0.005}}),
+    ("noise shot 0.1, read 0.03", {"camera.noise": {"shot": 0.1, "read": 0.03}}),
+    *(
+        (
+            f"latency {latency * 1000:.0f} ms, {'fused when taken' if on else 'fused on arrival'}",
+            {"camera.latency": latency, "perception.latency_compensation": on},
+        )
+        for latency in (0.1, 0.2, 0.5)
+        for on in (True, False)
+    ),
+    ("jitter 0–100 ms", {"camera.jitter": 0.1}),
+    ("drop rate 0.3", {"camera.drop_rate": 0.3}),
+    ("drop rate 0.7", {"camera.drop_rate": 0.7}),
+]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print(
+        "| camera | caught | capture [s] | LOS RMSE frames / all ticks [°] | frames lost "
+        "| wall per frame [ms] |"
+    )
+    print("|---|---|---|---|---|---|")
+    with World() as world:
+        for label, overrides in CASES:
+            scenario = load_scenario("chase_vision", overrides)
+            walls, result = [], None
+            for _ in range(args.repeats):
+                result = run_scenario(scenario, world)
+                walls.append(result.metrics["wall_time_s"])
+            assert result is not None
+            m = result.metrics
+            frames = m["sim_time"] * scenario.camera.rate_hz
+            caught = f"{m['capture_time']:.2f}" if m["captured"] else "—"
+            print(
+                f"| {label} | {'yes' if m['captured'] else 'no'} | {caught} | "
+                f"{m['los_rmse_deg']:.3f} / {m['los_rmse_all_deg']:.3f} | "
+                f"{m.get('frames_dropped', 0)} | {1000 * statistics.median(walls) / frames:.2f} |",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
