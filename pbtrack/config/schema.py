@@ -499,6 +499,11 @@ class CameraConfig(Section):
     arrives after a later one is dropped."""
     drop_rate: _real(ge=0.0, lt=1.0) = 0.0
     """Share of frames that never arrive, drawn per frame from the seed."""
+    distortion: (
+        Annotated[tuple[Finite, Finite, Finite, Finite, Finite], Field(strict=False)] | None
+    ) = None
+    """Lens distortion, OpenCV's (k1, k2, p1, p2, k3), applied to the image; the tracker
+    undistorts with it (its calibration). None: an ideal pinhole."""
     noise: CameraNoise | None = None
     """The image sensor's noise, in linear intensity [0, 1], seeded per frame from ``seed``;
     none by default (an ideal image). E.g. ``{shot: 0.02, read: 0.005}``."""

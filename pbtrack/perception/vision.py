@@ -304,11 +304,12 @@ class VisionPerception:
         """LOS [rad, wrapped] and range [m] from the robot, and the range from apparent size."""
         intrinsics = self.intrinsics
         radius = self._scenario.goal.radius
-        ray = frame.rotation @ intrinsics.ray(detection.u, detection.v)
+        optical = intrinsics.ray(*intrinsics.undistort(detection.u, detection.v))  # calibrated
+        ray = frame.rotation @ optical
         direction = ray / np.linalg.norm(ray)
         # nearest surface along the optical axis, converted to distance along the centre ray
         surface_depth = float(np.min(frame.depth_at(detection.rows, detection.cols)))
-        distance = surface_depth * float(np.linalg.norm(intrinsics.ray(detection.u, detection.v)))
+        distance = surface_depth * float(np.linalg.norm(optical))
         centre = frame.position + direction * (distance + radius)
         range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
         self._measured_centre = (float(centre[0]), float(centre[1]))
@@ -343,17 +344,15 @@ def project(
     radius: float,
 ) -> tuple[float, float, float] | None:
     """Where a ball of ``radius`` [m] centred at ``point`` [m] appears from a camera at
-    ``pose``: (u, v, apparent radius) [px]; None nearer than ``near`` [m] or behind."""
+    ``pose``, through its lens: (u, v, apparent radius) [px]; None nearer than ``near`` [m]
+    or behind."""
     position, rotation = pose
     local = rotation.T @ (point - position)
     if local[2] <= near:
         return None
     k = intrinsics
-    return (
-        k.fx * local[0] / local[2] + k.cx,
-        k.fy * local[1] / local[2] + k.cy,
-        k.fx * radius / local[2],
-    )
+    u, v = k.distort(k.fx * local[0] / local[2] + k.cx, k.fy * local[1] / local[2] + k.cy)
+    return u, v, k.fx * radius / local[2]
 
 
 def _window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Window:

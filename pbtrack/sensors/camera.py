@@ -10,7 +10,9 @@ import contextlib
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
+import cv2
 import numpy as np
 
 from pbtrack.config.schema import CameraConfig
@@ -34,6 +36,7 @@ class Intrinsics:
     fy: float  # [px]
     cx: float  # [px]
     cy: float  # [px]
+    distortion: tuple[float, ...] | None = None  # OpenCV's (k1, k2, p1, p2, k3)
 
     @classmethod
     def from_config(cls, camera: CameraConfig) -> Intrinsics:
@@ -51,7 +54,48 @@ class Intrinsics:
             fx,
             0.5 * camera.width - offset,
             0.5 * camera.height - offset,
+            None if camera.distortion is None else tuple(camera.distortion),
         )
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The camera matrix K."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    def distort(self, u: float, v: float) -> tuple[float, float]:
+        """Where the lens puts the ideal pixel (u, v) [px] (OpenCV's model)."""
+        if self.distortion is None:
+            return u, v
+        k1, k2, p1, p2, k3 = self.distortion
+        x, y = (u - self.cx) / self.fx, (v - self.cy) / self.fy
+        r2 = x * x + y * y
+        corner = (self.cx / self.fx) ** 2 + (self.cy / self.fy) ** 2
+        if r2 > 2.0 * corner:  # far outside the view the polynomial means nothing: left out
+            return u, v
+        radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+        xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x)
+        yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y
+        return self.fx * xd + self.cx, self.fy * yd + self.cy
+
+    def undistort(self, u: float, v: float) -> tuple[float, float]:
+        """The ideal pixel that the lens put at (u, v) [px]."""
+        if self.distortion is None:
+            return u, v
+        ideal = self.undistort_points(np.array([[u, v]], dtype=np.float64))
+        return float(ideal[0, 0]), float(ideal[0, 1])
+
+    def undistort_points(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`undistort` for n × 2 points, iterated to 1e-9 of a pixel."""
+        assert self.distortion is not None
+        ideal = cv2.undistortPoints(
+            points.reshape(-1, 1, 2),
+            self.matrix,
+            np.array(self.distortion),
+            None,
+            self.matrix,
+            criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12),
+        )
+        return ideal.reshape(-1, 2)
 
     @property
     def vfov(self) -> float:
@@ -114,6 +158,7 @@ class Camera:
         )
         self._view: CapturedView | None = None
         self.intrinsics = Intrinsics.from_config(config)
+        self._lens = None if config.distortion is None else _lens_maps(world, self.intrinsics)
         self._link = world.links["camera_link"]
         self._pan_joint = world.joints["camera_pan_joint"]
         self._projection = pb.computeProjectionMatrixFOV(
@@ -168,6 +213,54 @@ class Camera:
         window: Window | None = None,
         pose: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> Frame:
+        """Render RGB and depth as the camera gives them: through its lens (distortion) and
+        its sensor (noise), of the whole image or of ``window`` only."""
+        c = self.config
+        if self._lens is None:
+            frame = self._render_ideal(window, pose)
+        else:
+            frame = self._through_lens(window or (0, c.height, 0, c.width), pose)
+        if self._noise is not None:
+            assert c.noise is not None
+            rgb = noisy(frame.rgb, c.noise, self._noise.normals(frame.window))
+            frame = Frame(rgb, *astuple_rest(frame))
+        return frame
+
+    def _through_lens(self, window: Window, pose: tuple[np.ndarray, np.ndarray] | None) -> Frame:
+        """``window`` of the distorted image: the ideal pixels it samples rendered, then
+        remapped (bilinear for colour, nearest for depth; black and far outside the view)."""
+        assert self._lens is not None
+        top, bottom, left, right = window
+        map_u = self._lens[0][top:bottom, left:right]
+        map_v = self._lens[1][top:bottom, left:right]
+        c = self.config
+        inside = (map_u > -1.0) & (map_u < c.width) & (map_v > -1.0) & (map_v < c.height)
+        if inside.any():
+            ideal_window = (
+                max(0, math.floor(float(map_v[inside].min()))),
+                min(c.height, math.ceil(float(map_v[inside].max())) + 2),
+                max(0, math.floor(float(map_u[inside].min()))),
+                min(c.width, math.ceil(float(map_u[inside].max())) + 2),
+            )
+        else:
+            ideal_window = (0, 1, 0, 1)
+        ideal = self._render_ideal(ideal_window, pose)
+        u = map_u - np.float32(ideal_window[2])
+        v = map_v - np.float32(ideal_window[0])
+        rgb = cv2.remap(
+            ideal.rgb, u, v, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0
+        )
+        depth = cv2.remap(
+            ideal.depth, u, v, cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT,
+            borderValue=float(c.far),
+        )  # fmt: skip
+        return Frame(rgb, depth, ideal.position, ideal.rotation, window, ideal.image_size)
+
+    def _render_ideal(
+        self,
+        window: Window | None = None,
+        pose: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Frame:
         """Render RGB and depth from the camera's pose (now, unless given), of the whole
         image or of ``window`` only.
 
@@ -206,9 +299,6 @@ class Camera:
                 physicsClientId=client,
             )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-        if self._noise is not None:
-            assert c.noise is not None
-            rgb = noisy(rgb, c.noise, self._noise.normals(window))
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
         return Frame(rgb, depth, position, rotation, window, (c.height, c.width))
@@ -255,6 +345,26 @@ class Camera:
             c.far,
             physicsClientId=self._world.client,
         )
+
+
+def astuple_rest(frame: Frame) -> tuple[Any, ...]:
+    """A frame's fields after ``rgb``."""
+    return frame.depth, frame.position, frame.rotation, frame.window, frame.image_size
+
+
+def _lens_maps(world: World, intrinsics: Intrinsics) -> tuple[np.ndarray, np.ndarray]:
+    """For each pixel of the distorted image, the ideal pixel it shows (float32 maps for
+    ``cv2.remap``), made once per world and lens."""
+    key = ("lens", intrinsics)
+    if key not in world.memo:
+        rows, cols = np.mgrid[0 : intrinsics.height, 0 : intrinsics.width]
+        points = np.column_stack([cols.ravel(), rows.ravel()]).astype(np.float64)
+        ideal = intrinsics.undistort_points(points).astype(np.float32)
+        shape = (intrinsics.height, intrinsics.width)
+        world.memo[key] = (ideal[:, 0].reshape(shape).copy(), ideal[:, 1].reshape(shape).copy())
+    maps = world.memo[key]
+    assert isinstance(maps, tuple)
+    return maps
 
 
 def load_egl(world: World) -> None:
