@@ -551,6 +551,10 @@ class PerceptionConfig(Section):
     """Standard deviation of one LOS measurement, for the filter [rad]."""
     los_accel_noise: _real(gt=0.0, le=1000.0) = 0.2
     """Process noise of the LOS filter: white LOS acceleration density [rad/s²/√Hz]."""
+    range: Literal["depth", "size"] = "depth"
+    """Where the range comes from: ``depth``, the camera's depth image (RGB-D); ``size``,
+    the blob's apparent size against the goal's known radius (monocular: no depth is read,
+    detectors get None)."""
     latency_compensation: StrictBool = True
     """Fuse each frame's measurement at its capture time (the filter rewound and brought
     forward again); false: as if it were taken when it arrives."""

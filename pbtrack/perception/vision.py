@@ -43,6 +43,11 @@ def range_noise(range_: float) -> float:
     return 0.05 + 0.03 * range_
 
 
+def size_range_noise(range_: float, radius_px: float) -> float:
+    """... from the apparent size [m]: a quarter of a pixel on the blob's radius."""
+    return 0.05 + range_ * 0.25 / max(radius_px, 0.5)
+
+
 @dataclass(frozen=True, slots=True)
 class FrameSeen:
     """What perception made of one camera frame (no truth: evaluation adds it)."""
@@ -74,6 +79,7 @@ class VisionPerception:
         self.frame_every = scenario.world.control_hz // scenario.camera.rate_hz
         p = scenario.perception
         self._detector = ScenarioDetector(scenario, self.intrinsics.fx)
+        self._monocular = p.range == "size"
         self._los = ConstantRateKalman(p.los_accel_noise)
         self._range = ConstantRateKalman(RANGE_ACCEL_NOISE)
         self._dt = 1.0 / scenario.world.control_hz
@@ -208,7 +214,7 @@ class VisionPerception:
         detection = candidates[0] if candidates else None
         for candidate in candidates:  # the best-scoring blob that the filter's gate admits
             measured = self._measure(candidate, frame, state)
-            if self._fold_in(t, measured[0], measured[1]):
+            if self._fold_in(t, measured[0], measured[1], candidate.radius):
                 detection, accepted = candidate, True
                 los_measured, range_depth, range_size = measured
                 self.last_detection_time = t
@@ -261,7 +267,8 @@ class VisionPerception:
         rows = slice(top - frame.window[0], bottom - frame.window[0])
         cols = slice(left - frame.window[2], right - frame.window[2])
         prior = (predicted[0] - left, predicted[1] - top, predicted[2]) if predicted else None
-        found = self._detector.detect(frame.rgb[rows, cols], frame.depth[rows, cols], prior)
+        depth = None if self._monocular else frame.depth[rows, cols]
+        found = self._detector.detect(frame.rgb[rows, cols], depth, prior)
         if window is None:  # a whole frame: its coordinates are the whole image's
             return found
         # a blob cut by the window's edge may be bigger than it looks: look at the whole image
@@ -283,19 +290,26 @@ class VisionPerception:
             shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
         return shifted
 
-    def _fold_in(self, t: float, los_measured: float, range_measured: float) -> bool:
+    def _fold_in(
+        self, t: float, los_measured: float, range_measured: float, radius_px: float
+    ) -> bool:
         noise = self._scenario.perception.los_noise
+        range_std = (
+            size_range_noise(range_measured, radius_px)
+            if self._monocular
+            else range_noise(range_measured)
+        )
         lost_for = self.time_since_detection(t)
         if not self._los.initialised or lost_for > self._scenario.perception.search_after:
             # (re)acquisition: start afresh from this measurement
             self._los.reset(t, los_measured, noise, 0.0, 0.2)
-            self._range.reset(t, range_measured, range_noise(range_measured), 0.0, 1.0)
+            self._range.reset(t, range_measured, range_std, 0.0, 1.0)
             return True
         los_measured = unwrap_next(self._los.value, los_measured)
         if self._los.innovation_sigmas(los_measured, noise) > GATE_SIGMAS:
             return False
         self._los.update(los_measured, noise)
-        self._range.update(range_measured, range_noise(range_measured))
+        self._range.update(range_measured, range_std)
         return True
 
     def _measure(
@@ -307,11 +321,18 @@ class VisionPerception:
         optical = intrinsics.ray(*intrinsics.undistort(detection.u, detection.v))  # calibrated
         ray = frame.rotation @ optical
         direction = ray / np.linalg.norm(ray)
-        # nearest surface along the optical axis, converted to distance along the centre ray
-        surface_depth = float(np.min(frame.depth_at(detection.rows, detection.cols)))
-        distance = surface_depth * float(np.linalg.norm(optical))
-        centre = frame.position + direction * (distance + radius)
         range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
+        depths = None
+        if not self._monocular:
+            depths = frame.depth_at(detection.rows, detection.cols)
+            depths = depths[np.isfinite(depths)]  # a real sensor's depth has holes
+        if depths is None or depths.size == 0:  # from the apparent size; no depth read
+            centre = frame.position + direction * (
+                intrinsics.fx * radius / max(_apparent_radius(detection), 0.5)
+            )
+        else:  # nearest surface along the optical axis, as a distance along the centre ray
+            distance = float(np.min(depths)) * float(np.linalg.norm(optical))
+            centre = frame.position + direction * (distance + radius)
         self._measured_centre = (float(centre[0]), float(centre[1]))
         los = math.atan2(centre[1] - state.y, centre[0] - state.x)  # (9)
         return los, math.hypot(centre[0] - state.x, centre[1] - state.y), range_size
@@ -353,6 +374,12 @@ def project(
     k = intrinsics
     u, v = k.distort(k.fx * local[0] / local[2] + k.cx, k.fy * local[1] / local[2] + k.cy)
     return u, v, k.fx * radius / local[2]
+
+
+def _apparent_radius(blob: Blob) -> float:
+    """The ball's radius in the image [px]: from the blob's area, or, for a ball cut by the
+    image's edge, half its longer side (the uncut diameter)."""
+    return max(blob.radius, 0.5 * max(blob.bbox[2], blob.bbox[3]))
 
 
 def _window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Window:
