@@ -28,6 +28,15 @@ CASES: list[tuple[str, dict[str, Any]]] = [
         for latency in (0.1, 0.2, 0.5)
         for on in (True, False)
     ),
+    ("gain 0.3 (dim)", {"camera.gain": 0.3}),
+    ("gain 3 (bright, saturating)", {"camera.gain": 3.0}),
+    ("JPEG quality 30", {"camera.jpeg_quality": 30}),
+    ("depth noise 0.01·d²", {"camera.depth_noise": 0.01}),
+    (
+        "distortion (−0.3, 0.1, 0.001, −0.001, 0)",
+        {"camera.distortion": [-0.3, 0.1, 0.001, -0.001, 0]},
+    ),
+    ("monocular (range from size)", {"perception.range": "size"}),
     ("jitter 0–100 ms", {"camera.jitter": 0.1}),
     ("drop rate 0.3", {"camera.drop_rate": 0.3}),
     ("drop rate 0.7", {"camera.drop_rate": 0.7}),

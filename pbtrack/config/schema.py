@@ -504,6 +504,13 @@ class CameraConfig(Section):
     ) = None
     """Lens distortion, OpenCV's (k1, k2, p1, p2, k3), applied to the image; the tracker
     undistorts with it (its calibration). None: an ideal pinhole."""
+    gain: _real(gt=0.0, le=100.0) = 1.0
+    """Exposure times gain: scales the linear intensity before the noise (saturating at 1)."""
+    jpeg_quality: Annotated[int, Field(strict=True, ge=1, le=100)] | None = None
+    """JPEG-compress each image at this quality (1–100), as a compressed stream; None: raw."""
+    depth_noise: _real(ge=0.0, le=1.0) = 0.0
+    """Depth noise of an RGB-D camera: σ = depth_noise · d² [1/m] (structured light), seeded
+    per frame."""
     noise: CameraNoise | None = None
     """The image sensor's noise, in linear intensity [0, 1], seeded per frame from ``seed``;
     none by default (an ideal image). E.g. ``{shot: 0.02, read: 0.005}``."""

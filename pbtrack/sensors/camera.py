@@ -10,14 +10,13 @@ import contextlib
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
 
 import cv2
 import numpy as np
 
 from pbtrack.config.schema import CameraConfig
 from pbtrack.errors import NotYetAvailableError
-from pbtrack.sensors.imaging import FrameNoise, noisy
+from pbtrack.sensors.imaging import FrameNoise, jpeg, jpeg_aligned, sensed
 from pbtrack.world import World
 from pbtrack.world.bullet import pb, silenced
 
@@ -157,6 +156,11 @@ class Camera:
             FrameNoise(seed, (config.height, config.width)) if config.noise is not None else None
         )
         self._view: CapturedView | None = None
+        self._depth_noise = (
+            FrameNoise(seed, (config.height, config.width), channels=1, stream=5)
+            if config.depth_noise > 0.0
+            else None
+        )
         self.intrinsics = Intrinsics.from_config(config)
         self._lens = None if config.distortion is None else _lens_maps(world, self.intrinsics)
         self._link = world.links["camera_link"]
@@ -178,8 +182,9 @@ class Camera:
 
     def begin_frame(self, tick: int) -> None:
         """A frame is taken at control tick ``tick``: its pixels get that frame's noise."""
-        if self._noise is not None:
-            self._noise.begin(tick)
+        for noise in (self._noise, self._depth_noise):
+            if noise is not None:
+                noise.begin(tick)
 
     def deliver(self, view: CapturedView | None) -> None:
         """The frame due now was captured at ``view`` (None: it is taken now)."""
@@ -216,14 +221,31 @@ class Camera:
         """Render RGB and depth as the camera gives them: through its lens (distortion) and
         its sensor (noise), of the whole image or of ``window`` only."""
         c = self.config
+        asked = window or (0, c.height, 0, c.width)
+        if c.jpeg_quality is not None:  # compressed on the whole image's block grid
+            window = jpeg_aligned(asked, (c.height, c.width))
         if self._lens is None:
             frame = self._render_ideal(window, pose)
         else:
-            frame = self._through_lens(window or (0, c.height, 0, c.width), pose)
-        if self._noise is not None:
-            assert c.noise is not None
-            rgb = noisy(frame.rgb, c.noise, self._noise.normals(frame.window))
-            frame = Frame(rgb, *astuple_rest(frame))
+            frame = self._through_lens(window or asked, pose)
+        rgb, depth = frame.rgb, frame.depth
+        if self._noise is not None or c.gain != 1.0:
+            z = None if self._noise is None else self._noise.normals(frame.window)
+            rgb = sensed(rgb, c.gain, c.noise, z)
+        if self._depth_noise is not None:
+            z = self._depth_noise.normals(frame.window)
+            depth = depth + np.float32(c.depth_noise) * depth * depth * z
+        if c.jpeg_quality is not None:
+            rgb = jpeg(rgb, c.jpeg_quality)
+            top, bottom, left, right = asked
+            rows = slice(top - frame.window[0], bottom - frame.window[0])
+            cols = slice(left - frame.window[2], right - frame.window[2])
+            rgb, depth = rgb[rows, cols], depth[rows, cols]
+            frame = Frame(rgb, depth, frame.position, frame.rotation, asked, frame.image_size)
+        elif rgb is not frame.rgb or depth is not frame.depth:
+            frame = Frame(
+                rgb, depth, frame.position, frame.rotation, frame.window, frame.image_size
+            )
         return frame
 
     def _through_lens(self, window: Window, pose: tuple[np.ndarray, np.ndarray] | None) -> Frame:
@@ -345,11 +367,6 @@ class Camera:
             c.far,
             physicsClientId=self._world.client,
         )
-
-
-def astuple_rest(frame: Frame) -> tuple[Any, ...]:
-    """A frame's fields after ``rgb``."""
-    return frame.depth, frame.position, frame.rotation, frame.window, frame.image_size
 
 
 def _lens_maps(world: World, intrinsics: Intrinsics) -> tuple[np.ndarray, np.ndarray]:

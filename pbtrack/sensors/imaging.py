@@ -4,11 +4,14 @@ rendered, a window or the whole image, they get the same noise).
 
 The model: a pixel of linear intensity I ∈ [0, 1] (sRGB decoded) reads I + σ(I)·z, with z
 standard normal and σ(I)² = shot²·I + read² (photon shot noise grows with the signal, read
-noise does not), clipped to [0, 1], encoded to sRGB and rounded to 8 bits.
+noise does not), clipped to [0, 1], encoded to sRGB and rounded to 8 bits. Before the noise,
+``camera.gain`` scales the linear intensity (saturating); after it, ``camera.jpeg_quality``
+compresses the image; the depth image gets σ = ``camera.depth_noise`` · d².
 """
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from pbtrack.config.schema import CameraNoise
@@ -35,9 +38,44 @@ def to_srgb(linear: np.ndarray) -> np.ndarray:
 
 def noisy(rgb: np.ndarray, noise: CameraNoise, z: np.ndarray) -> np.ndarray:
     """``rgb`` (uint8, h × w × 3) with the sensor's noise, ``z`` its standard normals."""
-    linear = to_linear(rgb)
-    sigma = np.sqrt(noise.shot**2 * linear + noise.read**2)
-    return to_srgb(linear + sigma * z)
+    return sensed(rgb, 1.0, noise, z)
+
+
+def sensed(
+    rgb: np.ndarray, gain: float, noise: CameraNoise | None, z: np.ndarray | None
+) -> np.ndarray:
+    """``rgb`` as the sensor reads it: linear intensity times ``gain`` (saturating at 1),
+    then shot and read noise (``z`` its standard normals)."""
+    linear = to_linear(rgb) * np.float32(gain)
+    if noise is not None and z is not None:
+        sigma = np.sqrt(noise.shot**2 * np.minimum(linear, 1.0) + noise.read**2)
+        linear = linear + sigma * z
+    return to_srgb(linear)
+
+
+def jpeg(rgb: np.ndarray, quality: int) -> np.ndarray:
+    """``rgb`` through JPEG at ``quality`` (1–100), as a camera's compressed stream."""
+    ok, data = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, quality])
+    assert ok
+    return np.ascontiguousarray(cv2.imdecode(data, cv2.IMREAD_COLOR)[:, :, ::-1])
+
+
+JPEG_BLOCK = 16
+"""JPEG's coding unit with 4:2:0 chroma [px]: a window compressed on this grid of the whole
+image gives the whole image's pixels."""
+
+
+def jpeg_aligned(window: tuple[int, int, int, int], size: tuple[int, int]) -> tuple[int, ...]:
+    """``window`` grown to JPEG's block grid of an image of ``size`` (height, width)."""
+    top, bottom, left, right = window
+    height, width = size
+    b = JPEG_BLOCK
+    return (
+        top // b * b,
+        min(height, -(-bottom // b) * b),
+        left // b * b,
+        min(width, -(-right // b) * b),
+    )
 
 
 class FrameNoise:
@@ -47,17 +85,20 @@ class FrameNoise:
     from frame to frame; a frame's window and its whole image carry the same noise; and a
     frame costs no new draws of its pixels."""
 
-    def __init__(self, seed: int, size: tuple[int, int]) -> None:
-        self._seed, self._size = seed, size
+    def __init__(
+        self, seed: int, size: tuple[int, int], channels: int = 3, stream: int = 3
+    ) -> None:
+        self._seed, self._size, self._stream = seed, size, stream
         height, width = size
-        rng = np.random.default_rng([seed, 3])
-        self._field = rng.standard_normal((2 * height, 2 * width, 3), dtype=np.float32)
+        rng = np.random.default_rng([seed, stream])
+        shape = (2 * height, 2 * width, channels) if channels > 1 else (2 * height, 2 * width)
+        self._field = rng.standard_normal(shape, dtype=np.float32)
         self._offset = (0, 0)
 
     def begin(self, tick: int) -> None:
         """A new frame, taken at control tick ``tick``."""
         height, width = self._size
-        rng = np.random.default_rng([self._seed, 3, tick])
+        rng = np.random.default_rng([self._seed, self._stream, tick])
         self._offset = (int(rng.integers(height)), int(rng.integers(width)))
 
     def normals(self, window: tuple[int, int, int, int]) -> np.ndarray:

@@ -10,7 +10,7 @@ import pytest
 from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import CameraNoise
 from pbtrack.sensors.camera import Camera
-from pbtrack.sensors.imaging import FrameNoise, noisy, to_linear, to_srgb
+from pbtrack.sensors.imaging import FrameNoise, jpeg, noisy, sensed, to_linear, to_srgb
 
 NOISE = CameraNoise(shot=0.05, read=0.01)
 
@@ -31,9 +31,17 @@ def test_noise_on_a_flat_image_has_the_set_sigma(level):
     assert measured == pytest.approx(expected, rel=0.10)
 
 
-def _camera(world, noise, seed=0):
+def _camera(world, noise, seed=0, quality=None, depth_noise=0.0):
     scenario = load_scenario(
-        "chase_vision", {"goal.x": 4.0, "goal.y": 1.0, "camera.noise": noise, "seed": seed}
+        "chase_vision",
+        {
+            "goal.x": 4.0,
+            "goal.y": 1.0,
+            "camera.noise": noise,
+            "seed": seed,
+            "camera.jpeg_quality": quality,
+            "camera.depth_noise": depth_noise,
+        },
     )
     world.build(scenario)
     camera = Camera(world, scenario.camera, scenario.seed)
@@ -73,3 +81,45 @@ def test_frame_offsets_decorrelate_frames():
     noise.begin(4)
     second = noise.normals((0, 240, 0, 320))
     assert abs(np.corrcoef(first.ravel(), second.ravel())[0, 1]) < 0.01
+
+
+@pytest.mark.parametrize("gain", [0.5, 2.0])
+def test_gain_scales_the_linear_intensity_and_saturates(gain):
+    levels = np.arange(256, dtype=np.uint8).reshape(16, 16, 1).repeat(3, axis=2)
+    out = to_linear(sensed(levels, gain, None, None))
+    expected = np.minimum(to_linear(levels) * gain, 1.0)
+    assert np.abs(out - expected).max() < 0.01  # within 8-bit rounding
+
+
+def test_jpeg_windows_carry_the_whole_images_pixels(world):
+    camera = _camera(world, None, quality=30)
+    whole = camera.render()
+    assert whole.rgb.shape == (240, 320, 3)
+    for window in ((42, 106, 130, 194), (3, 17, 5, 29), (200, 240, 290, 320)):
+        top, bottom, left, right = window
+        part = camera.render(window)
+        assert part.window == window and part.rgb.shape == (bottom - top, right - left, 3)
+        assert np.array_equal(part.rgb, whole.rgb[top:bottom, left:right]), window
+
+
+def test_lower_jpeg_quality_loses_more():
+    clean = _camera_image()
+    errors = [np.abs(jpeg(clean, q).astype(int) - clean).mean() for q in (95, 50, 10)]
+    assert errors[0] < errors[1] < errors[2] and errors[0] < 1.0
+
+
+def test_depth_noise_grows_with_the_square_of_the_distance(world):
+    clean = _camera(world, None).render().depth
+    camera = _camera(world, None, depth_noise=0.01)
+    camera.begin_frame(0)
+    noisy_depth = camera.render().depth
+    near = clean < 20.0  # the floor, 1–20 m away
+    scaled = (noisy_depth[near] - clean[near]) / (0.01 * clean[near] ** 2)
+    assert scaled.std() == pytest.approx(1.0, rel=0.10) and abs(scaled.mean()) < 0.05
+
+
+def _camera_image():
+    from pbtrack.world import World
+
+    with World() as world:
+        return _camera(world, None).render().rgb
