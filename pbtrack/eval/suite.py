@@ -97,6 +97,9 @@ class Block(_Strict):
     samples: Samples | None = None
     seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)] | None = None
     """Seeds per cell; the suite's when not given."""
+    per_seed: dict[str, Uniform | Choice] = {}
+    """Keys drawn afresh for each seed (after the suite's own ``per_seed``), so that the
+    seeds of a cell differ in these too: the start geometry, say."""
 
 
 class SuiteFile(_Strict):
@@ -106,6 +109,8 @@ class SuiteFile(_Strict):
     first_seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
     set: dict[str, Any] = {}
     """Overrides applied to every episode."""
+    per_seed: dict[str, Uniform | Choice] = {}
+    """Keys drawn afresh for each seed of every cell, from ``[seed, 7]``."""
     blocks: Annotated[list[Block], Field(min_length=1, max_length=1000)]
 
     @model_validator(mode="after")
@@ -299,9 +304,14 @@ class _BlockPlan:
             advance()
             cell_key = ",".join(f"{k}={v}" for k, v in cell.items())
             prefix = f"{block.name}/{cell_key}" if cell else block.name
+            per_seed = {**suite.per_seed, **block.per_seed}
             for seed in range(suite.first_seed, suite.first_seed + seeds):
                 episode_id = f"{prefix}/seed={seed}"
-                episodes.append(Episode(episode_id, block.name, cell, self.base, overrides, seed))
+                drawn = overrides
+                if per_seed:
+                    drawn = {**overrides, **_draw(per_seed, np.random.default_rng([seed, 7]))}
+                    checker.check(self.base, drawn, self.where, {**cell, "seed": str(seed)})
+                episodes.append(Episode(episode_id, block.name, cell, self.base, drawn, seed))
         return episodes
 
 
@@ -389,17 +399,19 @@ def _levels(
 
 def _samples(samples: Samples) -> list[tuple[str, str, dict[str, Any]]]:
     rng = np.random.default_rng(samples.seed)
-    draws = []
-    for k in range(samples.count):
-        overrides: dict[str, Any] = {}
-        for key, law in samples.factors.items():
-            if isinstance(law, Uniform):
-                low, high = law.uniform
-                overrides[key] = round(float(rng.uniform(low, high)), 6)
-            else:
-                overrides[key] = law.choice[int(rng.integers(len(law.choice)))]
-        draws.append(("sample", str(k), overrides))
-    return draws
+    return [("sample", str(k), _draw(samples.factors, rng)) for k in range(samples.count)]
+
+
+def _draw(laws: Mapping[str, Uniform | Choice], rng: np.random.Generator) -> dict[str, Any]:
+    """One draw of each key, in the order given."""
+    drawn: dict[str, Any] = {}
+    for key, law in laws.items():
+        if isinstance(law, Uniform):
+            low, high = law.uniform
+            drawn[key] = round(float(rng.uniform(low, high)), 6)
+        else:
+            drawn[key] = law.choice[int(rng.integers(len(law.choice)))]
+    return drawn
 
 
 def _label(value: Any) -> str:

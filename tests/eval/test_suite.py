@@ -4,6 +4,7 @@ import pytest
 from conftest import run_cli
 
 from pbtrack.errors import ScenarioError
+from pbtrack.eval.episode import run_episode
 from pbtrack.eval.suite import bundled_suites, load_suite
 
 
@@ -48,6 +49,40 @@ blocks:
     assert [e.overrides for e in first.episodes] == [e.overrides for e in again.episodes]
     assert first.digest == again.digest
     assert {e.overrides["goal.motion.speed"] for e in first.episodes} <= {0.3, 0.5}
+
+
+def test_per_seed_draws_make_the_seeds_of_a_cell_differ(tmp_path, world):
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "seeds: 3\n"
+        "set: {world.duration: 4.0, experiment: null}\n"
+        "per_seed: {robot.yaw: {uniform: [-0.5, 0.5]}}\n"
+        "blocks:\n"
+        "  - name: line\n"
+        "    base: paper/ex4_line\n"
+        "    per_seed: {goal.x: {uniform: [12.0, 20.0]}}\n"
+        "    factors: {guidance.N: [3.0]}\n"
+    )
+    first, again = load_suite(str(path)), load_suite(str(path))
+    yaws = [e.overrides["robot.yaw"] for e in first.episodes]
+    xs = [e.overrides["goal.x"] for e in first.episodes]
+    assert all(-0.5 <= v <= 0.5 for v in yaws) and all(12.0 <= v <= 20.0 for v in xs)
+    assert len(set(yaws)) == 3 and len(set(xs)) == 3
+    assert [e.overrides for e in first.episodes] == [e.overrides for e in again.episodes]
+    runs = [run_episode(e.spec())["metrics"]["min_range"] for e in first.episodes]
+    assert len(set(runs)) == 3  # three different runs, not three copies
+
+
+def test_a_per_seed_draw_that_breaks_the_scenario_is_named(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "seeds: 2\n"
+        "per_seed: {guidance.N: {uniform: [200.0, 300.0]}}\n"
+        "blocks: [{name: a, base: chase_random}]\n"
+    )
+    with pytest.raises(ScenarioError, match=r"guidance\.N") as caught:
+        load_suite(str(path))
+    assert "seed=0" in str(caught.value)
 
 
 BAD = {
