@@ -562,6 +562,9 @@ class PerceptionConfig(Section):
     """Where the range comes from: ``depth``, the camera's depth image (RGB-D); ``size``,
     the blob's apparent size against the goal's known radius (monocular: no depth is read,
     detectors get None)."""
+    consistency_gate: StrictBool = False
+    """Take only blobs that could be the goal's ball: not elongated, and of the size a ball
+    of its radius has at the blob's depth (the range estimate when monocular)."""
     latency_compensation: StrictBool = True
     """Fuse each frame's measurement at its capture time (the filter rewound and brought
     forward again); false: as if it were taken when it arrives."""

@@ -34,6 +34,10 @@ RANGE_ACCEL_NOISE = 0.5
 RELATIVE_ACCEL_NOISE = 1.0
 """Process noise of the goal's acceleration relative to the robot, across the LOS
 [m/s²/√Hz]; divided by the range, it adds to ``perception.los_accel_noise``."""
+MAX_ELONGATION = 2.2
+"""A blob longer than this times its width is not a ball (a half-hidden ball is 2)."""
+SIZE_RATIO = (0.5, 2.0)
+"""A ball's blob radius over the radius a ball of the goal's size has at its distance."""
 SIGHTING_WINDOW = 2.0
 """The goal's world velocity is fitted to its measured positions over this long [s]."""
 
@@ -213,6 +217,8 @@ class VisionPerception:
         los_measured = range_depth = range_size = math.nan
         detection = candidates[0] if candidates else None
         for candidate in candidates:  # the best-scoring blob that the filter's gate admits
+            if self._scenario.perception.consistency_gate and not self._plausible(candidate, frame):
+                continue
             measured = self._measure(candidate, frame, state)
             if self._fold_in(t, measured[0], measured[1], candidate.radius):
                 detection, accepted = candidate, True
@@ -289,6 +295,29 @@ class VisionPerception:
             )
             shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
         return shifted
+
+    def _plausible(self, blob: Blob, frame: Frame) -> bool:
+        """Whether a blob could be the goal's ball: not much longer than wide, and as big as
+        a ball of the goal's radius at its distance (its depth, or the range estimate when
+        monocular). A blob cut by the image's edge is not judged."""
+        x, y, w, h = blob.bbox
+        top, bottom, left, right = frame.window
+        if x <= left or y <= top or x + w >= right or y + h >= bottom:
+            return True
+        if min(w, h) >= 4 and max(w, h) > MAX_ELONGATION * min(w, h):
+            return False
+        distance = None
+        if not self._monocular:
+            depths = frame.depth_at(blob.rows, blob.cols)
+            depths = depths[np.isfinite(depths)]
+            if depths.size:
+                distance = float(np.min(depths)) + self._scenario.goal.radius
+        elif self._range.initialised:
+            distance = max(self._range.value, 0.5)
+        if distance is None or blob.radius < 2.0:
+            return True
+        ratio = blob.radius * distance / (self.intrinsics.fx * self._scenario.goal.radius)
+        return SIZE_RATIO[0] <= ratio <= SIZE_RATIO[1]
 
     def _fold_in(
         self, t: float, los_measured: float, range_measured: float, radius_px: float
