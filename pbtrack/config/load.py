@@ -400,6 +400,8 @@ def describe_problem(error: Mapping[str, Any]) -> str:
         return f"must be {symbol} {ctx.get(name)} (got {_shown(got)})"
     message = str(error["msg"]).removeprefix("Value error, ")
     message = message[0].lower() + message[1:] if message else kind
+    if isinstance(got, str) and re.fullmatch(r"[-+]?\d+(\.\d*)?[eE][-+]?\d+", got.strip()):
+        message += " (YAML reads 1e-9 as text: write 1.0e-9)"
     return f"{message} (got {_shown(got)})" if not isinstance(got, dict | list) else message
 
 

@@ -518,6 +518,25 @@ class CameraConfig(Section):
     """Pan angle at the start [rad], or ``goal``: pointed at the goal, as a tracker is
     started with its target in view. Otherwise the robot searches for it first."""
 
+    @model_validator(mode="after")
+    def _lens_does_not_fold(self) -> CameraConfig:
+        """The radial map r ↦ r(1 + k1 r² + k2 r⁴ + k3 r⁶) must grow over the whole view, or
+        the image folds onto itself and nothing can undo it."""
+        if self.distortion is None:
+            return self
+        k1, k2, _, _, k3 = self.distortion
+        across = math.tan(0.5 * self.hfov)
+        corner = across * math.hypot(1.0, self.height / self.width)
+        for step in range(1, 201):
+            r2 = (corner * step / 200) ** 2
+            if 1.0 + 3.0 * k1 * r2 + 5.0 * k2 * r2**2 + 7.0 * k3 * r2**3 <= 0.0:
+                raise KeyedError(
+                    "camera.distortion",
+                    f"folds the image: the radial map stops growing at {math.sqrt(r2):.3g} "
+                    f"of the focal length, inside the view's corner at {corner:.3g}",
+                )
+        return self
+
 
 class PerceptionConfig(Section):
     mode: Literal["oracle", "vision"] = "oracle"

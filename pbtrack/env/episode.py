@@ -216,6 +216,7 @@ class Episode:
             frame_tick=None if delivered is None else delivered.tick,
             frame_t=None if delivered is None else delivered.tick * self.dt,
             frame_odometry=None if delivered is None else delivered.odometry,
+            frame_pan=None if delivered is None else delivered.view.pan,
         )
         return self._last
 

@@ -46,6 +46,7 @@ class Observation:
     frame_tick: int | None = None  # when the frame due now was captured (None: this tick)
     frame_t: float | None = None  # ... [s] (None: ``t``)
     frame_odometry: BaseState | None = None  # the odometry then (None: ``odometry``)
+    frame_pan: float | None = None  # the pan encoder then (None: ``pan``)
 
     def capture(self) -> tuple[float, BaseState]:
         """When the frame due now was captured [s], and the odometry then: this tick's,

@@ -84,6 +84,7 @@ class VisionPerception:
         p = scenario.perception
         self._detector = ScenarioDetector(scenario, self.intrinsics.fx)
         self._monocular = p.range == "size"
+        self._frame_pan = 0.0
         self._los = ConstantRateKalman(p.los_accel_noise)
         self._range = ConstantRateKalman(RANGE_ACCEL_NOISE)
         self._dt = 1.0 / scenario.world.control_hz
@@ -175,6 +176,7 @@ class VisionPerception:
         accepted = False
         if observation.frame_due:
             taken, state = observation.capture()
+            self._frame_pan = self.pan if observation.frame_pan is None else observation.frame_pan
             late = taken < t and self._scenario.perception.latency_compensation
             if late and all(h.rewind(taken) for h in self._histories):
                 accepted = self._frame(taken, state, taken)  # fused when it was taken
@@ -239,7 +241,7 @@ class VisionPerception:
                 range_depth,
                 range_size,
                 los_measured,
-                self.pan,
+                self._frame_pan,
                 rendered / (self.intrinsics.width * self.intrinsics.height),
                 frame.position,
                 frame.rotation,

@@ -53,7 +53,7 @@ class Intrinsics:
             fx,
             0.5 * camera.width - offset,
             0.5 * camera.height - offset,
-            None if camera.distortion is None else tuple(camera.distortion),
+            tuple(camera.distortion) if camera.distortion and any(camera.distortion) else None,
         )
 
     @property
@@ -162,7 +162,9 @@ class Camera:
             else None
         )
         self.intrinsics = Intrinsics.from_config(config)
-        self._lens = None if config.distortion is None else _lens_maps(world, self.intrinsics)
+        self._lens = (
+            None if self.intrinsics.distortion is None else _lens_maps(world, self.intrinsics)
+        )
         self._link = world.links["camera_link"]
         self._pan_joint = world.joints["camera_pan_joint"]
         self._projection = pb.computeProjectionMatrixFOV(
@@ -234,7 +236,8 @@ class Camera:
             rgb = sensed(rgb, c.gain, c.noise, z)
         if self._depth_noise is not None:
             z = self._depth_noise.normals(frame.window)
-            depth = depth + np.float32(c.depth_noise) * depth * depth * z
+            noisy_depth = depth + np.float32(c.depth_noise) * depth * depth * z
+            depth = np.clip(noisy_depth, np.float32(c.near), np.float32(c.far))
         if c.jpeg_quality is not None:
             rgb = jpeg(rgb, c.jpeg_quality)
             top, bottom, left, right = asked
@@ -328,26 +331,22 @@ class Camera:
     @contextlib.contextmanager
     def _scene_then(self) -> Iterator[None]:
         """With a frame delivered late: the robot, its pan head and the goal where they were
-        when it was taken, for the render, then back exactly where they are."""
+        when it was taken, for the render; then the whole world back as it was, bit for bit
+        (PyBullet's saved state: contacts and solver warm start included)."""
         then = self._view
         if then is None:
             yield
             return
         world, client = self._world, self._world.client
-        base_now = pb.getBasePositionAndOrientation(world.robot_id, physicsClientId=client)
-        velocity_now = pb.getBaseVelocity(world.robot_id, physicsClientId=client)
-        goal_now = pb.getBasePositionAndOrientation(world.goal_id, physicsClientId=client)
-        pan_now = pb.getJointState(world.robot_id, self._pan_joint, physicsClientId=client)[0]
-        pb.resetBasePositionAndOrientation(world.robot_id, *then.base, physicsClientId=client)
-        self.set_pan(then.pan)
-        world.set_goal_position(*then.goal)
+        saved = pb.saveState(physicsClientId=client)
         try:
+            pb.resetBasePositionAndOrientation(world.robot_id, *then.base, physicsClientId=client)
+            self.set_pan(then.pan)
+            world.set_goal_position(*then.goal)
             yield
         finally:
-            pb.resetBasePositionAndOrientation(world.robot_id, *base_now, physicsClientId=client)
-            pb.resetBaseVelocity(world.robot_id, *velocity_now, physicsClientId=client)
-            pb.resetBasePositionAndOrientation(world.goal_id, *goal_now, physicsClientId=client)
-            self.set_pan(pan_now)
+            pb.restoreState(saved, physicsClientId=client)
+            pb.removeState(saved, physicsClientId=client)
 
     def _window_projection(self, window: Window) -> tuple[float, ...]:
         """The projection of the whole image's frustum cut down to ``window``."""

@@ -113,6 +113,8 @@ def _every_tick_los_error(
     """|LOS error| [rad] at every control tick at which the last frame saw the goal visible,
     the goal is more than :data:`VISION_MIN_RANGE` away and there is an estimate: the error
     PN flies on, between frames too."""
+    if not len(visible):  # no frame arrived
+        return np.empty(0)
     t = trajectory["t"]
     last_frame = np.searchsorted(frames["t"][: len(visible)], t, side="right") - 1
     seen = (last_frame >= 0) & visible[np.maximum(last_frame, 0)]

@@ -123,3 +123,11 @@ def _camera_image():
 
     with World() as world:
         return _camera(world, None).render().rgb
+
+
+def test_depth_noise_never_puts_a_surface_behind_the_camera(world):
+    camera = _camera(world, None, depth_noise=1.0)
+    camera.begin_frame(0)
+    depth = camera.render().depth
+    near, far = camera.config.near, camera.config.far
+    assert depth.min() >= np.float32(near) and depth.max() <= np.float32(far)

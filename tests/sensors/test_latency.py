@@ -8,6 +8,7 @@ import pytest
 
 import pbtrack
 from pbtrack.perception.vision import VisionPerception
+from pbtrack.sim.runner import run_scenario
 
 DT = 1.0 / 60.0
 
@@ -60,7 +61,7 @@ def _frames_seen(world, latency):
         while not episode.done:
             vision.observe(observation)
             observation = episode.step(pbtrack.Command(0.5, 0.05, pan))
-    return {round(f.t / DT): f.los_measured for f in vision.frames}
+    return {round(f.t / DT): (f.los_measured, f.pan) for f in vision.frames}
 
 
 def test_a_late_frame_shows_the_scene_when_it_was_taken(world):
@@ -70,7 +71,8 @@ def test_a_late_frame_shows_the_scene_when_it_was_taken(world):
     common = sorted(set(now) & set(late))
     assert len(common) >= 80
     for tick in common:
-        assert late[tick] == pytest.approx(now[tick], abs=1e-7), tick
+        assert late[tick][0] == pytest.approx(now[tick][0], abs=1e-7), tick
+        assert late[tick][1] == now[tick][1], tick  # the pan when it was taken
 
 
 def test_fusing_at_the_capture_time_pays_for_the_latency(world):
@@ -90,3 +92,33 @@ def test_fusing_at_the_capture_time_pays_for_the_latency(world):
     }
     assert metrics[True]["los_rmse_all_deg"] < 0.5 * metrics[False]["los_rmse_all_deg"]
     assert metrics[True]["frames_dropped"] == 0
+
+
+def test_a_run_in_which_no_frame_arrives_ends_cleanly(world):
+    scenario = pbtrack.load_scenario("chase_vision", {"world.duration": 1.0, "camera.latency": 2.0})
+    metrics = pbtrack.run(scenario, world).metrics
+    assert metrics["end_reason"] == "timeout" and metrics["frames"] == 0
+    assert metrics["los_rmse_deg"] is None and metrics["los_rmse_all_deg"] is None
+
+
+class _Sink:
+    def __init__(self):
+        self.frames = 0
+
+    def write(self, t, vision, state, goal, estimate):
+        self.frames += 1
+
+
+def test_rendering_the_past_leaves_the_physics_exactly_as_it_was(world):
+    """Under latency a video renders the past scene once more per frame; the world is put
+    back bit for bit, so the trajectory is the same with and without it."""
+    scenario = pbtrack.load_scenario(
+        "chase_vision", {"world.duration": 6.0, "camera.latency": 0.15}
+    )
+    plain = pbtrack.run(scenario, world).trajectory
+    sink = _Sink()
+    recorded = run_scenario(scenario, world, sinks=[sink]).trajectory
+    assert sink.frames > 50
+    for column, values in plain.items():
+        kind = np.asarray(values).dtype.kind
+        assert np.array_equal(values, recorded[column], equal_nan=kind == "f"), column

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pbtrack.config.load import load_scenario
+from pbtrack.errors import ScenarioError
 from pbtrack.perception.detector import HsvBlobDetector
 from pbtrack.sensors.camera import Camera, Intrinsics
 
@@ -74,3 +75,13 @@ def test_a_window_of_the_distorted_image_is_the_whole_images_pixels(world):
         part = camera.render(window)
         step = np.abs(part.rgb.astype(int) - whole.rgb[top:bottom, left:right])
         assert step.max() <= 2 and np.mean(step > 0) < 0.02, window
+
+
+def test_no_distortion_written_out_is_no_lens():
+    assert _intrinsics((0.0, 0.0, 0.0, 0.0, 0.0)).distortion is None
+
+
+@pytest.mark.parametrize("distortion", [(-50.0, -50.0, 0, 0, -50.0), (-1.0, 0, 0, 0, 0)])
+def test_a_lens_that_folds_the_image_is_refused(distortion):
+    with pytest.raises(ScenarioError, match=r"camera\.distortion: folds the image"):
+        load_scenario("chase_vision", {"camera.distortion": list(distortion)})
