@@ -469,7 +469,25 @@ class CameraNoise(Section):
     """Read noise: σ at every intensity, in linear intensity."""
 
 
+REALISTIC_CAMERA: dict[str, Any] = {
+    "noise": {"shot": 0.02, "read": 0.005},
+    "jpeg_quality": 85,
+    "distortion": [-0.1, 0.02, 0.0, 0.0, 0.0],
+    "latency": 0.06,
+    "jitter": 0.01,
+    "drop_rate": 0.02,
+    "depth_noise": 0.0015,
+}
+"""``camera.preset: realistic``: a small USB or RGB-D camera on a robot. Sensor noise of a
+small CMOS sensor, a JPEG stream at 85, a mild wide-angle barrel, 60 ms from exposure to
+the tracker with 10 ms of jitter, 2 % of frames lost, and depth σ = 1.5 mm · d² [m]
+(6 mm at 2 m, 2.4 cm at 4 m, as a structured-light sensor)."""
+
+
 class CameraConfig(Section):
+    preset: Literal["ideal", "realistic"] = "ideal"
+    """``realistic`` sets every defect key not written to :data:`REALISTIC_CAMERA`'s value
+    (see docs/user-guide.md); ``ideal`` leaves them at their defaults (none)."""
     width: Annotated[int, Field(strict=True, ge=16, le=4096)] = 320
     """Image width [px]."""
     height: Annotated[int, Field(strict=True, ge=16, le=4096)] = 240
@@ -517,6 +535,13 @@ class CameraConfig(Section):
     initial_pan: Angle | Literal["goal"] = "goal"
     """Pan angle at the start [rad], or ``goal``: pointed at the goal, as a tracker is
     started with its target in view. Otherwise the robot searches for it first."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data: object) -> object:
+        if isinstance(data, dict) and data.get("preset") == "realistic":
+            return {**REALISTIC_CAMERA, **data}
+        return data
 
     @model_validator(mode="after")
     def _lens_does_not_fold(self) -> CameraConfig:

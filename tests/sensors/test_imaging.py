@@ -131,3 +131,18 @@ def test_depth_noise_never_puts_a_surface_behind_the_camera(world):
     depth = camera.render().depth
     near, far = camera.config.near, camera.config.far
     assert depth.min() >= np.float32(near) and depth.max() <= np.float32(far)
+
+
+def test_the_realistic_preset_fills_the_defects_not_written():
+    from pbtrack.config.schema import REALISTIC_CAMERA
+
+    camera = load_scenario("chase_vision", {"camera.preset": "realistic"}).camera
+    for key, value in REALISTIC_CAMERA.items():
+        got = getattr(camera, key)
+        got = got.model_dump() if hasattr(got, "model_dump") else got
+        assert (list(got) if isinstance(got, tuple) else got) == value, key
+    written = load_scenario(
+        "chase_vision", {"camera.preset": "realistic", "camera.latency": 0.0}
+    ).camera
+    assert written.latency == 0.0 and written.jpeg_quality == 85
+    assert load_scenario("chase_vision").camera.noise is None  # ideal by default
