@@ -147,7 +147,8 @@ class Episode:
         elif self.camera is not None:
             self.pan = scenario.camera.initial_pan
         camera = scenario.camera
-        self._delayed = bool(camera.latency or camera.jitter or camera.drop_rate)
+        self.delays_frames = vision and bool(camera.latency or camera.jitter or camera.drop_rate)
+        """Frames arrive late or never (``camera.latency``, ``jitter`` or ``drop_rate``)."""
         self._in_flight: list[_Capture] = []
         self._delivered: _Capture | None = None
         self.frames_dropped = 0
@@ -191,8 +192,8 @@ class Episode:
             assert self.camera is not None
             self.camera.set_pan(self.pan)
             self.camera.begin_frame(tick)
-        delivered = self._deliver(frame_due, state, goal) if self._delayed else None
-        if self._delayed:
+        delivered = self._deliver(frame_due, state, goal) if self.delays_frames else None
+        if self.delays_frames:
             frame_due = delivered is not None
         self.watch.lap("world")
         min_clearance = math.inf
@@ -253,7 +254,7 @@ class Episode:
     def frame_truth(self) -> tuple[GoalState, BaseState]:
         """The goal and the robot when the frame due now was captured (for evaluation)."""
         delivered = self._delivered
-        if self._delayed and delivered is not None and self._last.frame_tick == delivered.tick:
+        if self._last.frame_tick is not None and delivered is not None:  # a late frame
             return delivered.goal, delivered.odometry
         return self._truth.goal, self._last.odometry
 

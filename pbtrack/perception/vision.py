@@ -169,10 +169,8 @@ class VisionPerception:
         los_noise = math.hypot(self._scenario.perception.los_accel_noise, near)
         self._los.predict(t, los_noise)
         self._range.predict(t)
-        los_history, range_history = self._histories or (None, None)
-        if los_history is not None and range_history is not None:
-            los_history.record(t, los_noise)
-            range_history.record(t)
+        for history, noise in zip(self._histories, (los_noise, None), strict=False):
+            history.record(t, noise)
         accepted = False
         if observation.frame_due:
             taken, state = observation.capture()
@@ -298,6 +296,15 @@ class VisionPerception:
             shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
         return shifted
 
+    def _nearest_depth(self, blob: Blob, frame: Frame) -> float | None:
+        """The nearest valid depth on the blob [m] (a real sensor's depth has holes); None
+        when monocular (no depth is read) or when no pixel has one."""
+        if self._monocular:
+            return None
+        depths = frame.depth_at(blob.rows, blob.cols)
+        depths = depths[np.isfinite(depths)]
+        return float(np.min(depths)) if depths.size else None
+
     def _plausible(self, blob: Blob, frame: Frame) -> bool:
         """Whether a blob could be the goal's ball: not much longer than wide, and as big as
         a ball of the goal's radius at its distance (its depth, or the range estimate when
@@ -309,12 +316,10 @@ class VisionPerception:
         if min(w, h) >= 4 and max(w, h) > MAX_ELONGATION * min(w, h):
             return False
         distance = None
-        if not self._monocular:
-            depths = frame.depth_at(blob.rows, blob.cols)
-            depths = depths[np.isfinite(depths)]
-            if depths.size:
-                distance = float(np.min(depths)) + self._scenario.goal.radius
-        elif self._range.initialised:
+        nearest = self._nearest_depth(blob, frame)
+        if nearest is not None:
+            distance = nearest + self._scenario.goal.radius
+        elif self._monocular and self._range.initialised:
             distance = max(self._range.value, 0.5)
         if distance is None or blob.radius < 2.0:
             return True
@@ -353,16 +358,13 @@ class VisionPerception:
         ray = frame.rotation @ optical
         direction = ray / np.linalg.norm(ray)
         range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
-        depths = None
-        if not self._monocular:
-            depths = frame.depth_at(detection.rows, detection.cols)
-            depths = depths[np.isfinite(depths)]  # a real sensor's depth has holes
-        if depths is None or depths.size == 0:  # from the apparent size; no depth read
+        nearest = self._nearest_depth(detection, frame)
+        if nearest is None:  # from the apparent size
             centre = frame.position + direction * (
                 intrinsics.fx * radius / max(_apparent_radius(detection), 0.5)
             )
         else:  # nearest surface along the optical axis, as a distance along the centre ray
-            distance = float(np.min(depths)) * float(np.linalg.norm(optical))
+            distance = nearest * float(np.linalg.norm(optical))
             centre = frame.position + direction * (distance + radius)
         self._measured_centre = (float(centre[0]), float(centre[1]))
         los = math.atan2(centre[1] - state.y, centre[0] - state.x)  # (9)

@@ -36,11 +36,6 @@ def to_srgb(linear: np.ndarray) -> np.ndarray:
     return np.rint(encoded * 255.0).astype(np.uint8)
 
 
-def noisy(rgb: np.ndarray, noise: CameraNoise, z: np.ndarray) -> np.ndarray:
-    """``rgb`` (uint8, h × w × 3) with the sensor's noise, ``z`` its standard normals."""
-    return sensed(rgb, 1.0, noise, z)
-
-
 def sensed(
     rgb: np.ndarray, gain: float, noise: CameraNoise | None, z: np.ndarray | None
 ) -> np.ndarray:

@@ -179,8 +179,7 @@ class _Observer:
             frames=frames,
         )
         episode.watch.lap("record")
-        camera = episode.scenario.camera
-        if tracker.vision is not None and (camera.latency or camera.jitter or camera.drop_rate):
+        if episode.delays_frames:
             metrics["frames_dropped"] = episode.frames_dropped
         avoidance = tracker.avoidance
         if episode.obstacles:

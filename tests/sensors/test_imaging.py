@@ -10,7 +10,7 @@ import pytest
 from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import CameraNoise
 from pbtrack.sensors.camera import Camera
-from pbtrack.sensors.imaging import FrameNoise, jpeg, noisy, sensed, to_linear, to_srgb
+from pbtrack.sensors.imaging import FrameNoise, jpeg, sensed, to_linear, to_srgb
 
 NOISE = CameraNoise(shot=0.05, read=0.01)
 
@@ -25,7 +25,7 @@ def test_noise_on_a_flat_image_has_the_set_sigma(level):
     """σ(I)² = shot²·I + read², measured in linear intensity over 200 × 200 flat pixels."""
     flat = np.full((200, 200, 3), level, dtype=np.uint8)
     z = np.random.default_rng(0).standard_normal(flat.shape, dtype=np.float32)
-    measured = to_linear(noisy(flat, NOISE, z)).std()
+    measured = to_linear(sensed(flat, 1.0, NOISE, z)).std()
     intensity = float(to_linear(np.uint8(level)))
     expected = math.sqrt(NOISE.shot**2 * intensity + NOISE.read**2)
     assert measured == pytest.approx(expected, rel=0.10)
