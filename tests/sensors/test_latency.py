@@ -122,3 +122,11 @@ def test_rendering_the_past_leaves_the_physics_exactly_as_it_was(world):
     for column, values in plain.items():
         kind = np.asarray(values).dtype.kind
         assert np.array_equal(values, recorded[column], equal_nan=kind == "f"), column
+
+
+def test_camera_delays_are_ignored_under_oracle(world):
+    scenario = pbtrack.load_scenario(
+        "paper/ex1_stationary", {"world.duration": 3.0, "camera.latency": 0.2}
+    )
+    metrics = pbtrack.run(scenario, world).metrics
+    assert metrics["end_reason"] == "timeout" and "frames_dropped" not in metrics
