@@ -469,6 +469,10 @@ class CameraNoise(Section):
     """Read noise: σ at every intensity, in linear intensity."""
 
 
+MOUNT_TILT = 0.2617994
+"""The camera's pitch down on its mount [rad] (15°, urdf/husky.urdf's ``camera_joint``): the
+tilt of a fixed head, and where a pan-tilt head's tilt is measured from."""
+
 REALISTIC_CAMERA: dict[str, Any] = {
     "noise": {"shot": 0.02, "read": 0.005},
     "jpeg_quality": 85,
@@ -509,6 +513,17 @@ class CameraConfig(Section):
     image's. Needs ``perception.detection_window``."""
     pan_rate: TurnRate = 3.0
     """Fastest pan-joint rate [rad/s]."""
+    tilt_rate: _real(ge=0.0, le=MAX_TURN_RATE) = 0.0
+    """Fastest tilt rate of the pan-tilt head [rad/s]; the tracker tilts the camera to keep
+    the goal centred vertically. 0: the tilt is fixed at the mount's 15° down."""
+    tilt_limits: Annotated[
+        tuple[angle(ge=-1.5, le=1.5), angle(ge=-1.5, le=1.5)], Field(strict=False)
+    ] = (-0.35, 0.8)
+    """The tilt head's range as pitch down [rad], (highest, lowest): −20° to 46°; it holds
+    the mount's 15°."""
+    exposure: _real(ge=0.0, le=0.1) = 0.0
+    """Exposure time [s]: each frame integrates the scene over the exposure, centred on the
+    frame's time (motion blur from the camera's own motion and the goal's). 0: instantaneous."""
     latency: _real(ge=0.0, le=2.0) = 0.0
     """Time from a frame's capture to its delivery to the tracker [s], rounded to control
     ticks; the tracker fuses it at its capture time (``perception.latency_compensation``)."""
@@ -542,6 +557,17 @@ class CameraConfig(Section):
         if isinstance(data, dict) and data.get("preset") == "realistic":
             return {**REALISTIC_CAMERA, **data}
         return data
+
+    @model_validator(mode="after")
+    def _tilt_range_holds_the_mount(self) -> CameraConfig:
+        low, high = self.tilt_limits
+        if not low < MOUNT_TILT < high:
+            raise KeyedError(
+                "camera.tilt_limits",
+                f"must be (highest, lowest) pitch down around the mount's {MOUNT_TILT:.4g} rad "
+                f"(15°), got ({low:.4g}, {high:.4g})",
+            )
+        return self
 
     @model_validator(mode="after")
     def _lens_does_not_fold(self) -> CameraConfig:

@@ -20,7 +20,7 @@ from pbtrack.goal.motion import GoalMotion, GoalState
 from pbtrack.guidance.controller import navigation_config, starts_navigating
 from pbtrack.guidance.laws import pn_heading
 from pbtrack.perception.oracle import OraclePerception
-from pbtrack.sensors.camera import Camera, CapturedView, load_egl
+from pbtrack.sensors.camera import MOUNT_TILT, Camera, CameraMotion, CapturedView, load_egl
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.stopwatch import Stopwatch
@@ -147,6 +147,10 @@ class Episode:
         elif self.camera is not None:
             self.pan = scenario.camera.initial_pan
         camera = scenario.camera
+        self.tilt = MOUNT_TILT
+        if self.camera is not None and camera.tilt_rate > 0.0 and camera.initial_pan == "goal":
+            self.tilt = self._tilt_toward(start.x, start.y)
+        self._head_then = (self.pan, self.tilt)  # at the last frame
         self.delays_frames = vision and bool(camera.latency or camera.jitter or camera.drop_rate)
         """Frames arrive late or never (``camera.latency``, ``jitter`` or ``drop_rate``)."""
         self._in_flight: list[_Capture] = []
@@ -163,6 +167,9 @@ class Episode:
         if self.done:
             raise RuntimeError("the episode is over; reset() starts another")
         self.pan = command.pan
+        if command.tilt is not None and self.scenario.camera.tilt_rate > 0.0:
+            low, high = self.scenario.camera.tilt_limits
+            self.tilt = min(high, max(low, command.tilt))
         reason = self._end_reason(command)
         if reason is not None:
             self.done, self.end_reason = True, reason
@@ -188,11 +195,16 @@ class Episode:
         self.world.set_goal_position(goal.x, goal.y)
         target = self._oracle.observe(state.x, state.y, state.yaw, state.speed, goal)
         frame_due = self.camera is not None and tick % self._every(scenario.camera.rate_hz) == 0
+        motion = None
         if frame_due:
             assert self.camera is not None
             self.camera.set_pan(self.pan)
-            self.camera.begin_frame(tick)
-        delivered = self._deliver(frame_due, state, goal) if self.delays_frames else None
+            self.camera.set_tilt(self.tilt)
+            if scenario.camera.exposure > 0.0:
+                motion = self._exposure_motion(state, goal)
+            self._head_then = (self.pan, self.tilt)
+            self.camera.begin_frame(tick, motion)
+        delivered = self._deliver(frame_due, state, goal, motion) if self.delays_frames else None
         if self.delays_frames:
             frame_due = delivered is not None
         self.watch.lap("world")
@@ -209,6 +221,7 @@ class Episode:
             t=t,
             odometry=state,
             pan=self.pan,
+            tilt=self.tilt,
             camera=self.camera,
             frame_due=frame_due,
             lidar=self.lidar,
@@ -221,7 +234,9 @@ class Episode:
         )
         return self._last
 
-    def _deliver(self, captured: bool, state: BaseState, goal: GoalState) -> _Capture | None:
+    def _deliver(
+        self, captured: bool, state: BaseState, goal: GoalState, motion: CameraMotion | None
+    ) -> _Capture | None:
         """A camera with latency, jitter or drops: the frame captured now (if one is) is put
         in flight, to arrive ``latency`` plus up to ``jitter`` later unless it is dropped;
         the newest frame arriving now is delivered, and any older one that arrives with it or
@@ -237,7 +252,9 @@ class Episode:
             else:
                 due = self.tick + round(delay / self.dt)
                 base = self.world.base_pose()
-                view = CapturedView(self.tick, camera.pose(), base, self.pan, (goal.x, goal.y))
+                view = CapturedView(
+                    self.tick, camera.pose(), base, self.pan, (goal.x, goal.y), motion, self.tilt
+                )
                 self._in_flight.append(_Capture(view, goal, state, due))
         arriving = [c for c in self._in_flight if c.due <= self.tick]
         self._in_flight = [c for c in self._in_flight if c.due > self.tick]
@@ -276,6 +293,35 @@ class Episode:
         """Each new contact between the robot and an obstacle is one collision."""
         self.collisions += len(touching - self._touching)
         self._touching = touching
+
+    def _exposure_motion(self, state: BaseState, goal: GoalState) -> CameraMotion:
+        """How the camera and the goal move during the exposure of the frame taken now: the
+        base's twist, the head's mean rates since the last frame, the goal's velocity."""
+        period = self._every(self.scenario.camera.rate_hz) * self.dt
+        pan_then, tilt_then = self._head_then
+        return CameraMotion(
+            (state.speed * math.cos(state.yaw), state.speed * math.sin(state.yaw)),
+            state.yaw_rate,
+            (self.pan - pan_then) / period,
+            (self.tilt - tilt_then) / period,
+            (
+                goal.x,
+                goal.y,
+                goal.speed * math.cos(goal.heading),
+                goal.speed * math.sin(goal.heading),
+            ),
+        )
+
+    def _tilt_toward(self, x: float, y: float) -> float:
+        """The tilt that points the camera at the goal's centre above (x, y) [m], within the
+        head's limits [rad, down]."""
+        assert self.camera is not None
+        position, _ = self.camera.pose()
+        low, high = self.scenario.camera.tilt_limits
+        down = math.atan2(
+            position[2] - self.scenario.goal.radius, math.hypot(x - position[0], y - position[1])
+        )
+        return min(high, max(low, down))
 
     def _bearing_from_camera(self, state: BaseState, x: float, y: float) -> float:
         """The pan angle that points the camera at (x, y) [m] from the robot's pose [rad]."""

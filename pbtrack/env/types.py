@@ -9,7 +9,7 @@ from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle
 from pbtrack.goal.motion import GoalState
 from pbtrack.perception.estimate import LosEstimate
-from pbtrack.sensors.camera import Camera
+from pbtrack.sensors.camera import MOUNT_TILT, Camera
 from pbtrack.sensors.lidar import Lidar
 
 Claim = Literal["captured", "lost"]
@@ -47,6 +47,7 @@ class Observation:
     frame_t: float | None = None  # ... [s] (None: ``t``)
     frame_odometry: BaseState | None = None  # the odometry then (None: ``odometry``)
     frame_pan: float | None = None  # the pan encoder then (None: ``pan``)
+    tilt: float = MOUNT_TILT  # tilt encoder: the camera's pitch down [rad]
 
     def capture(self) -> tuple[float, BaseState]:
         """When the frame due now was captured [s], and the odometry then: this tick's,
@@ -64,6 +65,7 @@ class Command:
     yaw_rate: float  # [rad/s]
     pan: float  # pan-head angle [rad], taken at the next camera frame
     claim: Claim | None = None  # ends the episode: the goal is caught, or given up
+    tilt: float | None = None  # tilt-head angle, pitch down [rad] (None: held)
 
 
 @dataclass(frozen=True, slots=True)

@@ -23,7 +23,7 @@ from pbtrack.perception.blob import Blob
 from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
-from pbtrack.sensors.camera import Camera, Frame, Intrinsics, Window
+from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
 from pbtrack.sim.stopwatch import Stopwatch
 
 GATE_SIGMAS = 6.0
@@ -99,6 +99,8 @@ class VisionPerception:
             else ()
         )
         self.pan = 0.0
+        self.tilt = MOUNT_TILT
+        """The tilt head's angle, pitch down [rad] (it moves with ``camera.tilt_rate``)."""
         self.last_detection_time: float | None = None
         self.last_seen: tuple[float, float] | None = None
         """Where the goal was last measured [m]."""
@@ -113,27 +115,45 @@ class VisionPerception:
         """Keep the whole image in ``last_frame`` (for a video) even when only a window of
         it was rendered for detection."""
 
-    # -- the pan head --------------------------------------------------------------------
+    # -- the pan-tilt head ---------------------------------------------------------------
     def point(
         self, state: BaseState, sweep: bool, target: tuple[float, float] | None = None
     ) -> None:
-        """Move the pan head one control tick toward ``target`` [m] (the estimated goal when
-        None), or sweep."""
-        step = self._scenario.camera.pan_rate * self._dt
+        """Move the head one control tick toward ``target`` [m] (the estimated goal when
+        None), or sweep: pan toward its bearing, tilt (``camera.tilt_rate``) toward its
+        centre's elevation, both rate-limited; a sweep pans on and tilts back to the mount."""
+        camera = self._scenario.camera
+        step = camera.pan_rate * self._dt
         if target is None and self._los.initialised:
             target = (
                 state.x + self._range.value * math.cos(self._los.value),
                 state.y + self._range.value * math.sin(self._los.value),
             )
+        assert self.camera is not None
+        camera_position, _ = self.camera.pose()
+        if camera.tilt_rate > 0.0:
+            self._tilt_toward(camera_position, None if sweep else target)
         if sweep or target is None:
             self.pan += 0.5 * step
             return
         goal_x, goal_y = target
-        assert self.camera is not None
-        camera_position, _ = self.camera.pose()
         azimuth = math.atan2(goal_y - camera_position[1], goal_x - camera_position[0])
         error = wrap_to_pi(azimuth - state.yaw - self.pan)
         self.pan += max(-step, min(step, error))
+
+    def _tilt_toward(self, camera: np.ndarray, target: tuple[float, float] | None) -> None:
+        """One control tick of the tilt toward the goal's centre above ``target`` [m] (the
+        mount's pitch if None), within the head's rate and limits."""
+        config = self._scenario.camera
+        wanted = MOUNT_TILT
+        if target is not None:
+            wanted = math.atan2(
+                float(camera[2]) - self._scenario.goal.radius,
+                math.hypot(target[0] - camera[0], target[1] - camera[1]),
+            )
+        low, high = config.tilt_limits
+        step = config.tilt_rate * self._dt
+        self.tilt += max(-step, min(step, min(high, max(low, wanted)) - self.tilt))
 
     def predicted_goal(self, t: float) -> tuple[float, float] | None:
         """Where the goal should be at ``t`` [m], for the search: its last measured position

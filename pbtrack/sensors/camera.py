@@ -14,15 +14,32 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from pbtrack.config.schema import CameraConfig
+from pbtrack.config.schema import MOUNT_TILT, CameraConfig
 from pbtrack.errors import NotYetAvailableError
-from pbtrack.sensors.imaging import FrameNoise, jpeg, jpeg_aligned, sensed
+from pbtrack.sensors.imaging import FrameNoise, jpeg, jpeg_aligned, sensed, to_linear, to_srgb
 from pbtrack.world import World
 from pbtrack.world.bullet import pb, silenced
 
 # Optical frame axes expressed in the camera link's frame: x_opt = −y_link, y_opt = −z_link,
 # z_opt = x_link.
 _LINK_FROM_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+BLUR_SPACING = 2.0
+"""Motion blur: the scene is rendered at least once per this many pixels of motion [px]."""
+MAX_SUBFRAMES = 12
+"""... and at most this many times per frame."""
+
+
+def _pitch(angle: float) -> np.ndarray:
+    """Rotation about the camera link's y axis (left) by ``angle`` [rad]: positive pitches
+    its x axis (forward) down."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _yaw_quaternion(angle: float) -> tuple[float, float, float, float]:
+    """Rotation about the world's vertical by ``angle`` [rad], as PyBullet's quaternion."""
+    return (0.0, 0.0, math.sin(0.5 * angle), math.cos(0.5 * angle))
 
 
 @dataclass(frozen=True)
@@ -134,6 +151,27 @@ class Frame:
 
 
 @dataclass(frozen=True)
+class CameraMotion:
+    """How the camera and the goal move during a frame's exposure (the environment's truth:
+    the blur is made from it)."""
+
+    velocity: tuple[float, float]  # the base's, in the world [m/s]
+    yaw_rate: float  # the base's [rad/s]
+    pan_rate: float  # the pan head's [rad/s]
+    tilt_rate: float  # the tilt head's, downward positive [rad/s]
+    goal: tuple[float, float, float, float]  # the goal's x, y [m] and velocity [m/s]
+
+    def blur(self, position: np.ndarray, fx: float, exposure: float) -> float:
+        """How far the image moves during the exposure [px], at most: the camera's turn,
+        and the goal's motion across the view."""
+        gx, gy, gvx, gvy = self.goal
+        distance = max(math.hypot(gx - position[0], gy - position[1]), 0.3)
+        relative = math.hypot(gvx - self.velocity[0], gvy - self.velocity[1])
+        turn = abs(self.yaw_rate + self.pan_rate) + abs(self.tilt_rate)
+        return fx * exposure * (turn + relative / distance)
+
+
+@dataclass(frozen=True)
 class CapturedView:
     """A frame captured earlier and delivered now (a camera with latency): the scene as it
     was when the frame was taken (the camera's pose, the robot's base and pan head, the
@@ -144,6 +182,8 @@ class CapturedView:
     base: tuple[tuple[float, ...], tuple[float, ...]]  # the robot base's position, orientation
     pan: float  # [rad]
     goal: tuple[float, float]  # [m]
+    motion: CameraMotion | None = None  # during its exposure
+    tilt: float = MOUNT_TILT  # [rad, down]
 
 
 class Camera:
@@ -156,6 +196,10 @@ class Camera:
             FrameNoise(seed, (config.height, config.width)) if config.noise is not None else None
         )
         self._view: CapturedView | None = None
+        self._motion: CameraMotion | None = None
+        self.tilt = MOUNT_TILT
+        """The head's tilt now: pitch down [rad]."""
+        self._pan = 0.0
         self._depth_noise = (
             FrameNoise(seed, (config.height, config.width), channels=1, stream=5)
             if config.depth_noise > 0.0
@@ -182,17 +226,19 @@ class Camera:
                 )
             self._renderer = pb.ER_BULLET_HARDWARE_OPENGL
 
-    def begin_frame(self, tick: int) -> None:
-        """A frame is taken at control tick ``tick``: its pixels get that frame's noise."""
+    def begin_frame(self, tick: int, motion: CameraMotion | None = None) -> None:
+        """A frame is taken at control tick ``tick``: its pixels get that frame's noise, and
+        the blur of ``motion`` (with ``camera.exposure``)."""
         for noise in (self._noise, self._depth_noise):
             if noise is not None:
                 noise.begin(tick)
+        self._motion = motion
 
     def deliver(self, view: CapturedView | None) -> None:
         """The frame due now was captured at ``view`` (None: it is taken now)."""
         self._view = view
         if view is not None:
-            self.begin_frame(view.tick)
+            self.begin_frame(view.tick, view.motion)
 
     def frame_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The pose of the frame due now: where it was captured."""
@@ -200,9 +246,14 @@ class Camera:
 
     def set_pan(self, angle: float) -> None:
         """Put the pan joint at ``angle`` [rad] (the pan servo is modelled as kinematic)."""
+        self._pan = angle
         pb.resetJointState(
             self._world.robot_id, self._pan_joint, angle, physicsClientId=self._world.client
         )
+
+    def set_tilt(self, angle: float) -> None:
+        """Tilt the head to ``angle`` [rad, down] (a servo about the optical centre)."""
+        self.tilt = angle
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Optical centre [m] and world-from-optical rotation of the camera now."""
@@ -213,6 +264,8 @@ class Camera:
             physicsClientId=self._world.client,
         )
         link_rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        if self.tilt != MOUNT_TILT:  # the tilt head away from the mount's pitch
+            link_rotation = link_rotation @ _pitch(self.tilt - MOUNT_TILT)
         return np.array(state[4]), link_rotation @ _LINK_FROM_OPTICAL
 
     def render(
@@ -286,8 +339,63 @@ class Camera:
         window: Window | None = None,
         pose: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> Frame:
+        """Render RGB and depth through the exposure (``camera.exposure``), centred on the
+        frame's time (a driver stamps the middle of the exposure): the scene rendered at
+        sub-frames spread evenly over it, one per ``BLUR_SPACING`` of image motion, with the
+        robot (base, pan and tilt) and the goal moved along their motion, averaged in linear
+        intensity (depth: the middle sub-frame's). The frame keeps the pose of its time."""
+        motion, exposure = self._motion, self.config.exposure
+        if exposure <= 0.0 or motion is None:
+            return self._render_instant(window, pose)
+        position, rotation = pose or self.frame_pose()
+        blur = motion.blur(position, self.intrinsics.fx, exposure)
+        count = min(MAX_SUBFRAMES, math.ceil(blur / BLUR_SPACING))
+        if count <= 1:  # under a pixel or two: the instant's image
+            return self._render_instant(window, pose)
+        world = self._world
+        then = self._view
+        base = then.base if then is not None else world.base_pose()
+        pan = then.pan if then is not None else self._pan
+        (vx, vy), (gx, gy, gvx, gvy) = motion.velocity, motion.goal
+        light, depth, frame = None, None, None
+        tilt_now = self.tilt
+        tilt = then.tilt if then is not None else tilt_now
+        with self._scene_saved():
+            for k in range(count):
+                s = exposure * (0.5 - (k + 0.5) / count)  # before the frame's time [s]
+                (x, y, z), orientation = base
+                turned = pb.multiplyTransforms(
+                    (0.0, 0.0, 0.0), _yaw_quaternion(-motion.yaw_rate * s), (0, 0, 0), orientation
+                )[1]
+                pb.resetBasePositionAndOrientation(
+                    world.robot_id,
+                    (x - vx * s, y - vy * s, z),
+                    turned,
+                    physicsClientId=world.client,
+                )
+                self.set_pan(pan - motion.pan_rate * s)
+                world.set_goal_position(gx - gvx * s, gy - gvy * s)
+                self.tilt = tilt - motion.tilt_rate * s
+                try:
+                    frame = self._render_instant(window, self.pose(), scene_set=True)
+                finally:
+                    self.tilt = tilt_now
+                light = to_linear(frame.rgb) if light is None else light + to_linear(frame.rgb)
+                if k == count // 2:
+                    depth = frame.depth
+        assert frame is not None and light is not None and depth is not None
+        rgb = to_srgb(light / np.float32(count))
+        return Frame(rgb, depth, position, rotation, frame.window, frame.image_size)
+
+    def _render_instant(
+        self,
+        window: Window | None = None,
+        pose: tuple[np.ndarray, np.ndarray] | None = None,
+        scene_set: bool = False,
+    ) -> Frame:
         """Render RGB and depth from the camera's pose (now, unless given), of the whole
-        image or of ``window`` only.
+        image or of ``window`` only, in the scene of the frame due now (unless the caller has
+        set it: ``scene_set``).
 
         A window is rendered through an off-centre frustum cut from the whole image's, at the
         same pixel pitch: TinyRenderer gives the pixels the whole image has there (tested; a
@@ -311,7 +419,7 @@ class Camera:
         # the EGL plugin prints its vendor from C on its first renders: keep stdout clean
         with (
             silenced() if self._renderer != pb.ER_TINY_RENDERER else contextlib.nullcontext(),
-            self._scene_then(),
+            contextlib.nullcontext() if scene_set else self._scene_then(),
         ):
             _, _, rgba, depth_buffer, _ = pb.getCameraImage(
                 width,
@@ -338,11 +446,18 @@ class Camera:
             yield
             return
         world, client = self._world, self._world.client
-        saved = pb.saveState(physicsClientId=client)
-        try:
+        with self._scene_saved():
             pb.resetBasePositionAndOrientation(world.robot_id, *then.base, physicsClientId=client)
             self.set_pan(then.pan)
             world.set_goal_position(*then.goal)
+            yield
+
+    @contextlib.contextmanager
+    def _scene_saved(self) -> Iterator[None]:
+        """The world put back as it was, bit for bit, after whatever is moved inside."""
+        client = self._world.client
+        saved = pb.saveState(physicsClientId=client)
+        try:
             yield
         finally:
             pb.restoreState(saved, physicsClientId=client)

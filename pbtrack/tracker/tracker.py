@@ -81,6 +81,7 @@ class Tracker:
         """The command for this tick."""
         if observation.tick == 0 and self.vision is not None:
             self.vision.pan = observation.pan  # where the head was pointed at the start
+            self.vision.tilt = observation.tilt
         estimate = self._estimate(observation)
         self.watch.lap("perception")
         vision, state, t = self.vision, observation.odometry, observation.t
@@ -108,8 +109,13 @@ class Tracker:
                 vision.point(state, arrived(state.x, state.y, target), target)
             else:
                 vision.point(state, sweep=False)
+        tilts = vision is not None and self.scenario.camera.tilt_rate > 0.0
         command = Command(
-            speed, yaw_rate, vision.pan if vision else 0.0, self._claim(estimate, searching, t)
+            speed,
+            yaw_rate,
+            vision.pan if vision else 0.0,
+            self._claim(estimate, searching, t),
+            vision.tilt if tilts and vision else None,
         )
         mode, heading, n_now, c_now = self._decided
         sensed = vision is None or observation.frame_due
