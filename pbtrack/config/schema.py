@@ -635,6 +635,9 @@ class PerceptionConfig(Section):
     consistency_gate: StrictBool = False
     """Take only blobs that could be the goal's ball: not elongated, and of the size a ball
     of its radius has at the blob's depth (the range estimate when monocular)."""
+    undistort: StrictBool = True
+    """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
+    pixels as a pinhole's (an uncalibrated lens)."""
     latency_compensation: StrictBool = True
     """Fuse each frame's measurement at its capture time (the filter rewound and brought
     forward again); false: as if it were taken when it arrives."""

@@ -13,7 +13,7 @@ import io
 import itertools
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -47,11 +47,12 @@ class CellRow:
     ci_high: float | None
     capture_time_median: float | None  # [s]
     capture_time_p90: float | None  # [s]
-    los_rmse_deg: float | None  # median over the episodes
+    los_rmse_deg: float | None  # median over the episodes, over camera frames
     detection_rate: float | None  # mean over the episodes
     collisions: int  # contact events, all episodes together
     episodes_with_collision: int
     min_clearance: float | None  # [m], smallest over the episodes
+    los_rmse_all_deg: float | None = None  # median over the episodes, over every tick
 
 
 def summarise(records: Sequence[dict[str, Any]]) -> list[CellRow]:
@@ -67,6 +68,7 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
     n, caught = len(ok), sum(bool(m["captured"]) for m in ok)
     times = np.array([m["capture_time"] for m in ok if m["captured"]], dtype=float)
     rmse = [m["los_rmse_deg"] for m in ok if m.get("los_rmse_deg") is not None]
+    rmse_all = [m["los_rmse_all_deg"] for m in ok if m.get("los_rmse_all_deg") is not None]
     detection = [m["detection_rate"] for m in ok if m.get("detection_rate") is not None]
     clearances = [m["min_clearance"] for m in ok if m.get("min_clearance") is not None]
     low = high = None
@@ -89,6 +91,7 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
         collisions=int(sum(m.get("collisions") or 0 for m in ok)),
         episodes_with_collision=sum(bool(m.get("collisions")) for m in ok),
         min_clearance=min(clearances) if clearances else None,
+        los_rmse_all_deg=float(np.median(rmse_all)) if rmse_all else None,
     )
 
 
@@ -115,6 +118,7 @@ def write_reports(
         ("capture_vs_N.png", plot_capture_vs_n),
         ("vision_vs_oracle.png", plot_vision_vs_oracle),
         ("los_error_vs_range.png", plot_error_vs_range),
+        ("factor_sweeps.png", plot_factor_sweeps),
     ):
         if plot(out / name, rows, records):
             written.append(out / name)
@@ -136,6 +140,10 @@ def summary_markdown(
     command: str,
 ) -> str:
     factors = factor_names(rows)
+    one_factor = len(sweeps(rows)) == len({r.block for r in rows}) and len(factors) > 1
+    if one_factor:  # a factor per block: its levels in one column
+        factors = ["level"]
+        rows = [replace(r, cell={"level": next(iter(r.cell.values()))}) for r in rows]
     failed = sum(r.failed for r in rows)
     lines = [f"# {title or 'Evaluation'}", ""]
     if description:
@@ -148,7 +156,8 @@ def summary_markdown(
         f"{seconds / 60:.1f} episode-minutes of compute.",
         "",
         "| block | " + " | ".join(factors) + " | episodes | caught | capture rate (95 % CI) "
-        "| capture time median / p90 [s] | LOS RMSE [°] | detection rate | collisions "
+        "| capture time median / p90 [s] | LOS RMSE frames / every tick [°] | detection rate "
+        "| collisions "
         "| min clearance [m] |",
         "|---" * (len(factors) + 9) + "|",
     ]
@@ -167,7 +176,8 @@ def summary_markdown(
             f"| {row.block} | "
             + " | ".join(levels)
             + f" | {episodes} | {row.captured} | {rate} | {times} | "
-            f"{_fmt(row.los_rmse_deg, 3)} | {_fmt(row.detection_rate, 3)} | {collisions} | "
+            f"{_fmt(row.los_rmse_deg, 3)} / {_fmt(row.los_rmse_all_deg, 3)} | "
+            f"{_fmt(row.detection_rate, 3)} | {collisions} | "
             f"{_fmt(row.min_clearance, 2)} |"
         )
     lines += [
@@ -305,6 +315,63 @@ def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -
     ax.set_ylabel("LOS RMSE [°]")
     ax.set_title("Vision LOS error against range")
     return _finish(path, fig, ax)
+
+
+def sweeps(rows: Sequence[CellRow]) -> dict[str, list[CellRow]]:
+    """The blocks that sweep one factor (every cell has one, and there are 2 levels or more):
+    block → its rows, levels in the suite's order."""
+    blocks: dict[str, list[CellRow]] = defaultdict(list)
+    for row in rows:
+        blocks[row.block].append(row)
+    return {
+        block: members
+        for block, members in blocks.items()
+        if len(members) >= 2 and all(len(r.cell) == 1 for r in members)
+        if len({next(iter(r.cell)) for r in members}) == 1
+    }
+
+
+def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
+    """One row of panels per one-factor block: capture rate (with its 95 % interval), LOS
+    RMSE over frames and over every tick, and median capture time, against the levels."""
+    blocks = sweeps(rows)
+    if not blocks:
+        return False
+    fig, axes = plt.subplots(len(blocks), 3, figsize=(12.0, 2.3 * len(blocks)), squeeze=False)
+    for i, (block, members) in enumerate(blocks.items()):
+        levels = [next(iter(r.cell.values())) for r in members]
+        x = np.arange(len(levels))
+        rate = np.array([np.nan if r.capture_rate is None else r.capture_rate for r in members])
+        low = np.array([np.nan if r.ci_low is None else r.ci_low for r in members])
+        high = np.array([np.nan if r.ci_high is None else r.ci_high for r in members])
+        axes[i, 0].errorbar(x, rate, yerr=[rate - low, high - rate], marker="o", capsize=3)
+        axes[i, 0].set_ylim(-0.05, 1.05)
+        axes[i, 0].set_ylabel(f"{block}\ncapture rate")
+        for values, label in (
+            ([r.los_rmse_deg for r in members], "frames"),
+            ([r.los_rmse_all_deg for r in members], "every tick"),
+        ):
+            axes[i, 1].plot(
+                x, [np.nan if v is None else v for v in values], marker="o", label=label
+            )
+        axes[i, 1].set_yscale("log")
+        axes[i, 1].set_ylabel("LOS RMSE [°]")
+        times = [
+            np.nan if r.capture_time_median is None else r.capture_time_median for r in members
+        ]
+        axes[i, 2].plot(x, times, marker="o")
+        axes[i, 2].set_ylabel("capture time [s]")
+        for ax in axes[i]:
+            ax.set_xticks(x, levels, fontsize=8)
+            ax.grid(alpha=0.3)
+    axes[0, 1].legend(fontsize=8)
+    axes[0, 0].set_title("capture rate (95 % interval)")
+    axes[0, 1].set_title("LOS RMSE, median over episodes")
+    axes[0, 2].set_title("median capture time")
+    fig.tight_layout()
+    save_figure(path, fig, dpi=100)
+    plt.close(fig)
+    return True
 
 
 def _finish(path: Path, fig: Any, ax: Any) -> bool:

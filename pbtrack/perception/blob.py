@@ -108,11 +108,12 @@ def detect_blobs(
             * min(width, height)
             / max(width, height)
         )
-        in_blob = labels == label
-        hue_offset = float(np.mean(hue_distance[in_blob & binary]))
+        box = _box(stats, label)  # the blob's pixels, looked for in its bounding box only
+        in_blob = labels[box] == label
+        hue_offset = float(np.mean(hue_distance[box][in_blob & binary[box]]))
         score *= math.exp(-((hue_offset / max(1.0, 0.5 * thresholds.hue_tolerance)) ** 2))
         if depth is not None and radius_scale is not None:
-            nearest = float(np.min(depth[in_blob]))
+            nearest = float(np.min(depth[box][in_blob]))
             ratio = math.sqrt(area / math.pi) / max(radius_scale / max(nearest, 1e-3), 0.5)
             score *= math.exp(-((math.log(ratio) / 0.4) ** 2))
         if predicted is not None:
@@ -125,11 +126,12 @@ def detect_blobs(
     scored.sort(key=lambda item: -item[0])
     detections = []
     for score, label in scored:
-        rows, cols = np.nonzero(labels == label)
         x, y, w, h = (
             int(stats[label, k])
             for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT)
         )
+        rows, cols = np.nonzero(labels[_box(stats, label)] == label)
+        rows, cols = rows + y, cols + x
         area = int(stats[label, cv2.CC_STAT_AREA])
         detections.append(
             Blob(
@@ -144,6 +146,13 @@ def detect_blobs(
             )
         )
     return detections
+
+
+def _box(stats: np.ndarray, label: int) -> tuple[slice, slice]:
+    """The bounding box of component ``label``, as slices of the image."""
+    x, y = int(stats[label, cv2.CC_STAT_LEFT]), int(stats[label, cv2.CC_STAT_TOP])
+    w, h = int(stats[label, cv2.CC_STAT_WIDTH]), int(stats[label, cv2.CC_STAT_HEIGHT])
+    return slice(y, y + h), slice(x, x + w)
 
 
 def detect_blob(

@@ -80,6 +80,8 @@ class VisionPerception:
         self._scenario = scenario
         self.camera: Camera | None = None  # the robot's, handed over by each observation
         self.intrinsics = Intrinsics.from_config(scenario.camera)
+        if not scenario.perception.undistort:  # uncalibrated: the lens taken for a pinhole
+            self.intrinsics = replace(self.intrinsics, distortion=None)
         self.frame_every = scenario.world.control_hz // scenario.camera.rate_hz
         p = scenario.perception
         self._detector = ScenarioDetector(scenario, self.intrinsics.fx)

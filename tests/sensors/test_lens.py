@@ -85,3 +85,16 @@ def test_no_distortion_written_out_is_no_lens():
 def test_a_lens_that_folds_the_image_is_refused(distortion):
     with pytest.raises(ScenarioError, match=r"camera\.distortion: folds the image"):
         load_scenario("chase_vision", {"camera.distortion": list(distortion)})
+
+
+def test_an_uncalibrated_tracker_takes_the_lens_for_a_pinhole():
+    from pbtrack.perception.vision import VisionPerception
+
+    lens = {"camera.distortion": BARREL}
+    calibrated = VisionPerception(load_scenario("chase_vision", lens))
+    uncalibrated = VisionPerception(
+        load_scenario("chase_vision", {**lens, "perception.undistort": False})
+    )
+    assert calibrated.intrinsics.distortion == BARREL
+    assert uncalibrated.intrinsics.distortion is None
+    assert uncalibrated.intrinsics.fx == calibrated.intrinsics.fx

@@ -9,9 +9,9 @@ import re
 import numpy as np
 import pytest
 
+from pbtrack import Command, Episode
 from pbtrack.assets import urdf_path
 from pbtrack.config.load import load_scenario
-from pbtrack import Command, Episode
 from pbtrack.errors import ScenarioError
 from pbtrack.sensors.camera import MOUNT_TILT, Camera
 from pbtrack.sim.runner import run_scenario
