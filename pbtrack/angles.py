@@ -1,8 +1,11 @@
-"""Angle helpers [rad]. LOS angles are kept unwrapped (continuous in time) throughout."""
+"""Angle and rotation helpers [rad]. LOS angles are kept unwrapped (continuous in time)
+throughout."""
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 TWO_PI = 2.0 * math.pi
 
@@ -25,3 +28,14 @@ def los_angle(robot_x: float, robot_y: float, goal_x: float, goal_y: float) -> f
 def yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
     """The rotation about z [rad] of a unit quaternion (x, y, z, w)."""
     return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+
+def rotation_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> np.ndarray:
+    """The rotation matrix (3 × 3) of a unit quaternion (x, y, z, w)."""
+    return np.array(
+        [
+            [1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qz * qw), 2.0 * (qx * qz + qy * qw)],
+            [2.0 * (qx * qy + qz * qw), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - qx * qw)],
+            [2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), 1.0 - 2.0 * (qx * qx + qy * qy)],
+        ]
+    )

@@ -76,6 +76,26 @@ CASES = {
         ["robot.actuation", "teleport"],
     ),
     "negative seed": (GOOD, ["--seed", "-3"], ["seed", "≥ 0"]),
+    "misspelt odometry noise key": (
+        GOOD.replace("yaw: aligned}", "yaw: aligned, odometry_noise: {sped: 0.02}}"),
+        [],
+        ["robot.odometry_noise.sped", "unknown key", "speed"],
+    ),
+    "negative odometry noise": (
+        GOOD,
+        ["--set", "robot.odometry_noise.speed=-0.1"],
+        ["robot.odometry_noise.speed", "≥ 0"],
+    ),
+    "odometry bias out of bounds": (
+        GOOD,
+        ["--set", "robot.odometry_noise.yaw_rate_bias=5"],
+        ["robot.odometry_noise.yaw_rate_bias", "≤ 1"],
+    ),
+    "odometry noise not a section": (
+        GOOD,
+        ["--set", "robot.odometry_noise=0.02"],
+        ["robot.odometry_noise", "dictionary"],
+    ),
     "window render without the detection window": (
         GOOD + "perception: {detection_window: false}\n",
         [],

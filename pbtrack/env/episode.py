@@ -22,6 +22,7 @@ from pbtrack.guidance.laws import pn_heading
 from pbtrack.perception.oracle import OraclePerception
 from pbtrack.sensors.camera import Camera, CapturedView, load_egl
 from pbtrack.sensors.lidar import Lidar
+from pbtrack.sensors.odometry import DeadReckoning
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
@@ -55,7 +56,8 @@ class _Capture:
 
     view: CapturedView  # the scene it shows
     goal: GoalState  # the goal then
-    odometry: BaseState  # the robot's then
+    base: BaseState  # the robot's true state then
+    odometry: BaseState  # the robot's odometry then
     due: int  # arrives at this tick
 
     @property
@@ -70,6 +72,10 @@ class Episode:
     ``reset()`` builds the world and gives the first :class:`Observation`; each
     ``step(command)`` ends the episode (``done``, ``end_reason``) or moves it one control
     period on and gives the next. :meth:`truth` is for evaluation only.
+
+    With ``robot.odometry_noise``, the observation's odometry is dead-reckoned
+    (:class:`~pbtrack.sensors.odometry.DeadReckoning`), and the camera's and the lidar's
+    poses as the tracker reads them are believed from it; the truth keeps the true base.
 
     Args:
         scenario: a validated scenario.
@@ -89,6 +95,8 @@ class Episode:
         self.obstacles: tuple[CylinderObstacle | BoxObstacle, ...] = ()
         self.camera: Camera | None = None
         self.lidar: Lidar | None = None
+        self.dead_reckoning: DeadReckoning | None = None
+        """The dead reckoning (``robot.odometry_noise``; None: the odometry is the truth)."""
         self.collisions = 0
         self.done = False
         self.end_reason: str | None = None
@@ -141,6 +149,13 @@ class Episode:
         # PN from t0 means already moving at vR, as the paper assumes; otherwise at rest.
         moving = starts_navigating(guidance, first.los, yaw)
         self.base.reset(robot.x, robot.y, yaw, robot.speed if moving else 0.0)
+        self.dead_reckoning = (
+            None
+            if robot.odometry_noise is None
+            else DeadReckoning(robot.odometry_noise, scenario.seed, scenario.world.control_hz)
+        )
+        if self.dead_reckoning is not None:
+            self.dead_reckoning.start(self.base.state())
         self.pan = 0.0
         if self.camera is not None and scenario.camera.initial_pan == "goal":
             self.pan = self._bearing_from_camera(self.base.state(), start.x, start.y)
@@ -169,6 +184,8 @@ class Episode:
             return self._last
         self.watch.lap("record")
         self.base.advance(command.speed, command.yaw_rate)
+        if self.dead_reckoning is not None:
+            self.dead_reckoning.advance(self.base.state())
         if self.scenario.robot.actuation == "dynamic" and self.world.obstacle_ids:
             self._count_contacts(self.world.obstacles_in_contact())
         self.watch.lap("physics")
@@ -176,7 +193,7 @@ class Episode:
         return self._observe()
 
     def truth(self) -> Truth:
-        """The goal, the true LOS and range, and the clearance at this tick."""
+        """The goal, the true LOS and range, the clearance and the true base at this tick."""
         return self._truth
 
     # -- inside a tick -------------------------------------------------------------------
@@ -184,6 +201,11 @@ class Episode:
         tick, scenario = self.tick, self.scenario
         t = tick * self.dt
         state = self.base.state()
+        odometry = state if self.dead_reckoning is None else self.dead_reckoning.state
+        if self.dead_reckoning is not None:
+            for sensor in (self.camera, self.lidar):
+                if sensor is not None:
+                    sensor.set_odometry(odometry)
         goal = self.goal_motion.state(t)
         self.world.set_goal_position(goal.x, goal.y)
         target = self._oracle.observe(state.x, state.y, state.yaw, state.speed, goal)
@@ -192,7 +214,7 @@ class Episode:
             assert self.camera is not None
             self.camera.set_pan(self.pan)
             self.camera.begin_frame(tick)
-        delivered = self._deliver(frame_due, state, goal) if self.delays_frames else None
+        delivered = self._deliver(frame_due, state, odometry, goal) if self.delays_frames else None
         if self.delays_frames:
             frame_due = delivered is not None
         self.watch.lap("world")
@@ -202,12 +224,12 @@ class Episode:
             if scenario.robot.actuation != "dynamic":  # no contact solver: touching is overlap
                 self._count_contacts(overlapping)
             self.watch.lap("evaluation")
-        self._truth = Truth(goal, target, min_clearance)
+        self._truth = Truth(goal, target, min_clearance, state)
         oracle = None if self.camera is not None else OracleView(target, self.obstacles)
         self._last = Observation(
             tick=tick,
             t=t,
-            odometry=state,
+            odometry=odometry,
             pan=self.pan,
             camera=self.camera,
             frame_due=frame_due,
@@ -221,7 +243,9 @@ class Episode:
         )
         return self._last
 
-    def _deliver(self, captured: bool, state: BaseState, goal: GoalState) -> _Capture | None:
+    def _deliver(
+        self, captured: bool, state: BaseState, odometry: BaseState, goal: GoalState
+    ) -> _Capture | None:
         """A camera with latency, jitter or drops: the frame captured now (if one is) is put
         in flight, to arrive ``latency`` plus up to ``jitter`` later unless it is dropped;
         the newest frame arriving now is delivered, and any older one that arrives with it or
@@ -237,8 +261,11 @@ class Episode:
             else:
                 due = self.tick + round(delay / self.dt)
                 base = self.world.base_pose()
-                view = CapturedView(self.tick, camera.pose(), base, self.pan, (goal.x, goal.y))
-                self._in_flight.append(_Capture(view, goal, state, due))
+                believed = None if self.dead_reckoning is None else odometry
+                view = CapturedView(
+                    self.tick, camera.pose(), base, self.pan, (goal.x, goal.y), believed
+                )
+                self._in_flight.append(_Capture(view, goal, state, odometry, due))
         arriving = [c for c in self._in_flight if c.due <= self.tick]
         self._in_flight = [c for c in self._in_flight if c.due > self.tick]
         newest = max(arriving, key=lambda c: c.tick, default=None)
@@ -251,12 +278,14 @@ class Episode:
         camera.deliver(None if newest is None else newest.view)
         return newest
 
-    def frame_truth(self) -> tuple[GoalState, BaseState]:
-        """The goal and the robot when the frame due now was captured (for evaluation)."""
-        delivered = self._delivered
+    def frame_truth(self) -> tuple[GoalState, BaseState, tuple[np.ndarray, np.ndarray]]:
+        """The goal, the robot's true state and the camera's true pose when the frame due now
+        was captured (for evaluation)."""
+        delivered, camera = self._delivered, self.camera
+        assert camera is not None
         if self._last.frame_tick is not None and delivered is not None:  # a late frame
-            return delivered.goal, delivered.odometry
-        return self._truth.goal, self._last.odometry
+            return delivered.goal, delivered.base, delivered.view.pose
+        return self._truth.goal, self._truth.base, camera.pose()
 
     def _end_reason(self, command: Command) -> str | None:
         if command.claim == "captured":

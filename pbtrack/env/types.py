@@ -32,11 +32,12 @@ class Observation:
     The camera and the lidar are handed over as sensors, ready to be read at this tick:
     a render and a ray cast cost time, so a tracker reads what it needs (a camera frame on
     ``frame_due`` ticks, a window of it or the whole image; a scan on ``scan_due`` ticks).
+    The poses they give (a frame's, a scan's) are believed from the odometry.
     """
 
     tick: int
     t: float  # [s]
-    odometry: BaseState  # the base's measured pose and rates
+    odometry: BaseState  # the base's measured pose and rates (robot.odometry_noise: dead-reckoned)
     pan: float  # pan encoder [rad]
     camera: Camera | None  # vision mode only
     frame_due: bool  # a camera frame is due this tick
@@ -73,3 +74,4 @@ class Truth:
     goal: GoalState
     target: LosEstimate  # the true LOS, its rate and the range from the robot
     min_clearance: float  # to the nearest obstacle surface [m]; inf without obstacles
+    base: BaseState  # the robot base's true state (the odometry, unless it has noise)

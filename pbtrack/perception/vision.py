@@ -2,7 +2,7 @@
 
 Each camera frame: point the pan head, render, find the goal's blob, turn its pixel and the
 depth under it into a 3-D goal position (pixel ray from the intrinsics, rotated by the
-camera's pose, which comes from the robot's yaw and the pan encoder), and from there the LOS
+camera's pose, which comes from the odometry and the pan encoder), and from there the LOS
 angle and range *from the robot's reference point*. Kalman filters give σ̂, σ̂̇ and r̂ at
 every control tick, coasting between frames and through missed detections.
 """
@@ -68,8 +68,8 @@ class FrameSeen:
     los_measured: float  # [rad]
     pan: float  # pan-joint angle [rad]
     rendered: float  # pixels rendered for detection, over the whole image's
-    position: np.ndarray  # the camera's optical centre when the frame was taken [m]
-    rotation: np.ndarray  # world-from-optical rotation then
+    position: np.ndarray  # the camera's optical centre when the frame was taken [m], believed
+    rotation: np.ndarray  # world-from-optical rotation then, believed (from the odometry)
 
 
 class VisionPerception:
@@ -130,7 +130,7 @@ class VisionPerception:
             return
         goal_x, goal_y = target
         assert self.camera is not None
-        camera_position, _ = self.camera.pose()
+        camera_position, _ = self.camera.believed_pose()
         azimuth = math.atan2(goal_y - camera_position[1], goal_x - camera_position[0])
         error = wrap_to_pi(azimuth - state.yaw - self.pan)
         self.pan += max(-step, min(step, error))

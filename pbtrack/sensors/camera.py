@@ -14,9 +14,11 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import CameraConfig
 from pbtrack.errors import NotYetAvailableError
 from pbtrack.sensors.imaging import FrameNoise, jpeg, jpeg_aligned, sensed
+from pbtrack.sensors.odometry import Pose, believed_pose
 from pbtrack.world import World
 from pbtrack.world.bullet import pb, silenced
 
@@ -113,7 +115,8 @@ Window = tuple[int, int, int, int]
 @dataclass(frozen=True)
 class Frame:
     """One rendered camera frame, or the part of it inside ``window``, and the camera's pose
-    when it was taken."""
+    when it was taken, as the robot believes it (from its odometry then and the pan encoder:
+    the true pose when the odometry is the truth)."""
 
     rgb: np.ndarray  # (h, w, 3) uint8: the window's pixels
     depth: np.ndarray  # (h, w) float32, along the optical axis [m]
@@ -144,6 +147,7 @@ class CapturedView:
     base: tuple[tuple[float, ...], tuple[float, ...]]  # the robot base's position, orientation
     pan: float  # [rad]
     goal: tuple[float, float]  # [m]
+    odometry: BaseState | None = None  # the odometry then (None: the odometry is the truth)
 
 
 class Camera:
@@ -156,6 +160,7 @@ class Camera:
             FrameNoise(seed, (config.height, config.width)) if config.noise is not None else None
         )
         self._view: CapturedView | None = None
+        self._odometry: BaseState | None = None
         self._depth_noise = (
             FrameNoise(seed, (config.height, config.width), channels=1, stream=5)
             if config.depth_noise > 0.0
@@ -194,9 +199,40 @@ class Camera:
         if view is not None:
             self.begin_frame(view.tick)
 
-    def frame_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The pose of the frame due now: where it was captured."""
+    def set_odometry(self, odometry: BaseState | None) -> None:
+        """The robot's odometry now; None: the odometry is the truth, and so are the poses
+        that :meth:`believed_pose` and :meth:`frame_pose` give."""
+        self._odometry = odometry
+
+    def believed_pose(self) -> Pose:
+        """The camera's pose now as the robot believes it: its odometry's base pose and the
+        mount at the pan encoder's angle (:meth:`pose` when the odometry is the truth)."""
+        if self._odometry is None:
+            return self.pose()
+        return believed_pose(self.pose(), self._world.base_pose(), self._odometry)
+
+    def frame_pose(self) -> Pose:
+        """The pose of the frame due now, where it was captured, as the robot believes it
+        (from the odometry then)."""
+        view = self._view
+        if view is None:
+            return self.believed_pose()
+        if view.odometry is None:
+            return view.pose
+        return believed_pose(view.pose, view.base, view.odometry)
+
+    def _true_frame_pose(self) -> Pose:
+        """The true pose of the frame due now: where it is rendered from."""
         return self.pose() if self._view is None else self._view.pose
+
+    def _render_poses(self, pose: Pose | None) -> tuple[Pose, Pose]:
+        """The pose to render the frame due now from (the true one), and the pose it is
+        labelled with (``pose``, or :meth:`frame_pose`: the believed one)."""
+        label = pose or self.frame_pose()
+        odometry = self._odometry if self._view is None else self._view.odometry
+        if odometry is None:  # the odometry is the truth: so is the label
+            return label, label
+        return self._true_frame_pose(), label
 
     def set_pan(self, angle: float) -> None:
         """Put the pan joint at ``angle`` [rad] (the pan servo is modelled as kinematic)."""
@@ -204,8 +240,9 @@ class Camera:
             self._world.robot_id, self._pan_joint, angle, physicsClientId=self._world.client
         )
 
-    def pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """Optical centre [m] and world-from-optical rotation of the camera now."""
+    def pose(self) -> Pose:
+        """Optical centre [m] and world-from-optical rotation of the camera now: the truth
+        (for the environment and evaluation; a tracker reads :meth:`believed_pose`)."""
         state = pb.getLinkState(
             self._world.robot_id,
             self._link,
@@ -218,10 +255,14 @@ class Camera:
     def render(
         self,
         window: Window | None = None,
-        pose: tuple[np.ndarray, np.ndarray] | None = None,
+        pose: Pose | None = None,
     ) -> Frame:
         """Render RGB and depth as the camera gives them: through its lens (distortion) and
-        its sensor (noise), of the whole image or of ``window`` only."""
+        its sensor (noise), of the whole image or of ``window`` only.
+
+        The frame is rendered from the camera's true pose and labelled with ``pose``, the
+        frame's pose as :meth:`frame_pose` gives it (asked for when None).
+        """
         c = self.config
         asked = window or (0, c.height, 0, c.width)
         if c.jpeg_quality is not None:  # compressed on the whole image's block grid
@@ -251,7 +292,7 @@ class Camera:
             )
         return frame
 
-    def _through_lens(self, window: Window, pose: tuple[np.ndarray, np.ndarray] | None) -> Frame:
+    def _through_lens(self, window: Window, pose: Pose | None) -> Frame:
         """``window`` of the distorted image: the ideal pixels it samples rendered, then
         remapped (bilinear for colour, nearest for depth; black and far outside the view)."""
         assert self._lens is not None
@@ -284,17 +325,17 @@ class Camera:
     def _render_ideal(
         self,
         window: Window | None = None,
-        pose: tuple[np.ndarray, np.ndarray] | None = None,
+        pose: Pose | None = None,
     ) -> Frame:
-        """Render RGB and depth from the camera's pose (now, unless given), of the whole
-        image or of ``window`` only.
+        """Render RGB and depth from the true pose of the frame due now, labelled with
+        ``pose`` (see :meth:`render`), of the whole image or of ``window`` only.
 
         A window is rendered through an off-centre frustum cut from the whole image's, at the
         same pixel pitch: TinyRenderer gives the pixels the whole image has there (tested; a
         rare pixel differs by one level in its shading), at a cost that falls with their
         number.
         """
-        position, rotation = pose or self.frame_pose()
+        (position, rotation), label = self._render_poses(pose)
         forward, up = rotation[:, 2], -rotation[:, 1]
         client = self._world.client
         view = pb.computeViewMatrix(
@@ -326,7 +367,7 @@ class Camera:
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
-        return Frame(rgb, depth, position, rotation, window, (c.height, c.width))
+        return Frame(rgb, depth, label[0], label[1], window, (c.height, c.width))
 
     @contextlib.contextmanager
     def _scene_then(self) -> Iterator[None]:

@@ -1,4 +1,8 @@
-"""A planar lidar on the robot's ``lidar_link``, cast with ``rayTestBatch``."""
+"""A planar lidar on the robot's ``lidar_link``, cast with ``rayTestBatch``.
+
+The rays are cast from the lidar's true pose (physics); the scan is given in the world as
+the robot believes it, from its odometry (the truth when the odometry is).
+"""
 
 from __future__ import annotations
 
@@ -7,8 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pbtrack.angles import yaw_from_quaternion
+from pbtrack.actuation.base import BaseState
+from pbtrack.angles import rotation_from_quaternion, yaw_from_quaternion
 from pbtrack.config.schema import LidarConfig
+from pbtrack.sensors.odometry import believed_pose
 from pbtrack.world import World
 from pbtrack.world.bullet import pb
 
@@ -28,10 +34,10 @@ def set_ray_threads(threads: int) -> None:
 
 @dataclass(frozen=True)
 class Scan:
-    """One scan, in the world frame."""
+    """One scan, in the world frame as the robot believes it (from its odometry)."""
 
-    origin: np.ndarray  # (x, y) of the scanner [m]
-    angles: np.ndarray  # ray directions [rad]
+    origin: np.ndarray  # (x, y) of the scanner [m], believed
+    angles: np.ndarray  # ray directions [rad], believed
     ranges: np.ndarray  # measured ranges, noise included; ``range`` where nothing was hit [m]
     hit: np.ndarray  # bool: the ray hit something within range
     body: np.ndarray  # PyBullet body id hit (−1 for none): for evaluation only
@@ -51,6 +57,7 @@ class Lidar:
         self.config = config
         self._rng = rng
         self._link = world.links["lidar_link"]
+        self._odometry: BaseState | None = None
         full_circle = config.fov >= 2 * math.pi - 1e-9
         count = config.rays
         self._offsets = (
@@ -58,6 +65,10 @@ class Lidar:
             if full_circle
             else np.linspace(-config.fov / 2, config.fov / 2, count)
         )
+
+    def set_odometry(self, odometry: BaseState | None) -> None:
+        """The robot's odometry now; None: it is the truth, and so are the scans' poses."""
+        self._odometry = odometry
 
     def scan(self) -> Scan:
         state = pb.getLinkState(
@@ -89,4 +100,9 @@ class Lidar:
                 hit, self._rng.normal(0.0, self.config.noise, len(ranges)), 0
             )
         ranges = np.clip(ranges, 0.0, reach)
-        return Scan(np.array([x, y]), angles, ranges, hit, body)
+        if self._odometry is None:
+            return Scan(np.array([x, y]), angles, ranges, hit, body)
+        pose = (np.array(state[4]), rotation_from_quaternion(qx, qy, qz, qw))
+        position, rotation = believed_pose(pose, self._world.base_pose(), self._odometry)
+        believed_yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+        return Scan(position[:2], believed_yaw + self._offsets, ranges, hit, body)

@@ -54,8 +54,16 @@ class FrameJudge:
         self._intrinsics = Intrinsics.from_config(scenario.camera)
         self.records: list[FrameRecord] = []
 
-    def judge(self, seen: FrameSeen, goal: GoalState, state: BaseState) -> FrameRecord:
-        truth_u, truth_v, visible, truth_radius = self._truth_in_image(seen, goal)
+    def judge(
+        self,
+        seen: FrameSeen,
+        goal: GoalState,
+        state: BaseState,
+        camera_pose: tuple[np.ndarray, np.ndarray],
+    ) -> FrameRecord:
+        """The frame ``seen``, against the goal, the robot's true state and the camera's true
+        pose when it was taken (``seen`` holds the pose the robot believed)."""
+        truth_u, truth_v, visible, truth_radius = self._truth_in_image(camera_pose, goal)
         false_detection = False
         if seen.accepted:  # a blob taken that is not on the goal (a partly hidden goal counts)
             offset = math.hypot(seen.u - truth_u, seen.v - truth_v)
@@ -82,10 +90,11 @@ class FrameJudge:
         self.records.append(record)
         return record
 
-    def _truth_in_image(self, seen: FrameSeen, goal: GoalState) -> tuple[float, float, bool, float]:
+    def _truth_in_image(
+        self, pose: tuple[np.ndarray, np.ndarray], goal: GoalState
+    ) -> tuple[float, float, bool, float]:
         radius = self._scenario.goal.radius
         centre = np.array([goal.x, goal.y, radius])
-        pose = (seen.position, seen.rotation)
         projected = project(pose, centre, self._intrinsics, self._scenario.camera.near, radius)
         if projected is None:
             return math.nan, math.nan, False, 0.0
@@ -94,9 +103,7 @@ class FrameJudge:
         inside = 0.0 <= u < k.width and 0.0 <= v < k.height
         if not inside:
             return u, v, False, apparent
-        hit = pb.rayTest(
-            seen.position.tolist(), centre.tolist(), physicsClientId=self._world.client
-        )[0]
+        hit = pb.rayTest(pose[0].tolist(), centre.tolist(), physicsClientId=self._world.client)[0]
         return u, v, hit[0] in (-1, self._world.goal_id), apparent
 
 
@@ -105,6 +112,18 @@ def frame_columns(frames: Sequence[FrameRecord]) -> dict[str, np.ndarray]:
     if not frames:
         return {name: np.empty(0) for name in COLUMNS}
     return {name: np.array([getattr(f, name) for f in frames], dtype=float) for name in COLUMNS}
+
+
+def in_true_world(circles: Sequence[Circle], odometry: BaseState, base: BaseState) -> list[Circle]:
+    """Circles found in the world as the odometry has it, put where they are in the true
+    world: relative to the robot as the tracker saw them, around its true pose."""
+    turn = base.yaw - odometry.yaw
+    cos, sin = math.cos(turn), math.sin(turn)
+    moved = []
+    for c in circles:
+        dx, dy = c.x - odometry.x, c.y - odometry.y
+        moved.append(Circle(base.x + cos * dx - sin * dy, base.y + sin * dx + cos * dy, c.radius))
+    return moved
 
 
 class FitJudge:

@@ -30,6 +30,8 @@ def compute_metrics(
     dy = np.diff(trajectory["robot_y"])
     captured = end_reason == "captured"
     perception = _oracle_perception() if frames is None else vision_metrics(trajectory, frames)
+    if "odom_x" in trajectory:  # robot.odometry_noise
+        perception |= odometry_metrics(trajectory, frames)
     return {
         "captured": captured,
         "end_reason": end_reason,
@@ -105,6 +107,37 @@ def vision_metrics(
         "longest_loss_s": float(np.max(gaps)) if len(gaps) else None,
         "render_fraction": float(np.mean(frames["rendered"][:n])) if n else None,
     }
+
+
+def odometry_metrics(
+    trajectory: dict[str, np.ndarray], frames: dict[str, np.ndarray] | None
+) -> dict[str, Any]:
+    """How far the odometry drifted from the truth: its position error [m] and yaw error [°],
+    RMS over the run and at its end; and, under vision, ``bearing_rmse_deg``: the LOS error
+    relative to the robot's heading (the estimate against the odometry's yaw, the truth
+    against the true yaw) over the frames that ``los_rmse_deg`` judges. ``los_rmse_deg``
+    compares the estimate, made in the odometry's world, to the true LOS: it holds the
+    odometry's heading error too; the bearing error is perception's alone."""
+    position = np.hypot(
+        trajectory["odom_x"] - trajectory["robot_x"], trajectory["odom_y"] - trajectory["robot_y"]
+    )
+    yaw = trajectory["odom_yaw"] - trajectory["robot_yaw"]
+    out: dict[str, Any] = {
+        "odometry_position_rmse": float(np.sqrt(np.mean(position**2))),
+        "odometry_final_position_error": float(position[-1]),
+        "odometry_yaw_rmse_deg": math.degrees(float(np.sqrt(np.mean(yaw**2)))),
+        "odometry_final_yaw_error_deg": math.degrees(float(yaw[-1])),
+    }
+    if frames is not None:
+        rows, _, _, judged, _ = _judged_frames(trajectory, frames)
+        bearing = (trajectory["los_est"] - trajectory["odom_yaw"]) - (
+            trajectory["los_true"] - trajectory["robot_yaw"]
+        )
+        error = np.angle(np.exp(1j * bearing[rows][judged]))
+        out["bearing_rmse_deg"] = (
+            math.degrees(float(np.sqrt(np.mean(error**2)))) if len(error) else None
+        )
+    return out
 
 
 def _every_tick_los_error(

@@ -31,13 +31,24 @@ COLUMNS = (
     "detected",  # 1 / 0: the goal was / was not found; empty (NaN) on ticks without a frame
     "min_clearance",  # to the nearest obstacle surface [m]; inf without obstacles
 )
-"""The columns of ``trajectory.csv``, in order. SI units, angles in radians."""
+"""The columns of ``trajectory.csv``, in order. SI units, angles in radians. The robot's
+pose and rates are the truth."""
+
+ODOMETRY_COLUMNS = (
+    "odom_x",  # [m]
+    "odom_y",  # [m]
+    "odom_yaw",  # [rad], unwrapped
+)
+"""The odometry's pose, after :data:`COLUMNS`, where it is not the truth
+(``robot.odometry_noise``)."""
 
 
 @dataclass
 class Recorder:
     """Collects one row per control tick; cheap to append, turned into arrays at the end."""
 
+    names: tuple[str, ...] = COLUMNS
+    """The columns, in order (one value each per row)."""
     rows: list[tuple[object, ...]] = field(default_factory=list)
 
     def append(self, *values: object) -> None:
@@ -46,9 +57,9 @@ class Recorder:
     def columns(self) -> dict[str, np.ndarray]:
         """The records as one array per column (``mode`` as strings)."""
         if not self.rows:
-            return {name: np.empty(0) for name in COLUMNS}
+            return {name: np.empty(0) for name in self.names}
         transposed = list(zip(*self.rows, strict=True))
         return {
             name: np.array(values, dtype=object if name == "mode" else float)
-            for name, values in zip(COLUMNS, transposed, strict=True)
+            for name, values in zip(self.names, transposed, strict=True)
         }

@@ -21,10 +21,10 @@ from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.vision import VisionPerception
-from pbtrack.sim.evaluation import FitJudge, FrameJudge, frame_columns
+from pbtrack.sim.evaluation import FitJudge, FrameJudge, frame_columns, in_true_world
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
-from pbtrack.sim.recorder import Recorder
+from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Decision, Tracker
 from pbtrack.world import World
@@ -111,15 +111,20 @@ class _Observer:
 
     def __init__(self, episode: Episode, tracker: Tracker, sinks: Sequence[FrameSink]) -> None:
         self._episode, self._tracker, self._sinks = episode, tracker, sinks
-        self._recorder = Recorder()
+        self._dead_reckoned = episode.dead_reckoning is not None
+        self._recorder = Recorder(COLUMNS + ODOMETRY_COLUMNS if self._dead_reckoned else COLUMNS)
         self._frames = FrameJudge(episode.world, episode.scenario)
         self._fits = FitJudge(episode.obstacles)  # the episode is reset: its obstacles drawn
 
     def after_act(self, observation: Observation) -> None:
         episode, tracker, watch = self._episode, self._tracker, self._episode.watch
-        truth, state, vision = episode.truth(), observation.odometry, tracker.vision
+        truth, vision = episode.truth(), tracker.vision
+        state = truth.base
         if tracker.obstacles.fitted:
-            self._fits.judge(tracker.obstacles.circles, state.x, state.y)
+            circles = tracker.obstacles.circles
+            if self._dead_reckoned:  # from the odometry's world into the true one
+                circles = in_true_world(circles, observation.odometry, state)
+            self._fits.judge(circles, state.x, state.y)
             watch.lap("evaluation")
         if vision is not None and observation.frame_due:
             self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when it was taken
@@ -137,8 +142,10 @@ class _Observer:
         return self._tracker.last
 
     def _record(self, observation: Observation) -> None:
-        truth, state, decision = self._episode.truth(), observation.odometry, self._decision
-        estimate, command, goal = decision.estimate, decision.command, truth.goal
+        truth, decision = self._episode.truth(), self._decision
+        state, estimate, command, goal = truth.base, decision.estimate, decision.command, truth.goal
+        odometry = observation.odometry
+        extra = (odometry.x, odometry.y, odometry.yaw) if self._dead_reckoned else ()
         self._recorder.append(
             observation.t,
             decision.mode.value,
@@ -163,6 +170,7 @@ class _Observer:
             decision.c,
             _detected(estimate, decision.sensed),
             truth.min_clearance,
+            *extra,
         )
 
     def result(self, wall_start: float) -> RunResult:
