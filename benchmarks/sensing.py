@@ -40,6 +40,15 @@ CASES: list[tuple[str, dict[str, Any]]] = [
     ("jitter 0–100 ms", {"camera.jitter": 0.1}),
     ("drop rate 0.3", {"camera.drop_rate": 0.3}),
     ("drop rate 0.7", {"camera.drop_rate": 0.7}),
+    ("exposure 10 ms", {"camera.exposure": 0.01}),
+    ("exposure 30 ms", {"camera.exposure": 0.03}),
+    ("exposure 60 ms", {"camera.exposure": 0.06}),
+    ("tilt head 1 rad/s", {"camera.tilt_rate": 1.0}),
+    (
+        "odometry noise (speed 2 %, gyro 0.0005 rad/s/√Hz, bias 0.001 rad/s)",
+        {"robot.odometry_noise": {"speed": 0.02, "yaw_rate": 0.0005, "yaw_rate_bias": 0.001}},
+    ),
+    ("preset realistic", {"camera.preset": "realistic"}),
 ]
 
 

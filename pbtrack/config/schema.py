@@ -505,11 +505,12 @@ REALISTIC_CAMERA: dict[str, Any] = {
     "jitter": 0.01,
     "drop_rate": 0.02,
     "depth_noise": 0.0015,
+    "exposure": 0.01,
 }
 """``camera.preset: realistic``: a small USB or RGB-D camera on a robot. Sensor noise of a
 small CMOS sensor, a JPEG stream at 85, a mild wide-angle barrel, 60 ms from exposure to
-the tracker with 10 ms of jitter, 2 % of frames lost, and depth σ = 1.5 mm · d² [m]
-(6 mm at 2 m, 2.4 cm at 4 m, as a structured-light sensor)."""
+the tracker with 10 ms of jitter, 2 % of frames lost, depth σ = 1.5 mm · d² [m] (6 mm at
+2 m, 2.4 cm at 4 m, as a structured-light sensor), and a 10 ms exposure (motion blur)."""
 
 
 class CameraConfig(Section):
