@@ -272,6 +272,7 @@ def _stop_on_signals() -> dict[int, Any]:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from pbtrack.config.load import load_scenario
+    from pbtrack.env.episode import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.output.run_dir import write_run
@@ -293,6 +294,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
             "--video needs an even camera.width and camera.height (H.264's 4:2:0 colour) "
             f"(got {scenario.camera.width}×{scenario.camera.height})",
         )
+    try:  # a random field or distractors that cannot be placed: now, naming the file
+        scenario_obstacles(scenario)
+    except ScenarioError as exc:
+        raise ScenarioError(args.scenario, exc.key, exc.problem) from None
     out = args.out if args.out is not None else default_folder(scenario.name)
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:

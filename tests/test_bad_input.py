@@ -76,6 +76,56 @@ CASES = {
         ["robot.actuation", "teleport"],
     ),
     "negative seed": (GOOD, ["--seed", "-3"], ["seed", "≥ 0"]),
+    "light toward nowhere": (
+        GOOD + "world: {lighting: {direction: [0, 0, 0]}}\n",
+        [],
+        ["world.lighting.direction", "zero"],
+    ),
+    "ambient light above one": (
+        GOOD,
+        ["--set", "world.lighting.ambient=1.5"],
+        ["world.lighting.ambient", "≤ 1"],
+    ),
+    "unknown lighting key": (
+        GOOD + "world: {lighting: {intensity: 2.0}}\n",
+        [],
+        ["world.lighting.intensity", "unknown key"],
+    ),
+    "unknown ground texture": (
+        GOOD + "world: {ground: {texture: stripes}}\n",
+        [],
+        ["world.ground.texture", "stripes", "checker"],
+    ),
+    "ground tiles too small": (
+        GOOD,
+        ["--set", "world.ground.scale=0.0"],
+        ["world.ground.scale", "≥ 0.05"],
+    ),
+    "unknown appearance": (
+        GOOD,
+        ["--set", "world.appearance=random"],
+        ["world.appearance", "randomize"],
+    ),
+    "distractor range reversed": (
+        GOOD + "world: {distractors: {count: 2, x: [5.0, 1.0], y: [0.0, 4.0]}}\n",
+        [],
+        ["world.distractors.x", "min ≤ max"],
+    ),
+    "distractor colour neither goal nor RGB": (
+        GOOD + "world: {distractors: {count: 2, x: [1.0, 5.0], y: [0.0, 4.0], color: blue}}\n",
+        [],
+        ["world.distractors.color", "'goal'", "RGB", "blue"],
+    ),
+    "distractors without an area": (
+        GOOD + "world: {distractors: {count: 2}}\n",
+        [],
+        ["world.distractors.x", "missing"],
+    ),
+    "distractors that cannot be placed": (
+        GOOD + "world: {distractors: {count: 30, x: [1.0, 2.0], y: [1.0, 2.0]}}\n",
+        [],
+        ["world.distractors", "could not place 30", "seed 0"],
+    ),
     "window render without the detection window": (
         GOOD + "perception: {detection_window: false}\n",
         [],

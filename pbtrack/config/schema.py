@@ -162,6 +162,92 @@ class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
 
+GROUND_COLOR = (0.55, 0.57, 0.52)
+"""The ground's RGB as ``urdf/plane.urdf`` draws it."""
+TINY_LIGHT_DIRECTION = (-50.0, 30.0, 100.0)
+"""TinyRenderer's light when it is given none: toward (−50, 30, 100), 59.7° up."""
+
+
+def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
+    if bounds[0] > bounds[1]:
+        raise ValueError("must be [min, max] with min ≤ max")
+    return bounds
+
+
+class LightingConfig(Section):
+    """The renderer's one directional light. TinyRenderer shades a surface of colour c as
+    ambient·c + (diffuse·max(0, n·l) + specular·max(0, r_z)²)·c·color, clipped at 255, with n
+    the surface's normal, l the unit direction toward the light and r that direction
+    mirrored about n; the defaults are TinyRenderer's own, so ``{}`` renders as no section."""
+
+    direction: tuple[Finite, Finite, Finite] = TINY_LIGHT_DIRECTION
+    """Toward the light, in the world frame (z up), any length but zero."""
+    ambient: _real(ge=0.0, le=1.0) = 0.6
+    """Share of a surface's colour that it shows unlit (facing away from the light)."""
+    diffuse: _real(ge=0.0, le=1.0) = 0.35
+    """Share added where the light falls square on, times the cosine of its incidence."""
+    specular: _real(ge=0.0, le=1.0) = 0.05
+    """Share added as a highlight, times r_z² (TinyRenderer's: it ignores where the camera
+    is, and brightens every upward face under a high light)."""
+    color: Color = (1.0, 1.0, 1.0)
+    """RGB of the light; it tints the diffuse and specular terms, not the ambient one."""
+    shadows: StrictBool = False
+    """Cast shadows (TinyRenderer's shadow map, a second pass over every body per frame; see
+    docs/user-guide.md for its cost and its limits)."""
+
+    @field_validator("direction")
+    @classmethod
+    def _direction_not_zero(cls, direction: tuple[float, float, float]) -> tuple[float, ...]:
+        if math.hypot(*direction) < 1e-6:
+            raise ValueError("must not be zero: it points toward the light")
+        return direction
+
+
+class GroundConfig(Section):
+    color: Color = GROUND_COLOR
+    """RGB in [0, 1]; a texture multiplies it."""
+    texture: Literal["none", "checker", "noise"] = "none"
+    """``checker``: squares of two intensities (1 and 0.7 of ``color``); ``noise``: smooth
+    seeded value noise (0.7–1 of ``color``); ``none``: plain."""
+    scale: _real(ge=0.05, le=100.0) = 1.0
+    """Size of one texture tile [m]: a checker square, or a noise cell."""
+
+
+class DistractorsConfig(Section):
+    """Upright cylinders of the goal's colour (or another), drawn from the seed: real
+    obstacles that the robot can hit and the lidar sees."""
+
+    count: Annotated[int, Field(strict=True, ge=1, le=100)]
+    """Cylinders to place."""
+    x: Point
+    """[min, max] of their centres along x [m]."""
+    y: Point
+    """[min, max] along y [m]."""
+    radius: tuple[_real(gt=0.0, le=5.0), _real(gt=0.0, le=5.0)] = (0.15, 0.35)
+    """[min, max] of their radii [m]."""
+    height: tuple[_real(gt=0.0, le=20.0), _real(gt=0.0, le=20.0)] = (0.5, 1.2)
+    """[min, max] of their heights [m] (the lidar scans 0.38 m above the ground)."""
+    color: Literal["goal"] | Color = "goal"
+    """``goal``: the goal's colour (a same-hue distractor); or an RGB in [0, 1]."""
+    keep_clear: Length = 3.0
+    """No distractor comes nearer than this to the segment from the robot's start to the
+    goal's (none stands on either start, or hides the goal at the start) [m]; none overlaps
+    another obstacle."""
+
+    @field_validator("x", "y", "radius", "height")
+    @classmethod
+    def _range_ordered(cls, bounds: tuple[float, float]) -> tuple[float, float]:
+        return _ordered(bounds)
+
+    @field_validator("color", mode="wrap")
+    @classmethod
+    def _color_named(cls, color: object, handler: ValidatorFunctionWrapHandler) -> object:
+        try:
+            return handler(color)
+        except ValidationError:
+            raise ValueError("must be 'goal' or an RGB [r, g, b], each in [0, 1]") from None
+
+
 class WorldConfig(Section):
     physics_hz: Annotated[int, Field(strict=True, gt=0, le=10_000)] = 240
     """Physics step rate [Hz] (dynamic actuation)."""
@@ -173,6 +259,18 @@ class WorldConfig(Section):
     """The goal counts as caught when the range falls to this [m]."""
     escape_range: Length = 200.0
     """The run ends as ``escaped`` when the range exceeds this [m]."""
+    lighting: LightingConfig | None = None
+    """The camera renderer's one directional light (its defaults are TinyRenderer's own);
+    none: nothing is passed to the renderer."""
+    ground: GroundConfig = GroundConfig()
+    """The ground's colour and texture."""
+    distractors: DistractorsConfig | None = None
+    """Cylinders drawn from the seed (stream ``[seed, 9]``), of the goal's colour by default,
+    added to the obstacles."""
+    appearance: Literal["fixed", "randomize"] = "fixed"
+    """``randomize``: every appearance key the scenario does not write (the light, the
+    ground, obstacle colours, distractors) is drawn from the seed (stream ``[seed, 10]``) and
+    written into the resolved scenario; see docs/user-guide.md for the ranges."""
 
     @field_validator("control_hz")
     @classmethod
@@ -677,9 +775,7 @@ class ObstacleFieldConfig(Section):
     @field_validator("x", "y")
     @classmethod
     def _range_ordered(cls, bounds: tuple[float, float]) -> tuple[float, float]:
-        if bounds[0] > bounds[1]:
-            raise ValueError("must be [min, max] with min ≤ max")
-        return bounds
+        return _ordered(bounds)
 
     @field_validator("max_size")
     @classmethod
@@ -748,6 +844,13 @@ class ExperimentConfig(Section):
         return variants
 
 
+def footprint_radius(obstacle: CylinderObstacle | BoxObstacle) -> float:
+    """Radius of the circle about an obstacle's centre that holds its footprint [m]."""
+    if isinstance(obstacle, CylinderObstacle):
+        return obstacle.radius
+    return math.hypot(obstacle.size[0], obstacle.size[1]) / 2
+
+
 def _inside(obstacle: CylinderObstacle | BoxObstacle, x: float, y: float) -> bool:
     """Whether the point (x, y) [m] is inside the obstacle's footprint."""
     dx, dy = x - obstacle.x, y - obstacle.y
@@ -759,6 +862,18 @@ def _inside(obstacle: CylinderObstacle | BoxObstacle, x: float, y: float) -> boo
 
 
 class Scenario(Section):
+    @model_validator(mode="wrap")
+    @classmethod
+    def _appearance_drawn(cls, data: object, handler: ValidatorFunctionWrapHandler) -> Scenario:
+        """Under ``world.appearance: randomize``, the appearance keys not written are drawn
+        from the seed and the scenario is validated again with them written in."""
+        scenario = handler(data)
+        if scenario.world.appearance != "randomize":
+            return scenario
+        from pbtrack.config.appearance import randomized
+
+        return handler(randomized(scenario))
+
     @model_validator(mode="after")
     def _camera_rate_divides(self) -> Scenario:
         if self.world.control_hz % self.lidar.rate_hz:

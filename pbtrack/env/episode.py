@@ -13,6 +13,7 @@ from pbtrack.actuation.base import Base, BaseState
 from pbtrack.actuation.kinematic import KinematicBase
 from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
 from pbtrack.angles import wrap_to_pi
+from pbtrack.config.appearance import APPEARANCE_STREAM, FIELD_COLOR_STREAM, obstacle_color
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.types import Command, Observation, OracleView, Truth
 from pbtrack.errors import ScenarioError
@@ -25,26 +26,44 @@ from pbtrack.sensors.lidar import Lidar
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
+from pbtrack.world.distractors import DISTRACTOR_STREAM, draw_distractors
 from pbtrack.world.obstacle_field import draw_obstacle_field
 
 
 def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstacle, ...]:
-    """The scenario's obstacles, with its random field drawn from the seed: what every
-    episode of it holds."""
-    robot = scenario.robot
+    """The scenario's obstacles, with its random field and its distractors drawn from the
+    seed: what every episode of it holds."""
+    robot, goal = scenario.robot, scenario.goal
+    starts = [(robot.x, robot.y), (goal.x, goal.y)]
     obstacles = list(scenario.obstacles)
+    source = scenario.name or "scenario"
     if scenario.obstacle_field is not None:
         try:
-            obstacles += draw_obstacle_field(
-                scenario.obstacle_field,
-                np.random.default_rng([scenario.seed, 2]),
-                [(robot.x, robot.y), (scenario.goal.x, scenario.goal.y)],
+            field = draw_obstacle_field(
+                scenario.obstacle_field, np.random.default_rng([scenario.seed, 2]), starts
             )
         except ValueError as exc:
             problem = str(exc).split(": ", 1)[-1]
-            source = scenario.name or "scenario"
             raise ScenarioError(
                 source, "obstacle_field", f"{problem} (seed {scenario.seed})"
+            ) from None
+        if scenario.world.appearance == "randomize":  # a field's colours are never written
+            rng = np.random.default_rng([scenario.seed, APPEARANCE_STREAM, FIELD_COLOR_STREAM])
+            field = [o.model_copy(update={"color": obstacle_color(rng, goal.color)}) for o in field]
+        obstacles += field
+    if scenario.world.distractors is not None:
+        try:
+            obstacles += draw_distractors(
+                scenario.world.distractors,
+                np.random.default_rng([scenario.seed, DISTRACTOR_STREAM]),
+                *starts,
+                goal.color,
+                obstacles,
+            )
+        except ValueError as exc:
+            problem = str(exc).split(": ", 1)[-1]
+            raise ScenarioError(
+                source, "world.distractors", f"{problem} (seed {scenario.seed})"
             ) from None
     return tuple(obstacles)
 

@@ -318,10 +318,11 @@ class Camera:
                 height,
                 view,
                 projection,
-                shadow=0,
+                shadow=int(self._world.shadows),
                 renderer=self._renderer,
                 flags=pb.ER_NO_SEGMENTATION_MASK,
                 physicsClientId=client,
+                **self._world.light_arguments,
             )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)

@@ -15,8 +15,17 @@ import numpy as np
 
 from pbtrack.angles import yaw_from_quaternion
 from pbtrack.assets import urdf_path
-from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
+from pbtrack.config.schema import (
+    GROUND_COLOR,
+    BoxObstacle,
+    CylinderObstacle,
+    GroundConfig,
+    LightingConfig,
+    Scenario,
+    footprint_radius,
+)
 from pbtrack.world.bullet import pb, silenced
+from pbtrack.world.ground import write_ground_model, write_texture
 
 log = logging.getLogger(__name__)
 
@@ -26,6 +35,11 @@ GOAL_MODEL_RADIUS = 0.25
 """Radius of the ball in ``goal_ball.urdf`` [m]; scaled to the scenario's goal radius."""
 CLEARANCE_HORIZON = 10.0
 """Obstacles farther than this from the robot are not measured [m]."""
+SHADOW_LIGHT_DISTANCE = 10.0
+"""How far from the world's origin TinyRenderer puts the light to render its shadow map [m].
+The map looks at the origin through the camera's own projection, so shadows fall only near
+the origin. Chosen among 2, 10, 30 and 100 m by looking at the frames: at 2 m (TinyRenderer's
+own) acne covers the ground, from 30 m on streaks fan out over it."""
 
 
 class World:
@@ -46,6 +60,11 @@ class World:
         self.goal_id = -1
         self.ground_id = -1
         self.obstacle_ids: list[int] = []
+        self.light_arguments: dict[str, object] = {}
+        """The build's lighting, as ``getCameraImage``'s keyword arguments."""
+        self.shadows = False
+        """Whether the build's lighting casts shadows."""
+        self._lit = False  # some build of this client had lighting
         self.joints: dict[str, int] = {}
         self.links: dict[str, int] = {}
         self._goal_z = GOAL_MODEL_RADIUS
@@ -93,9 +112,8 @@ class World:
         pb.setPhysicsEngineParameter(enableFileCaching=0, physicsClientId=cid)
         pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
         pb.setTimeStep(1.0 / (physics_hz or scenario.world.physics_hz), physicsClientId=cid)
-        self.ground_id = pb.loadURDF(
-            str(urdf_path("plane.urdf")), useFixedBase=True, physicsClientId=cid
-        )
+        self.ground_id = self._load_ground(scenario.world.ground)
+        self._set_lighting(scenario.world.lighting)
         robot = scenario.robot
         yaw0 = 0.0 if robot.yaw == "aligned" else robot.yaw
         self.robot_id = pb.loadURDF(
@@ -129,7 +147,7 @@ class World:
         self.obstacle_ids = [self._load_obstacle(k, o) for k, o in enumerate(obstacles)]
         # for culling clearance queries: each obstacle's footprint circle, the robot's reach
         self._obstacle_circles = np.array(
-            [(o.x, o.y, _footprint_radius(o)) for o in obstacles]
+            [(o.x, o.y, footprint_radius(o)) for o in obstacles]
         ).reshape(-1, 3)
         # a sphere about the base that holds the robot's geometry however it tilts
         base = np.array(pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)[0])
@@ -138,6 +156,52 @@ class World:
             low, high = (np.array(c) for c in pb.getAABB(self.robot_id, link, physicsClientId=cid))
             farthest = np.maximum(np.abs(low - base), np.abs(high - base))
             self._robot_reach = max(self._robot_reach, float(np.linalg.norm(farthest)))
+
+    def _load_ground(self, ground: GroundConfig) -> int:
+        """The ground: ``urdf/plane.urdf`` as it is, or recoloured, or (with a texture) a
+        mesh of the same size whose UVs repeat the texture (see :mod:`pbtrack.world.ground`)."""
+        cid = self.client
+        if ground.texture == "none":
+            body = pb.loadURDF(str(urdf_path("plane.urdf")), useFixedBase=True, physicsClientId=cid)
+            if ground.color != GROUND_COLOR:
+                pb.changeVisualShape(body, -1, rgbaColor=(*ground.color, 1.0), physicsClientId=cid)
+            return body
+        folder = Path(self._tmp.name)
+        model = write_ground_model(folder, ground.texture, ground.scale)
+        body = pb.loadURDF(str(model), useFixedBase=True, physicsClientId=cid)
+        # written once per world; loaded at each build (a reset frees PyBullet's textures)
+        texture = write_texture(folder / f"texture_{ground.texture}.png", ground.texture)
+        texture_id = pb.loadTexture(str(texture), physicsClientId=cid)
+        pb.changeVisualShape(
+            body,
+            -1,
+            textureUniqueId=texture_id,
+            rgbaColor=(*ground.color, 1.0),
+            physicsClientId=cid,
+        )
+        return body
+
+    def _set_lighting(self, lighting: LightingConfig | None) -> None:
+        """What the camera passes to ``getCameraImage`` for this build's light.
+
+        A client keeps the last light it was given (through resets too): once a build has
+        lighting, a later one without it passes TinyRenderer's own values (tested: the same
+        pixels as passing nothing to a fresh client).
+        """
+        self.shadows = lighting is not None and lighting.shadows
+        if lighting is None and not self._lit:
+            self.light_arguments = {}
+            return
+        self._lit = True
+        lighting = lighting or LightingConfig()
+        self.light_arguments = {
+            "lightDirection": lighting.direction,
+            "lightColor": lighting.color,
+            "lightAmbientCoeff": lighting.ambient,
+            "lightDiffuseCoeff": lighting.diffuse,
+            "lightSpecularCoeff": lighting.specular,
+            "lightDistance": SHADOW_LIGHT_DISTANCE,
+        }
 
     def _load_obstacle(self, slot: int, obstacle: CylinderObstacle | BoxObstacle) -> int:
         if isinstance(obstacle, CylinderObstacle):
@@ -271,10 +335,3 @@ class World:
             if distance <= 0.0:
                 touching.add(int(index))
         return nearest, touching
-
-
-def _footprint_radius(obstacle: CylinderObstacle | BoxObstacle) -> float:
-    """Radius of the circle about an obstacle's centre that holds its footprint [m]."""
-    if isinstance(obstacle, CylinderObstacle):
-        return obstacle.radius
-    return math.hypot(obstacle.size[0], obstacle.size[1]) / 2
