@@ -69,6 +69,11 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
     return tuple(obstacles)
 
 
+FALSE_CAPTURE_FACTOR = 1.5
+"""A capture claimed with the goal truly farther than this times the capture radius is a
+false capture (the tracker chased something else): the episode ends, not caught."""
+
+
 @dataclass(frozen=True)
 class _Capture:
     """A frame in flight from the camera to the tracker."""
@@ -334,8 +339,12 @@ class Episode:
         return self._truth.goal, self._truth.base, camera.pose()
 
     def _end_reason(self, command: Command) -> str | None:
-        if command.claim == "captured":
-            return "captured"
+        if command.claim == "captured":  # ... where the goal truly is, or a false capture
+            within = (
+                self._truth.target.range
+                <= FALSE_CAPTURE_FACTOR * self.scenario.world.capture_radius
+            )
+            return "captured" if within else "false_capture"
         if self._truth.target.range > self.scenario.world.escape_range:
             return "escaped"
         if command.claim == "lost":

@@ -75,3 +75,21 @@ blocks:
         depth_noisy: {camera.depth_noise: 0.01}
         size: {perception.range: size}
         size_noisy_image: {perception.range: size, camera.noise: {shot: 0.1, read: 0.03}}
+  - name: lighting
+    base: chase_vision
+    per_seed: *start
+    factors:
+      light:
+        default: {}
+        dim: {world.lighting: {ambient: 0.3, diffuse: 0.2}}
+        low_sun: {world.lighting: {direction: [-1.0, 0.3, 0.25], ambient: 0.25, diffuse: 0.6}}
+        dark: {world.lighting: {ambient: 0.12, diffuse: 0.12}}
+  - name: distractors
+    base: chase_vision
+    per_seed: *start
+    factors:
+      same_hue_pillars:
+        none: {}
+        "2": {world.distractors: {count: 2, x: [3.0, 26.0], y: [-4.0, 26.0]}}
+        "4": {world.distractors: {count: 4, x: [3.0, 26.0], y: [-4.0, 26.0]}}
+        "8": {world.distractors: {count: 8, x: [3.0, 26.0], y: [-4.0, 26.0]}}

@@ -29,3 +29,14 @@ def test_with_the_gate_the_goal_is_caught_and_the_pillar_never_taken(world):
     metrics = _run(world, True)
     assert metrics["captured"]
     assert metrics["false_detections"] <= 0.01 * metrics["frames"]
+
+
+def test_a_capture_claimed_far_from_the_goal_is_a_false_capture(world):
+    from pbtrack import Command, Episode, load_scenario
+
+    for goal, reason in [((14.0, 8.0), "false_capture"), ((0.6, 0.0), "captured")]:
+        scenario = load_scenario("chase_vision", {"goal.x": goal[0], "goal.y": goal[1]})
+        episode = Episode(scenario, world)
+        observation = episode.reset()
+        episode.step(Command(0.0, 0.0, observation.pan, claim="captured"))
+        assert episode.done and episode.end_reason == reason
