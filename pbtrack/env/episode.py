@@ -71,7 +71,8 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
 
 FALSE_CAPTURE_FACTOR = 1.5
 """A capture claimed with the goal truly farther than this times the capture radius is a
-false capture (the tracker chased something else): the episode ends, not caught."""
+false capture (a range estimate gone wrong, or something else taken for the goal): the
+episode ends, not caught."""
 
 
 @dataclass(frozen=True)

@@ -360,6 +360,7 @@ def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
             np.nan if r.capture_time_median is None else r.capture_time_median for r in members
         ]
         axes[i, 2].plot(x, times, marker="o")
+        axes[i, 2].set_ylim(0.0, 1.1 * np.nanmax([*times, 1.0]))
         axes[i, 2].set_ylabel("capture time [s]")
         for ax in axes[i]:
             ax.set_xticks(x, levels, fontsize=8)

@@ -1,7 +1,7 @@
 description: >-
   Where vision-driven tracking breaks: from chase_vision, one camera or world factor at a
   time over levels of increasing difficulty, 5 seeds per level, each seed with its own start
-  (robot heading, goal position) and sensor noise; 60 s per episode
+  (robot heading, goal position) and sensor noise; 60 s per episode (150 s in the range block)
 seeds: 5
 set: {world.duration: 60.0}
 blocks:
@@ -58,6 +58,7 @@ blocks:
         20deg: {camera.hfov: 20deg}
   - name: range
     base: chase_vision
+    set: {world.duration: 150.0}  # time enough to close from 50 m at 0.5 m/s
     per_seed:
       robot.yaw: {uniform: [-0.5, 0.5]}
     factors:
