@@ -755,6 +755,10 @@ class PerceptionConfig(Section):
     """Where the range comes from: ``depth``, the camera's depth image (RGB-D); ``size``,
     the blob's apparent size against the goal's known radius (monocular: no depth is read,
     detectors get None)."""
+    depth_from: Literal["blob", "interior"] = "blob"
+    """Which of the blob's pixels give its nearest depth: ``blob``, all of them; ``interior``,
+    those off its rim (the rim's anti-aliased pixels can show the ground in front of the
+    ball, which biased the range short by up to 0.26 m within 1.5 m of the goal)."""
     consistency_gate: StrictBool = False
     """Take only blobs that could be the goal's ball: not elongated, and of the size a ball
     of its radius has at the blob's depth (the range estimate when monocular)."""

@@ -13,6 +13,7 @@ import math
 from collections import deque
 from dataclasses import dataclass, replace
 
+import cv2
 import numpy as np
 
 from pbtrack.actuation.base import BaseState
@@ -323,7 +324,10 @@ class VisionPerception:
         when monocular (no depth is read) or when no pixel has one."""
         if self._monocular:
             return None
-        depths = frame.depth_at(blob.rows, blob.cols)
+        rows, cols = blob.rows, blob.cols
+        if self._scenario.perception.depth_from == "interior":
+            rows, cols = _interior(blob)
+        depths = frame.depth_at(rows, cols)
         depths = depths[np.isfinite(depths)]
         return float(np.min(depths)) if depths.size else None
 
@@ -429,6 +433,20 @@ def project(
     k = intrinsics
     u, v = k.distort(k.fx * local[0] / local[2] + k.cx, k.fy * local[1] / local[2] + k.cy)
     return u, v, k.fx * radius / local[2]
+
+
+def _interior(blob: Blob) -> tuple[np.ndarray, np.ndarray]:
+    """The blob's pixels less its rim (a 3 × 3 erosion): the rim's depth may be the ground
+    or whatever lies beside the ball, seen through its anti-aliased edge. All of them when
+    nothing is left."""
+    x, y, w, h = blob.bbox
+    mask = np.zeros((h + 2, w + 2), np.uint8)
+    mask[blob.rows - y + 1, blob.cols - x + 1] = 1
+    inner = cv2.erode(mask, np.ones((3, 3), np.uint8))
+    rows, cols = np.nonzero(inner)
+    if not rows.size:
+        return blob.rows, blob.cols
+    return rows + y - 1, cols + x - 1
 
 
 def _apparent_radius(blob: Blob) -> float:
