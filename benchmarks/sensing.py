@@ -2,7 +2,7 @@
 one at a time: capture, LOS error over frames and over every control tick, frames lost,
 and the wall time each knob adds per camera frame.
 
-Run: ``python benchmarks/sensing.py [--repeats 3]``. Not part of the test suite. The runs
+Run: ``python benchmarks/sensing.py [--repeats 3] [--only TEXT]``. Not part of the tests. The runs
 are deterministic; wall times are the median of ``--repeats``.
 """
 
@@ -55,14 +55,17 @@ CASES: list[tuple[str, dict[str, Any]]] = [
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--only", default="", help="only the cases whose label has this")
     args = parser.parse_args()
     print(
         "| camera | caught | capture [s] | LOS RMSE frames / all ticks [°] | frames lost "
-        "| wall per frame [ms] |"
+        "| wall per frame [ms] | realtime factor |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     with World() as world:
         for label, overrides in CASES:
+            if args.only not in label:
+                continue
             scenario = load_scenario("chase_vision", overrides)
             walls, result = [], None
             for _ in range(args.repeats):
@@ -75,7 +78,8 @@ def main() -> None:
             print(
                 f"| {label} | {'yes' if m['captured'] else 'no'} | {caught} | "
                 f"{m['los_rmse_deg']:.3f} / {m['los_rmse_all_deg']:.3f} | "
-                f"{m.get('frames_dropped', 0)} | {1000 * statistics.median(walls) / frames:.2f} |",
+                f"{m.get('frames_dropped', 0)} | {1000 * statistics.median(walls) / frames:.2f} | "
+                f"{m['sim_time'] / statistics.median(walls):.1f} |",
                 flush=True,
             )
 
