@@ -760,8 +760,10 @@ class PerceptionConfig(Section):
     those off its rim (the rim's anti-aliased pixels can show the ground in front of the
     ball, which biased the range short by up to 0.26 m within 1.5 m of the goal)."""
     consistency_gate: StrictBool = False
-    """Take only blobs that could be the goal's ball: not elongated, and of the size a ball
-    of its radius has at the blob's depth (the range estimate when monocular)."""
+    """Take only blobs that could be the goal's ball: not elongated, not filling their box
+    (a disc fills π/4 of it), of the size a ball of its radius has at the blob's depth (the
+    range estimate when monocular), and at a range the range filter admits; on a first
+    sighting or a reacquisition, prefer the blob nearest where the goal should be."""
     undistort: StrictBool = True
     """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
     pixels as a pinhole's (an uncalibrated lens)."""

@@ -37,6 +37,9 @@ RELATIVE_ACCEL_NOISE = 1.0
 [m/s²/√Hz]; divided by the range, it adds to ``perception.los_accel_noise``."""
 MAX_ELONGATION = 2.2
 """A blob longer than this times its width is not a ball (a half-hidden ball is 2)."""
+MAX_FILL = 0.9
+"""A blob that fills more than this share of its bounding box is not a ball (a disc fills
+π/4 = 0.79 of it, a half-hidden one as much; an upright cylinder's side nearly all)."""
 SIZE_RATIO = (0.5, 2.0)
 """A ball's blob radius over the radius a ball of the goal's size has at its distance."""
 SIGHTING_WINDOW = 2.0
@@ -234,7 +237,7 @@ class VisionPerception:
                 frame = camera.render(None, pose)
                 watch.lap("render")
                 rendered += frame.rgb.shape[0] * frame.rgb.shape[1]
-            candidates = self._detect(frame, predicted, None)
+            candidates = self._detect(frame, self._search_prior(pose, state, t, predicted), None)
         watch.lap("detect")
         accepted = False
         los_measured = range_depth = range_size = math.nan
@@ -274,6 +277,29 @@ class VisionPerception:
             watch.lap("video")
         self.last_frame, self.last_detection = frame, detection if accepted else None
         return accepted
+
+    def _search_prior(
+        self,
+        pose: tuple[np.ndarray, np.ndarray],
+        state: BaseState,
+        t: float,
+        predicted: tuple[float, float, float] | None,
+    ) -> tuple[float, float, float] | None:
+        """Where to expect the goal in a search of the whole image: the filter's prediction,
+        or, with ``perception.consistency_gate``, on a first sighting or after
+        ``search_after`` without one, where the goal should be by now (its announced start,
+        or its last sightings moved on): the blob nearest it is preferred (a gated
+        acquisition, not the first blob that scores)."""
+        if not self._scenario.perception.consistency_gate:
+            return predicted
+        lost = self.time_since_detection(t) > self._scenario.perception.search_after
+        if predicted is not None and not lost:
+            return predicted
+        where = self.predicted_goal(t)
+        if where is None:
+            return predicted
+        point = np.array([where[0], where[1], self._scenario.goal.radius])
+        return self._project(pose, point) or predicted
 
     def _remember(self, t: float, x: float, y: float) -> None:
         sightings = self._sightings
@@ -332,14 +358,17 @@ class VisionPerception:
         return float(np.min(depths)) if depths.size else None
 
     def _plausible(self, blob: Blob, frame: Frame) -> bool:
-        """Whether a blob could be the goal's ball: not much longer than wide, and as big as
-        a ball of the goal's radius at its distance (its depth, or the range estimate when
-        monocular). A blob cut by the image's edge is not judged."""
+        """Whether a blob could be the goal's ball: not much longer than wide, not filling its
+        bounding box, and as big as a ball of the goal's radius at its distance (its depth,
+        or the range estimate when monocular). A blob cut by the image's edge is not judged,
+        nor the fill of one under 8 px across."""
         x, y, w, h = blob.bbox
         top, bottom, left, right = frame.window
         if x <= left or y <= top or x + w >= right or y + h >= bottom:
             return True
         if min(w, h) >= 4 and max(w, h) > MAX_ELONGATION * min(w, h):
+            return False
+        if min(w, h) >= 8 and blob.area > MAX_FILL * w * h:
             return False
         distance = None
         nearest = self._nearest_depth(blob, frame)
@@ -369,6 +398,11 @@ class VisionPerception:
             return True
         los_measured = unwrap_next(self._los.value, los_measured)
         if self._los.innovation_sigmas(los_measured, noise) > GATE_SIGMAS:
+            return False
+        if (  # with the consistency gate, the range must agree too: a pillar in front is not it
+            self._scenario.perception.consistency_gate
+            and self._range.innovation_sigmas(range_measured, range_std) > GATE_SIGMAS
+        ):
             return False
         self._los.update(los_measured, noise)
         self._range.update(range_measured, range_std)

@@ -40,3 +40,48 @@ def test_a_capture_claimed_far_from_the_goal_is_a_false_capture(world):
         observation = episode.reset()
         episode.step(Command(0.0, 0.0, observation.pan, claim="captured"))
         assert episode.done and episode.end_reason == reason
+
+
+def _first_frames(world, gate):
+    scenario = pbtrack.load_scenario(
+        "chase_vision",
+        {
+            "camera.preset": "realistic",
+            "world.appearance": "randomize",  # seed 7: two same-hue pillars, one in view
+            "perception.consistency_gate": gate,
+            "world.duration": 1.0,
+        },
+        seed=7,
+    )
+    return pbtrack.run(scenario, world).frames
+
+
+def test_with_the_gate_the_first_sighting_takes_the_blob_where_the_goal_was_announced(world):
+    without, with_gate = _first_frames(world, False), _first_frames(world, True)
+    assert without["false_detection"][0] and without["accepted"][0]  # a far pillar won
+    assert with_gate["accepted"][0] and not with_gate["false_detection"].any()
+
+
+def test_the_gate_rejects_a_blob_that_fills_its_box_and_a_range_that_jumps():
+    import numpy as np
+
+    from pbtrack.perception.blob import Blob
+    from pbtrack.perception.vision import VisionPerception
+    from pbtrack.sensors.camera import Frame
+
+    scenario = pbtrack.load_scenario("chase_vision", {"perception.consistency_gate": True})
+    vision = VisionPerception(scenario)
+    rows, cols = np.mgrid[100:120, 150:170]
+    depth = np.full((240, 320), 8.0, np.float32)
+    frame = Frame(np.zeros((240, 320, 3), np.uint8), depth, np.zeros(3), np.eye(3),
+                  (0, 240, 0, 320), (240, 320))  # fmt: skip
+    square = Blob(159.5, 109.5, 400, (150, 100, 20, 20), 1.0, 1.0, rows.ravel(), cols.ravel())
+    disc = (rows - 109.5) ** 2 + (cols - 159.5) ** 2 <= 100
+    ball = Blob(159.5, 109.5, int(disc.sum()), (150, 100, 20, 20), 0.8, 1.0, rows[disc], cols[disc])
+    # a ball of radius 0.25 m at 8 m is fx · 0.25 / 8.25 ≈ 8.4 px across its radius: 10 px is
+    # within the size band; the square is too, but fills its box
+    assert vision._plausible(ball, frame)
+    assert not vision._plausible(square, frame)
+    assert vision._fold_in(0.0, 0.5, 15.0, 5.0)  # acquired at 15 m
+    assert not vision._fold_in(0.1, 0.5, 4.4, 5.0)  # same bearing, 4.4 m: not the goal
+    assert vision._fold_in(0.2, 0.5, 15.0, 5.0)
