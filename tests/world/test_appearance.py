@@ -247,3 +247,18 @@ def test_randomize_recolours_a_random_field_out_of_the_goals_hue_band():
     for obstacle in drawn:
         hue = HsvThresholds.for_color(obstacle.color, 10.0, 120, 60).hue
         assert min(abs(hue - goal_hue), 180 - abs(hue - goal_hue)) >= 24  # 25, 8-bit rounded
+
+
+@pytest.mark.parametrize("mode", ["oracle", "vision"])
+def test_the_tracker_steers_round_a_distractor_on_its_path(world, mode):
+    # seed 4 draws one pillar (r 0.33 m) 0.8 m beside the path PN takes north; a tracker
+    # that left distractors out of its obstacles drove into it and stayed there
+    scenario = load_scenario(
+        "chase_vision",
+        {"world.appearance": "randomize", "perception.mode": mode, "world.duration": 30.0},
+        seed=4,
+    )
+    result = run_scenario(scenario, world)
+    assert "avoid" in set(result.trajectory["mode"].tolist())
+    assert result.metrics["collisions"] == 0
+    assert result.metrics["captured"]
