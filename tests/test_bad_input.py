@@ -91,6 +91,11 @@ CASES = {
         ["--set", "robot.odometry_noise.yaw_rate_bias=5"],
         ["robot.odometry_noise.yaw_rate_bias", "≤ 1"],
     ),
+    "exposure longer than a frame": (
+        GOOD,
+        ["--set", "camera.exposure=0.05", "--set", "camera.rate_hz=30"],
+        ["camera.exposure", "longer than a frame"],
+    ),
     "odometry noise not a section": (
         GOOD,
         ["--set", "robot.odometry_noise=0.02"],

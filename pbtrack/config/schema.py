@@ -682,6 +682,16 @@ class CameraConfig(Section):
         return data
 
     @model_validator(mode="after")
+    def _exposure_within_a_frame(self) -> CameraConfig:
+        if self.exposure > 1.0 / self.rate_hz:
+            raise KeyedError(
+                "camera.exposure",
+                f"{self.exposure:g} s is longer than a frame at camera.rate_hz {self.rate_hz} "
+                f"({1.0 / self.rate_hz:.4g} s)",
+            )
+        return self
+
+    @model_validator(mode="after")
     def _tilt_range_holds_the_mount(self) -> CameraConfig:
         low, high = self.tilt_limits
         if not low < MOUNT_TILT < high:

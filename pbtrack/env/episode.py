@@ -4,6 +4,7 @@ clearance, and when an episode ends. It decides nothing for the robot."""
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from types import TracebackType
 
@@ -29,6 +30,20 @@ from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.world import World
 from pbtrack.world.distractors import DISTRACTOR_STREAM, draw_distractors
 from pbtrack.world.obstacle_field import draw_obstacle_field
+
+
+def _check_command(command: Command) -> None:
+    """A command's numbers must be finite reals (a tracker's bug, said at once)."""
+    for name in ("speed", "yaw_rate", "pan", "tilt"):
+        value = getattr(command, name)
+        if name == "tilt" and value is None:
+            continue
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, numbers.Real)
+            or not math.isfinite(value)
+        ):
+            raise ValueError(f"Command.{name} must be a finite number, got {value!r}")
 
 
 def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstacle, ...]:
@@ -206,10 +221,14 @@ class Episode:
         period and observe the next tick."""
         if self.done:
             raise RuntimeError("the episode is over; reset() starts another")
+        _check_command(command)
         self.pan = command.pan
-        if command.tilt is not None and self.scenario.camera.tilt_rate > 0.0:
-            low, high = self.scenario.camera.tilt_limits
-            self.tilt = min(high, max(low, command.tilt))
+        camera = self.scenario.camera
+        if command.tilt is not None and camera.tilt_rate > 0.0:  # the servo: its rate, its range
+            low, high = camera.tilt_limits
+            step = camera.tilt_rate * self.dt
+            wanted = min(high, max(low, command.tilt))
+            self.tilt += max(-step, min(step, wanted - self.tilt))
         reason = self._end_reason(command)
         if reason is not None:
             self.done, self.end_reason = True, reason

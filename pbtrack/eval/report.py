@@ -53,6 +53,7 @@ class CellRow:
     episodes_with_collision: int
     min_clearance: float | None  # [m], smallest over the episodes
     los_rmse_all_deg: float | None = None  # median over the episodes, over every tick
+    false_captures: int = 0  # episodes that claimed a capture where the goal was not
 
 
 def summarise(records: Sequence[dict[str, Any]]) -> list[CellRow]:
@@ -92,6 +93,7 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
         episodes_with_collision=sum(bool(m.get("collisions")) for m in ok),
         min_clearance=min(clearances) if clearances else None,
         los_rmse_all_deg=float(np.median(rmse_all)) if rmse_all else None,
+        false_captures=sum(m.get("end_reason") == "false_capture" for m in ok),
     )
 
 
@@ -170,12 +172,15 @@ def summary_markdown(
         )
         levels = [row.cell.get(f, "") for f in factors]
         episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
+        caught = f"{row.captured}" + (
+            f" ({row.false_captures} false)" if row.false_captures else ""
+        )
         times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
         collisions = f"{row.collisions} in {row.episodes_with_collision}" if row.collisions else "0"
         lines.append(
             f"| {row.block} | "
             + " | ".join(levels)
-            + f" | {episodes} | {row.captured} | {rate} | {times} | "
+            + f" | {episodes} | {caught} | {rate} | {times} | "
             f"{_fmt(row.los_rmse_deg, 3)} / {_fmt(row.los_rmse_all_deg, 3)} | "
             f"{_fmt(row.detection_rate, 3)} | {collisions} | "
             f"{_fmt(row.min_clearance, 2)} |"
@@ -186,7 +191,9 @@ def summary_markdown(
         "times over the episodes that caught the goal. LOS RMSE (median over episodes) and "
         "detection rate (mean) are measured against ground truth while the goal is visible "
         "and more than 2 m away; under `oracle` they are 0 and 1 by construction. "
-        "Collisions: contact events, and in how many episodes.",
+        'Collisions: contact events, and in how many episodes. "(n false)": episodes that '
+        "claimed a capture with the goal truly farther than 1.5 × the capture radius (not "
+        "caught).",
     ]
     failures = [r for r in records if r["status"] != "ok"]
     if failures:
@@ -363,7 +370,7 @@ def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
         axes[i, 2].set_ylim(0.0, 1.1 * np.nanmax([*times, 1.0]))
         axes[i, 2].set_ylabel("capture time [s]")
         for ax in axes[i]:
-            ax.set_xticks(x, levels, fontsize=8)
+            ax.set_xticks(x, levels, fontsize=7, rotation=15)
             ax.grid(alpha=0.3)
     axes[0, 1].legend(fontsize=8)
     axes[0, 0].set_title("capture rate (95 % interval)")

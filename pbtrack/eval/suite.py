@@ -354,7 +354,11 @@ class _CellChecker:
             self._bases[base] = (name, read_scenario_mapping(path, name), path.stem)
         name, data, stem = self._bases[base]
         try:
-            build_scenario(copy.deepcopy(data), name, overrides, default_name=stem)
+            scenario = build_scenario(copy.deepcopy(data), name, overrides, default_name=stem)
+            if scenario.obstacle_field is not None or scenario.world.distractors is not None:
+                from pbtrack.env.episode import scenario_obstacles  # (PyBullet: only if needed)
+
+                scenario_obstacles(scenario)  # an area where they cannot be placed
         except ScenarioError as exc:
             problem = exc.problem.removesuffix(" (set on the command line)")
             label = ", ".join(f"{k}={v}" for k, v in cell.items()) or "the base"

@@ -59,6 +59,12 @@ class LawInput:
     nav_constant: float  # guidance.N
 
 
+SETTLED_TIME = 0.5
+"""Heading regulation ends when its error has stood still this long [s] ..."""
+SETTLED_BOUND = 10.0
+"""... within this many regulation tolerances."""
+
+
 class PNGuidance:
     """PN guidance with optional heading regulation, for one run.
 
@@ -82,6 +88,7 @@ class PNGuidance:
         """When PN took over [s]."""
         self.c_at_pn_start: float | None = None
         """θR − Nσ when PN took over [rad]: the c that regulation achieved."""
+        self._regulated: list[tuple[float, float]] = []  # (t, heading error) while regulating
 
     def set_constants(self, nav_constant: float, c: float) -> None:
         """Change N and c (a switch of the obstacle-avoidance mode, made smooth by (42))."""
@@ -110,6 +117,27 @@ class PNGuidance:
             self._begin_pn(t, los, heading)
         else:
             self.mode = Mode.REGULATE
+
+    def _settled(self, t: float, error: float) -> bool:
+        """Regulation has settled short of its tolerance: the heading error, within
+        ``SETTLED_BOUND`` tolerances, has shrunk by less than a tenth of one over the last
+        ``SETTLED_TIME`` (its mean size over the second half of that time against the first).
+        A heading loop without integral action holds a steady error, e.g. the bias of a gyro
+        over its gain, which it would never get under the tolerance."""
+        tolerance = self._config.regulation_tolerance
+        history = self._regulated
+        history.append((t, error))
+        while t - history[0][0] > SETTLED_TIME:
+            history.pop(0)
+        if abs(error) > SETTLED_BOUND * tolerance or t - history[0][0] < 0.99 * SETTLED_TIME:
+            return False
+        middle = history[0][0] + 0.5 * SETTLED_TIME
+        first = [abs(e) for when, e in history if when < middle]
+        second = [abs(e) for when, e in history if when >= middle]
+        if not first or not second:
+            return False
+        shrink = sum(first) / len(first) - sum(second) / len(second)
+        return shrink < 0.1 * tolerance
 
     def _begin_pn(self, t: float, los: float, heading: float) -> None:
         self.mode = Mode.NAVIGATE
@@ -143,7 +171,7 @@ class PNGuidance:
         feedforward = pn_yaw_rate(n, los_rate)  # (21)
         loop = heading_loop(self._config.heading_gain, heading_cmd, heading)
         if self.mode is Mode.REGULATE:
-            if abs(error) <= self._config.regulation_tolerance:
+            if abs(error) <= self._config.regulation_tolerance or self._settled(t, error):
                 self._begin_pn(t, los, heading)
             else:
                 # Turn in place toward Nσ + c; v = 0 keeps σ still for a stationary goal.

@@ -500,14 +500,17 @@ class Camera:
 
     @contextlib.contextmanager
     def _scene_saved(self) -> Iterator[None]:
-        """The world put back as it was, bit for bit, after whatever is moved inside."""
+        """The world put back as it was, bit for bit, after whatever is moved inside, and
+        the head's angles with it."""
         client = self._world.client
         saved = pb.saveState(physicsClientId=client)
+        head = (self._pan, self.tilt)
         try:
             yield
         finally:
             pb.restoreState(saved, physicsClientId=client)
             pb.removeState(saved, physicsClientId=client)
+            self._pan, self.tilt = head
 
     def _window_projection(self, window: Window) -> tuple[float, ...]:
         """The projection of the whole image's frustum cut down to ``window``."""

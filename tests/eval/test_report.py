@@ -72,3 +72,30 @@ def test_the_log_drops_a_line_cut_short_and_repairs_it(tmp_path):
     assert log.repair() == 1
     assert [json.loads(line)["id"] for line in path.read_text().splitlines()] == ["a", "b"]
     assert log.repair() == 0
+
+
+def test_false_captures_are_counted_apart_and_shown_beside_the_caught():
+    from pbtrack.eval.report import summary_markdown
+
+    records = [_record(0, True, 10.0), _record(1, False), _record(2, False)]
+    records[1]["metrics"]["end_reason"] = "false_capture"
+    records[2]["metrics"]["end_reason"] = "timeout"
+    (row,) = summarise(records)
+    assert (row.captured, row.false_captures) == (1, 1)
+    assert "| 1 (1 false) |" in summary_markdown([row], records, "t", "", "")
+
+
+def test_a_suite_of_one_factor_per_block_gets_a_sweep_plot_and_a_level_column(tmp_path):
+    from pbtrack.eval.report import summary_markdown, sweeps, write_reports
+
+    records = [
+        _record(s, True, 10.0 + s, cell={factor: level}) | {"block": block}
+        for block, factor in (("noise", "camera.noise"), ("blur", "camera.exposure"))
+        for level in ("0", "1")
+        for s in range(2)
+    ]
+    rows = summarise(records)
+    assert list(sweeps(rows)) == ["noise", "blur"]
+    assert "| block | level |" in summary_markdown(rows, records, "t", "", "")
+    written = write_reports(tmp_path, records)
+    assert tmp_path / "factor_sweeps.png" in written

@@ -104,6 +104,11 @@ BAD = {
         "blocks: [{name: a, base: chase_random, factors: {run: experiment}}]\n",
         ["blocks.0.factors.run", "experiment.variants"],
     ),
+    "distractors with no room": (
+        "blocks: [{name: a, base: chase_random, factors: {crowd: {tight: "
+        "{world.distractors: {count: 5, x: [5.0, 5.1], y: [5.0, 5.1]}}}}}]\n",
+        ["blocks.0", "crowd=tight", "world.distractors", "could not place 5"],
+    ),
     "same block twice": (
         "blocks: [{name: a, base: chase_random}, {name: a, base: zigzag}]\n",
         ["blocks", "differ"],

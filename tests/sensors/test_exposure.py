@@ -143,3 +143,15 @@ def test_a_run_with_exposure_tracks_and_repeats_bit_for_bit(world):
     assert first.metrics["detection_rate"] == 1.0
     assert first.metrics["los_rmse_deg"] < 0.1
     assert math.isfinite(first.metrics["los_rmse_all_deg"])
+
+
+def test_blurred_renders_of_one_frame_agree(world):
+    # a window, then the whole image (for a video): the same pixels where they overlap
+    _, camera = _scene(world)
+    camera.set_pan(0.1)
+    camera.begin_frame(0, CameraMotion((0.5, 0.0), 0.5, 3.0, 0.0, (40.0, 25.0, 0.0, 0.0)))
+    window = camera.render((40, 100, 140, 220)).rgb
+    whole = camera.render().rgb
+    again = camera.render().rgb
+    assert np.array_equal(whole, again)
+    assert np.abs(whole[40:100, 140:220].astype(int) - window.astype(int)).max() <= 1

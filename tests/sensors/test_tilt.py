@@ -3,6 +3,7 @@ keeps the goal centred vertically, so that a narrow view sees a far goal."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -66,13 +67,29 @@ def test_the_tilt_head_acquires_and_catches_a_goal_30_m_away(world, hfov):
     assert np.median(off_centre) < 5.0  # [px]: centred vertically
 
 
-def test_the_head_keeps_to_its_limits_and_a_fixed_head_ignores_tilt_commands(world):
-    for rate, wanted, expected in [(1.0, 2.0, 0.8), (1.0, -2.0, -0.35), (0.0, 0.5, MOUNT_TILT)]:
+def test_the_head_keeps_to_its_rate_and_limits_and_a_fixed_head_ignores_tilt(world):
+    for rate, wanted, limit in [(1.0, 2.0, 0.8), (1.0, -2.0, -0.35), (0.0, 0.5, MOUNT_TILT)]:
         scenario = load_scenario("chase_vision", {"camera.tilt_rate": rate})
         episode = Episode(scenario, world)
         observation = episode.reset()
-        observation = episode.step(Command(0.0, 0.0, observation.pan, tilt=wanted))
-        assert observation.tilt == pytest.approx(expected)
+        tilts = [observation.tilt]
+        for _ in range(120):  # 2 s: long enough to reach either limit at 1 rad/s
+            observation = episode.step(Command(0.0, 0.0, observation.pan, tilt=wanted))
+            tilts.append(observation.tilt)
+        steps = np.abs(np.diff(tilts))
+        assert steps.max() <= rate / 60.0 + 1e-12  # the servo's rate
+        assert tilts[-1] == pytest.approx(limit)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"), [("tilt", math.nan), ("pan", math.inf), ("speed", "1"), ("yaw_rate", True)]
+)
+def test_a_command_that_is_not_a_finite_number_is_refused(world, field, value):
+    episode = Episode(load_scenario("chase_vision", {"camera.tilt_rate": 1.0}), world)
+    observation = episode.reset()
+    command = Command(0.0, 0.0, observation.pan, tilt=0.3)
+    with pytest.raises(ValueError, match=f"Command.{field} must be a finite number"):
+        episode.step(dataclasses.replace(command, **{field: value}))
 
 
 def test_tilt_limits_must_hold_the_mount():
