@@ -526,7 +526,8 @@ class GuidanceConfig(Section):
     heading_gain: _real(gt=0.0, le=1000.0) = 5.0
     """Heading-loop gain [1/s]."""
     regulation_tolerance: _real(gt=0.0, le=0.5) = math.radians(0.2)
-    """Heading regulation ends when |θR − (Nσ + c)| is below this [rad]."""
+    """Heading regulation ends when |θR − (Nσ + c)| is below this [rad], or when it has
+    stopped shrinking for 0.5 s within ten times this (a steady error, e.g. a gyro's bias)."""
     through_point: Point | None = None
     """Choose N in advance, by (33), so that PN to a stationary goal passes this point [m]
     (the paper's special case of an obstacle on the LOS); replaces ``N``."""
