@@ -89,6 +89,15 @@ def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_pat
 
 
 def test_an_episode_that_raises_is_recorded_and_the_suite_goes_on(tmp_path):
+    (tmp_path / "boom_law.py").write_text(
+        "class Boom:\n"
+        "    def yaw_rate(self, law_input):\n"
+        "        if law_input.t > 1.0:\n"
+        "            raise RuntimeError('boom at 1 s')\n"
+        "        return 0.0\n"
+        "def make():\n"
+        "    return Boom()\n"
+    )
     suite = tmp_path / "suite.yaml"
     suite.write_text(
         """\
@@ -97,24 +106,23 @@ set: {world.duration: 5.0}
 blocks:
   - name: fine
     base: chase_random
-  - name: crowded
+  - name: crashing
     base: chase_random
-    set:
-      obstacle_field: {count: 40, x: [3.0, 6.0], y: [3.0, 6.0], keep_clear: 1.0, spacing: 1.0}
+    set: {guidance.law: "boom_law:make"}
 """
     )
     out = tmp_path / "out"
-    done = run_cli("eval", str(suite), "--out", str(out), "--workers", "1")
+    done = run_cli("eval", str(suite), "--out", str(out), "--workers", "1", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     records = {r["id"]: r for r in lines(out / "results.jsonl")}
     assert len(records) == 4
     assert all(records[f"fine/seed={s}"]["status"] == "ok" for s in (0, 1))
     for seed in (0, 1):
-        failed = records[f"crowded/seed={seed}"]
+        failed = records[f"crashing/seed={seed}"]
         assert failed["status"] == "failed"
-        assert "could not place 40 obstacles" in failed["error"]
+        assert "boom at 1 s" in failed["error"]
     summary = (out / "summary.md").read_text()
-    assert "2 failed" in summary and "could not place" in summary
+    assert "2 failed" in summary and "boom at 1 s" in summary
     # the report rebuilds from results.jsonl alone
     (out / "summary.md").unlink()
     rebuilt = run_cli("report", str(out))
