@@ -26,6 +26,10 @@ from pbtrack.world.bullet import pb, silenced
 # z_opt = x_link.
 _LINK_FROM_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
+AE_TARGET = 0.18
+"""Auto-exposure: the mean linear intensity it aims the middle of the image at."""
+AE_RANGE = (1.0 / 16.0, 16.0)
+"""... the gain it may apply on top of ``camera.gain``."""
 BLUR_SPACING = 2.0
 """Motion blur: the scene is rendered at least once per this many pixels of motion [px]."""
 MAX_SUBFRAMES = 12
@@ -201,6 +205,9 @@ class Camera:
         )
         self._view: CapturedView | None = None
         self._motion: CameraMotion | None = None
+        self.exposure_gain = 1.0
+        """Auto-exposure's gain, on top of ``camera.gain`` (1 without it)."""
+        self._metered: float | None = None  # the last whole image's middle, to act on next
         self.tilt = MOUNT_TILT
         """The head's tilt now: pitch down [rad]."""
         self._pan = 0.0
@@ -238,6 +245,10 @@ class Camera:
             if noise is not None:
                 noise.begin(tick)
         self._motion = motion
+        if self._metered is not None:  # auto-exposure acts on what the last frame metered
+            step = min(2.0, max(0.5, AE_TARGET / max(self._metered, 1e-6)))
+            self.exposure_gain = min(AE_RANGE[1], max(AE_RANGE[0], self.exposure_gain * step))
+            self._metered = None
 
     def deliver(self, view: CapturedView | None) -> None:
         """The frame due now was captured at ``view`` (None: it is taken now)."""
@@ -325,9 +336,14 @@ class Camera:
         else:
             frame = self._through_lens(window or asked, pose)
         rgb, depth = frame.rgb, frame.depth
-        if self._noise is not None or c.gain != 1.0:
+        gain = c.gain * self.exposure_gain
+        if c.auto_exposure and frame.whole:
+            height, width = c.height, c.width
+            middle = rgb[height // 4 : 3 * height // 4, width // 4 : 3 * width // 4]
+            self._metered = float(np.mean(np.minimum(to_linear(middle) * np.float32(gain), 1.0)))
+        if self._noise is not None or gain != 1.0:
             z = None if self._noise is None else self._noise.normals(frame.window)
-            rgb = sensed(rgb, c.gain, c.noise, z)
+            rgb = sensed(rgb, gain, c.noise, z)
         if self._depth_noise is not None:
             z = self._depth_noise.normals(frame.window)
             noisy_depth = depth + np.float32(c.depth_noise) * depth * depth * z

@@ -1,0 +1,50 @@
+"""Auto-exposure: the gain follows the scene's brightness, so the middle of the image reads
+mid-grey in a dark world as in a bright one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pbtrack.config.load import load_scenario
+from pbtrack.sensors.camera import AE_TARGET, Camera
+from pbtrack.sensors.imaging import to_linear
+
+DARK = {"ambient": 0.12, "diffuse": 0.12}
+BRIGHT = {"ambient": 0.9, "diffuse": 0.6}
+
+
+def _middle(rgb):
+    h, w = rgb.shape[:2]
+    return float(np.mean(to_linear(rgb[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4])))
+
+
+def _frames(world, light, auto, count=12):
+    scenario = load_scenario(
+        "chase_vision", {"world.lighting": light, "camera.auto_exposure": auto}
+    )
+    world.build(scenario)
+    camera = Camera(world, scenario.camera)
+    means, gains = [], []
+    for tick in range(count):
+        camera.begin_frame(tick)
+        gains.append(camera.exposure_gain)
+        means.append(_middle(camera.render().rgb))
+    camera.gains = gains
+    return means, camera
+
+
+@pytest.mark.parametrize("light", [DARK, BRIGHT])
+def test_the_middle_of_the_image_settles_at_mid_grey(world, light):
+    fixed, _ = _frames(world, light, False)
+    auto, camera = _frames(world, light, True)
+    assert auto[0] == fixed[0]  # the first frame is metered, not yet corrected
+    assert auto[-1] == pytest.approx(AE_TARGET, rel=0.15)
+    assert abs(auto[-1] - AE_TARGET) < abs(fixed[-1] - AE_TARGET)
+    steps = np.array(camera.gains[1:]) / np.array(camera.gains[:-1])
+    assert np.all((steps <= 2.0 + 1e-12) & (steps >= 0.5 - 1e-12))  # at most ×2 a frame
+
+
+def test_without_auto_exposure_the_gain_stays(world):
+    _, camera = _frames(world, DARK, False)
+    assert camera.exposure_gain == 1.0
