@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -28,3 +29,9 @@ def world() -> World:
     """One PyBullet world for the whole session, rebuilt by each run (as the runner expects)."""
     with World() as shared:
         yield shared
+
+
+def default_sigint() -> None:
+    """For a child process: Ctrl-C's default action, which a shell's background job inherits
+    as ignored (Python then installs no KeyboardInterrupt for it)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -7,7 +7,7 @@ import sys
 import time
 
 import pytest
-from conftest import run_cli
+from conftest import default_sigint, run_cli
 
 from pbtrack.cli import main
 
@@ -88,6 +88,7 @@ def test_a_signal_during_a_run_stops_it_and_leaves_no_folder(tmp_path, signum, w
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,  # even where the tests run with SIGINT ignored (`&`)
     )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not list(tmp_path.glob(wait_for)):

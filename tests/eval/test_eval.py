@@ -9,7 +9,7 @@ import sys
 import time
 
 import pytest
-from conftest import run_cli
+from conftest import default_sigint, run_cli
 
 from pbtrack.eval.run import evaluate
 from pbtrack.eval.suite import load_suite
@@ -64,6 +64,7 @@ def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_pat
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,  # even where the tests run with SIGINT ignored (`&`)
     )
     deadline = time.monotonic() + 120.0
     while time.monotonic() < deadline and process.poll() is None:
