@@ -938,6 +938,16 @@ def _inside(obstacle: CylinderObstacle | BoxObstacle, x: float, y: float) -> boo
 
 
 class Scenario(Section):
+    @property
+    def draws_obstacles(self) -> bool:
+        """Some of its obstacles are drawn from the seed: a random field, distractors."""
+        return self.obstacle_field is not None or self.world.distractors is not None
+
+    @property
+    def has_obstacles(self) -> bool:
+        """Its episodes hold obstacles: listed ones or drawn ones."""
+        return bool(self.obstacles) or self.draws_obstacles
+
     @model_validator(mode="wrap")
     @classmethod
     def _appearance_drawn(cls, data: object, handler: ValidatorFunctionWrapHandler) -> Scenario:

@@ -22,7 +22,15 @@ from pbtrack.goal.motion import GoalMotion, GoalState
 from pbtrack.guidance.controller import navigation_config, starts_navigating
 from pbtrack.guidance.laws import pn_heading
 from pbtrack.perception.oracle import OraclePerception
-from pbtrack.sensors.camera import MOUNT_TILT, Camera, CameraMotion, CapturedView, load_egl
+from pbtrack.sensors.camera import (
+    MOUNT_TILT,
+    Camera,
+    CameraMotion,
+    CapturedView,
+    load_egl,
+    tilt_step,
+    tilt_toward,
+)
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sensors.odometry import DeadReckoning
 from pbtrack.sim.goal_factory import make_goal_motion
@@ -225,10 +233,9 @@ class Episode:
         self.pan = command.pan
         camera = self.scenario.camera
         if command.tilt is not None and camera.tilt_rate > 0.0:  # the servo: its rate, its range
-            low, high = camera.tilt_limits
-            step = camera.tilt_rate * self.dt
-            wanted = min(high, max(low, command.tilt))
-            self.tilt += max(-step, min(step, wanted - self.tilt))
+            self.tilt = tilt_step(
+                self.tilt, command.tilt, camera.tilt_limits, camera.tilt_rate * self.dt
+            )
         reason = self._end_reason(command)
         if reason is not None:
             self.done, self.end_reason = True, reason
@@ -405,10 +412,7 @@ class Episode:
         assert self.camera is not None
         position, _ = self.camera.pose()
         low, high = self.scenario.camera.tilt_limits
-        down = math.atan2(
-            position[2] - self.scenario.goal.radius, math.hypot(x - position[0], y - position[1])
-        )
-        return min(high, max(low, down))
+        return min(high, max(low, tilt_toward(position, (x, y), self.scenario.goal.radius)))
 
     def _bearing_from_camera(self, state: BaseState, x: float, y: float) -> float:
         """The pan angle that points the camera at (x, y) [m] from the robot's pose [rad]."""

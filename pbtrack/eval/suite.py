@@ -355,7 +355,7 @@ class _CellChecker:
         name, data, stem = self._bases[base]
         try:
             scenario = build_scenario(copy.deepcopy(data), name, overrides, default_name=stem)
-            if scenario.obstacle_field is not None or scenario.world.distractors is not None:
+            if scenario.draws_obstacles:
                 from pbtrack.env.episode import scenario_obstacles  # (PyBullet: only if needed)
 
                 scenario_obstacles(scenario)  # an area where they cannot be placed

@@ -7,6 +7,7 @@ measured heading θR [rad], into a speed and yaw-rate command. Pure: no PyBullet
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -88,7 +89,7 @@ class PNGuidance:
         """When PN took over [s]."""
         self.c_at_pn_start: float | None = None
         """θR − Nσ when PN took over [rad]: the c that regulation achieved."""
-        self._regulated: list[tuple[float, float]] = []  # (t, heading error) while regulating
+        self._regulated: deque[tuple[float, float]] = deque()  # (t, error) while regulating
 
     def set_constants(self, nav_constant: float, c: float) -> None:
         """Change N and c (a switch of the obstacle-avoidance mode, made smooth by (42))."""
@@ -128,7 +129,7 @@ class PNGuidance:
         history = self._regulated
         history.append((t, error))
         while t - history[0][0] > SETTLED_TIME:
-            history.pop(0)
+            history.popleft()
         if abs(error) > SETTLED_BOUND * tolerance or t - history[0][0] < 0.99 * SETTLED_TIME:
             return False
         middle = history[0][0] + 0.5 * SETTLED_TIME

@@ -24,7 +24,15 @@ from pbtrack.perception.blob import Blob
 from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
-from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
+from pbtrack.sensors.camera import (
+    MOUNT_TILT,
+    Camera,
+    Frame,
+    Intrinsics,
+    Window,
+    tilt_step,
+    tilt_toward,
+)
 from pbtrack.sim.stopwatch import Stopwatch
 
 GATE_SIGMAS = 6.0
@@ -153,13 +161,8 @@ class VisionPerception:
         config = self._scenario.camera
         wanted = MOUNT_TILT
         if target is not None:
-            wanted = math.atan2(
-                float(camera[2]) - self._scenario.goal.radius,
-                math.hypot(target[0] - camera[0], target[1] - camera[1]),
-            )
-        low, high = config.tilt_limits
-        step = config.tilt_rate * self._dt
-        self.tilt += max(-step, min(step, min(high, max(low, wanted)) - self.tilt))
+            wanted = tilt_toward(camera, target, self._scenario.goal.radius)
+        self.tilt = tilt_step(self.tilt, wanted, config.tilt_limits, config.tilt_rate * self._dt)
 
     def predicted_goal(self, t: float) -> tuple[float, float] | None:
         """Where the goal should be at ``t`` [m], for the search: its last measured position

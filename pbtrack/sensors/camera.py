@@ -415,8 +415,7 @@ class Camera:
         pan = then.pan if then is not None else self._pan
         (vx, vy), (gx, gy, gvx, gvy) = motion.velocity, motion.goal
         light, depth, frame = None, None, None
-        tilt_now = self.tilt
-        tilt = then.tilt if then is not None else tilt_now
+        tilt = then.tilt if then is not None else self.tilt
         with self._scene_saved():
             for k in range(count):
                 s = exposure * (0.5 - (k + 0.5) / count)  # before the frame's time [s]
@@ -432,11 +431,8 @@ class Camera:
                 )
                 self.set_pan(pan - motion.pan_rate * s)
                 world.set_goal_position(gx - gvx * s, gy - gvy * s)
-                self.tilt = tilt - motion.tilt_rate * s
-                try:
-                    frame = self._render_instant(window, render_from=self.pose())
-                finally:
-                    self.tilt = tilt_now
+                self.tilt = tilt - motion.tilt_rate * s  # _scene_saved puts the head back
+                frame = self._render_instant(window, render_from=self.pose())
                 light = to_linear(frame.rgb) if light is None else light + to_linear(frame.rgb)
                 if k == count // 2:
                     depth = frame.depth
@@ -546,6 +542,21 @@ class Camera:
             c.far,
             physicsClientId=self._world.client,
         )
+
+
+def tilt_toward(camera: np.ndarray, target: tuple[float, float], radius: float) -> float:
+    """The tilt [rad, pitch down] that points a camera at ``camera`` [m] at the centre of a
+    ball of ``radius`` [m] on the ground at ``target`` [m]."""
+    return math.atan2(
+        float(camera[2]) - radius, math.hypot(target[0] - camera[0], target[1] - camera[1])
+    )
+
+
+def tilt_step(tilt: float, wanted: float, limits: tuple[float, float], step: float) -> float:
+    """The tilt servo after one control tick toward ``wanted`` [rad]: within ``limits``,
+    moving at most ``step``."""
+    low, high = limits
+    return tilt + max(-step, min(step, min(high, max(low, wanted)) - tilt))
 
 
 def _lens_maps(world: World, intrinsics: Intrinsics) -> tuple[np.ndarray, np.ndarray]:

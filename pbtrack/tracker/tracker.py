@@ -58,11 +58,7 @@ class Tracker:
         if self.vision is not None:
             self.vision.cue = (goal.x, goal.y)  # searched for there until first seen
         self.obstacles = ObstacleModel(scenario, self.watch)
-        self._has_obstacles = (
-            bool(scenario.obstacles)
-            or scenario.obstacle_field is not None
-            or scenario.world.distractors is not None
-        )
+        self._has_obstacles = scenario.has_obstacles
         dt = 1.0 / scenario.world.control_hz
         self.avoidance = (
             Avoidance(scenario.avoidance, self.guidance.nav_constant, dt, robot.speed)
