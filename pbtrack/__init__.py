@@ -15,6 +15,7 @@ The Python API (its names load on first use, so that ``import pbtrack`` stays qu
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
@@ -73,6 +74,22 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
     from pbtrack.perception.estimate import LosEstimate
     from pbtrack.sim.runner import RunResult, run
     from pbtrack.tracker.tracker import Decision, Tracker
+
+
+def _register_with_gymnasium() -> None:
+    """``gymnasium.make("pbtrack/Track-v0", ...)`` after ``import pbtrack``, wherever
+    Gymnasium (the ``gym`` extra) is installed; nothing is imported where it is not."""
+    if importlib.util.find_spec("gymnasium") is None:
+        return
+    try:
+        from gymnasium.envs.registration import register, registry
+    except ImportError:  # a broken Gymnasium must not break pbtrack
+        return
+    if "pbtrack/Track-v0" not in registry:
+        register(id="pbtrack/Track-v0", entry_point="pbtrack.gym.env:TrackEnv")
+
+
+_register_with_gymnasium()
 
 
 def __getattr__(name: str) -> Any:

@@ -16,7 +16,7 @@ from typing import Any
 from pbtrack.config.load import load_scenario
 from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.metrics import los_error_by_range
-from pbtrack.sim.runner import run_scenario
+from pbtrack.sim.runner import RunResult, run_scenario
 from pbtrack.world import World
 
 METRICS = (
@@ -68,12 +68,7 @@ def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
     try:
         scenario = load_scenario(spec["base"], spec["overrides"], seed=spec["seed"])
         result = run_scenario(scenario, _world())
-        metrics = {key: _plain(result.metrics.get(key)) for key in METRICS}
-        if result.frames is not None:
-            metrics["los_error_by_range"] = [
-                _plain(v) for v in los_error_by_range(result.trajectory, result.frames, RANGE_EDGES)
-            ]
-        record.update(status="ok", metrics=metrics)
+        record.update(status="ok", metrics=record_metrics(result))
         timing = {
             "wall_time_s": result.metrics["wall_time_s"],
             "realtime_factor": result.metrics["realtime_factor"],
@@ -88,6 +83,17 @@ def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
     timing["episode_s"] = time.perf_counter() - started
     record["timing"] = timing
     return record
+
+
+def record_metrics(result: RunResult) -> dict[str, Any]:
+    """What an episode's record keeps of its run: :data:`METRICS`, and the LOS error by
+    range under vision."""
+    metrics = {key: _plain(result.metrics.get(key)) for key in METRICS}
+    if result.frames is not None:
+        metrics["los_error_by_range"] = [
+            _plain(v) for v in los_error_by_range(result.trajectory, result.frames, RANGE_EDGES)
+        ]
+    return metrics
 
 
 def _plain(value: Any) -> Any:

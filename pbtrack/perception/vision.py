@@ -276,7 +276,7 @@ class VisionPerception:
         )
         if self.whole_frames and not frame.whole:  # for the video: what the camera sees
             watch.lap("evaluation")
-            frame = camera.render(None, pose)
+            frame = camera.render(None, pose, meter=False)
             watch.lap("video")
         self.last_frame, self.last_detection = frame, detection if accepted else None
         return accepted

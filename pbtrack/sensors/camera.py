@@ -320,12 +320,15 @@ class Camera:
         self,
         window: Window | None = None,
         pose: Pose | None = None,
+        meter: bool = True,
     ) -> Frame:
         """Render RGB and depth as the camera gives them: through its lens (distortion) and
         its sensor (noise), of the whole image or of ``window`` only.
 
         The frame is rendered from the camera's true pose and labelled with ``pose``, the
-        frame's pose as :meth:`frame_pose` gives it (asked for when None).
+        frame's pose as :meth:`frame_pose` gives it (asked for when None). A whole image is
+        metered for ``camera.auto_exposure`` unless ``meter`` is False (a second render of a
+        frame already taken, for a video or an observation, must not act on the camera).
         """
         c = self.config
         asked = window or (0, c.height, 0, c.width)
@@ -337,7 +340,7 @@ class Camera:
             frame = self._through_lens(window or asked, pose)
         rgb, depth = frame.rgb, frame.depth
         gain = c.gain * self.exposure_gain
-        if c.auto_exposure and frame.whole:
+        if c.auto_exposure and meter and frame.whole:
             height, width = c.height, c.width
             middle = rgb[height // 4 : 3 * height // 4, width // 4 : 3 * width // 4]
             self._metered = float(np.mean(np.minimum(to_linear(middle) * np.float32(gain), 1.0)))

@@ -15,7 +15,7 @@ import numpy as np
 from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.episode import Episode
-from pbtrack.env.types import Observation
+from pbtrack.env.types import Command, Observation
 from pbtrack.errors import PluginError
 from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
@@ -81,13 +81,13 @@ def run_scenario(
             tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
         try:
             observation = episode.reset()
-            observer = _Observer(episode, tracker, sinks)
+            observer = RunObserver(episode, tracker, sinks)
             log.info(
                 "%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles)
             )
             while not episode.done:
                 command = tracker.act(observation)
-                observer.after_act(observation)
+                observer.after_act(observation, command)
                 observation = episode.step(command)
         except PluginError as exc:
             exc.source = scenario.name
@@ -105,9 +105,11 @@ def run_scenario(
         return result
 
 
-class _Observer:
+class RunObserver:
     """Watches a run from outside: one trajectory row per tick, frames against the truth,
-    fitted circles against the true cylinders, and the frame sinks."""
+    fitted circles against the true cylinders, and the frame sinks. ``after_act`` is called
+    once a tick, after the tracker has acted and before the episode steps, with the command
+    that the robot is given (the tracker's own, or a policy's in the Gymnasium env)."""
 
     def __init__(self, episode: Episode, tracker: Tracker, sinks: Sequence[FrameSink]) -> None:
         self._episode, self._tracker, self._sinks = episode, tracker, sinks
@@ -116,7 +118,7 @@ class _Observer:
         self._frames = FrameJudge(episode.world, episode.scenario)
         self._fits = FitJudge(episode.obstacles)  # the episode is reset: its obstacles drawn
 
-    def after_act(self, observation: Observation) -> None:
+    def after_act(self, observation: Observation, command: Command) -> None:
         episode, tracker, watch = self._episode, self._tracker, self._episode.watch
         truth, vision = episode.truth(), tracker.vision
         state = truth.base
@@ -134,16 +136,16 @@ class _Observer:
                 for sink in self._sinks:
                     sink.write(observation.t, vision, state, truth.goal, self._decision.estimate)
         watch.lap("video")
-        self._record(observation)
+        self._record(observation, command)
 
     @property
     def _decision(self) -> Decision:
         assert self._tracker.last is not None
         return self._tracker.last
 
-    def _record(self, observation: Observation) -> None:
+    def _record(self, observation: Observation, command: Command) -> None:
         truth, decision = self._episode.truth(), self._decision
-        state, estimate, command, goal = truth.base, decision.estimate, decision.command, truth.goal
+        state, estimate, goal = truth.base, decision.estimate, truth.goal
         odometry = observation.odometry
         extra = (odometry.x, odometry.y, odometry.yaw) if self._dead_reckoned else ()
         self._recorder.append(
@@ -173,13 +175,15 @@ class _Observer:
             *extra,
         )
 
-    def result(self, wall_start: float) -> RunResult:
+    def result(self, wall_start: float, end_reason: str | None = None) -> RunResult:
+        """The run's result; ``end_reason`` when something other than the episode ended it
+        (the episode's own reason by default)."""
         episode, tracker = self._episode, self._tracker
         trajectory = self._recorder.columns()
         frames = frame_columns(self._frames.records) if tracker.vision is not None else None
         metrics = compute_metrics(
             trajectory,
-            end_reason=episode.end_reason or "timeout",
+            end_reason=end_reason or episode.end_reason or "timeout",
             collisions=episode.collisions,
             wall_time=time.perf_counter() - wall_start,
             pn_start_time=tracker.guidance.pn_start_time,

@@ -23,6 +23,7 @@ from pbtrack.perception.obstacles import (
     view_of,
     without_goal,
 )
+from pbtrack.sensors.lidar import Scan
 from pbtrack.sim.stopwatch import Stopwatch
 
 ROBOT_RADIUS = footprint.RADIUS
@@ -42,6 +43,8 @@ class ObstacleModel:
         self.views: list[ObstacleView] = []  # C_i seen from the robot
         self.gammas, self.histogram = polar_histogram([], 1.0, scenario.avoidance.resolution)
         self.scans = 0
+        self.last_scan: Scan | None = None
+        """The last lidar scan (vision mode; None under the oracle or before the first)."""
         self.fitted = False
         """Whether the last update fitted circles to a lidar scan (for their evaluation)."""
 
@@ -57,7 +60,7 @@ class ObstacleModel:
             self.circles = self._oracle_circles(observation.oracle.obstacles)
         else:
             assert observation.lidar is not None
-            scan = observation.lidar.scan()
+            scan = self.last_scan = observation.lidar.scan()
             self._watch.lap("lidar")
             goal = None
             if estimate is not None:

@@ -1,0 +1,417 @@
+"""``pbtrack/Track-v0``: the tracking world as a Gymnasium environment.
+
+The environment is pbtrack's :class:`~pbtrack.env.episode.Episode` with pbtrack's own
+onboard stack beside it (a :class:`~pbtrack.tracker.tracker.Tracker`). The stack does what
+the robot does whatever drives it: it points the camera head (unless the policy does,
+``control_head=True``), estimates the goal (the ``estimate`` observation), and claims the
+capture or the loss exactly as in ``pbtrack run``, so a learned policy and PN end their
+episodes by the same rules and are scored by the same metrics. The policy's action replaces
+only the stack's speed and yaw rate (and the head's rates with ``control_head``).
+
+The stack's own action is in ``info["tracker_action"]`` at every step: fed back, it drives
+the robot with the stack's command exactly, so PN through the environment is ``pbtrack
+run`` bit for bit (scaling a command into [-1, 1] in float32 and back would change its last
+bits).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from pbtrack.angles import wrap_to_pi
+from pbtrack.config.load import load_scenario
+from pbtrack.config.schema import Scenario
+from pbtrack.env.episode import Episode
+from pbtrack.env.types import Command, Observation
+from pbtrack.gym.rewards import (
+    FOLLOW_DISTANCE,
+    Reward,
+    StepOutcome,
+    capture_reward,
+    capture_terms,
+    follow_reward,
+    follow_terms,
+)
+from pbtrack.sensors.lidar import Lidar
+from pbtrack.sim.runner import RunObserver, RunResult, goal_path
+from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.tracker.tracker import Tracker
+from pbtrack.world import World
+
+REWARDS = ("capture", "follow")
+RENDER_VIEWS = ("topdown", "onboard")
+TERMINAL = ("captured", "false_capture", "lost", "escaped", "collision")
+"""End reasons that terminate an episode; ``timeout`` (``world.duration``) truncates it."""
+LOS_RATE_BOUND = 4.0 * math.pi
+"""The ``estimate`` observation's LOS rate is clipped to ± this [rad/s]."""
+_LIDAR_STREAM = 11
+"""The random stream of the lidar the environment adds under the oracle."""
+
+
+class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
+    """A scenario of pbtrack as a Gymnasium environment.
+
+    Args:
+        scenario: a bundled scenario's name or a scenario file's path.
+        overrides: dotted keys to override, as ``--set`` gives them
+            (``{"camera.width": 84, "camera.height": 84}``).
+        reward: ``capture``, ``follow`` (see :mod:`pbtrack.gym.rewards`), or a callable
+            taking a :class:`~pbtrack.gym.rewards.StepOutcome`.
+        follow_distance: the range that ``follow`` rewards holding [m].
+        control_head: the action has the head's pan rate (and tilt rate, where the head
+            tilts) after speed and yaw rate; otherwise pbtrack's head controller points it.
+        image: put the camera's whole image (and its depth) in the observation; False leaves
+            them out, and the camera renders only what pbtrack's tracker needs (a window of
+            the image while tracking, ``camera.render_window``): several times faster.
+        estimate: add pbtrack's own estimate of the goal to the observation (always there
+            under ``perception.mode: oracle``, or without ``image``).
+        end_on_collision: a new contact with an obstacle ends the episode.
+        render_mode: ``rgb_array`` or None.
+        render_view: what ``render()`` shows: ``topdown`` or ``onboard`` (vision only).
+        record: keep the trajectory and give the run's metrics (those of ``pbtrack run``) in
+            the last step's ``info["metrics"]``; False saves the recording's cost.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 15}  # noqa: RUF012
+
+    def __init__(
+        self,
+        scenario: str | Path = "chase_vision",
+        overrides: dict[str, Any] | None = None,
+        reward: str | Reward = "capture",
+        follow_distance: float = FOLLOW_DISTANCE,
+        control_head: bool = False,
+        image: bool = True,
+        estimate: bool = False,
+        end_on_collision: bool = True,
+        render_mode: str | None = None,
+        render_view: str = "topdown",
+        record: bool = True,
+    ) -> None:
+        if not callable(reward) and reward not in REWARDS:
+            raise ValueError(
+                f"reward must be one of {', '.join(REWARDS)} or a callable, got {reward!r}"
+            )
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+        if render_view not in RENDER_VIEWS:
+            raise ValueError(f"render_view must be topdown or onboard, got {render_view!r}")
+        if not (isinstance(follow_distance, int | float) and follow_distance > 0):
+            raise ValueError(f"follow_distance must be a positive number, got {follow_distance!r}")
+        self._source = str(scenario)
+        self._overrides = dict(overrides or {})
+        self.scenario: Scenario = load_scenario(self._source, self._overrides)
+        s = self.scenario
+        self.vision = s.perception.mode == "vision"
+        if control_head and not self.vision:
+            raise ValueError("control_head needs a camera (perception.mode: vision)")
+        if render_view == "onboard" and not self.vision:
+            raise ValueError("render_view onboard needs a camera (perception.mode: vision)")
+        self._reward = reward
+        self._follow_distance = float(follow_distance)
+        self.control_head = control_head
+        self.render_mode = render_mode
+        self.render_view = render_view
+        self._record = record
+        self._end_on_collision = end_on_collision
+        self._has_image = self.vision and image
+        self._has_depth = self._has_image and s.perception.range == "depth"
+        self._has_lidar = s.has_obstacles
+        self._has_estimate = estimate or not self._has_image
+        self._tilts = self.vision and s.camera.tilt_rate > 0.0
+        self.metadata = {**self.metadata, "render_fps": s.world.control_hz}
+        self.dt = 1.0 / s.world.control_hz
+        self._limits = self._action_limits()
+        self.action_space = spaces.Box(-1.0, 1.0, (len(self._limits),), np.float32)
+        self.observation_space = self._observation_space()
+        self._world: World | None = None
+        self._episode: Episode | None = None
+        self._resets = 0
+        self.result: RunResult | None = None
+        """The last finished episode's result (with ``record``): what ``pbtrack run`` gives."""
+
+    # -- spaces --------------------------------------------------------------------------
+    def _action_limits(self) -> np.ndarray:
+        s = self.scenario
+        limits = [s.robot.max_speed, s.robot.max_yaw_rate]
+        if self.control_head:
+            limits.append(s.camera.pan_rate)
+            if self._tilts:
+                limits.append(s.camera.tilt_rate)
+        return np.array(limits, dtype=np.float64)
+
+    def _state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """speed [m/s], yaw rate [rad/s] (both to twice their limits), pan, tilt [rad]."""
+        robot = self.scenario.robot
+        high = np.array(
+            [2.0 * robot.max_speed, 2.0 * robot.max_yaw_rate, math.pi, 0.5 * math.pi], np.float32
+        )
+        return -high, high
+
+    def _estimate_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """bearing σ̂ − ψ [rad], σ̂̇ [rad/s], r̂ [m], detected (0 or 1)."""
+        reach = self.scenario.world.escape_range
+        low = np.array([-math.pi, -LOS_RATE_BOUND, 0.0, 0.0], np.float32)
+        high = np.array([math.pi, LOS_RATE_BOUND, reach, 1.0], np.float32)
+        return low, high
+
+    def _observation_space(self) -> spaces.Dict:
+        s = self.scenario
+        parts: dict[str, spaces.Space[Any]] = {}
+        shape = (s.camera.height, s.camera.width)
+        if self._has_image:
+            parts["image"] = spaces.Box(0, 255, (*shape, 3), np.uint8)
+        if self._has_depth:
+            parts["depth"] = spaces.Box(0.0, s.camera.far, (*shape, 1), np.float32)
+        if self._has_lidar:
+            parts["lidar"] = spaces.Box(0.0, s.lidar.range, (s.lidar.rays,), np.float32)
+        parts["state"] = spaces.Box(*self._state_bounds(), (4,), np.float32)
+        if self._has_estimate:
+            parts["estimate"] = spaces.Box(*self._estimate_bounds(), (4,), np.float32)
+        return spaces.Dict(parts)
+
+    # -- the episode ---------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Start an episode: of the scenario's own seed on the first reset without one, of
+        ``seed`` when given, of a seed drawn from ``np_random`` otherwise."""
+        super().reset(seed=seed)
+        if seed is not None:
+            episode_seed = seed
+        elif self._resets == 0:
+            episode_seed = self.scenario.seed
+        else:
+            episode_seed = int(self.np_random.integers(2**63))
+        self._resets += 1
+        if episode_seed != self.scenario.seed:
+            self.scenario = load_scenario(self._source, self._overrides, seed=episode_seed)
+        if self._episode is not None:
+            self._episode.close()
+        if self._world is None:
+            self._world = World()
+        self._wall_start = time.perf_counter()
+        watch = Stopwatch()
+        scenario = self.scenario
+        self._episode = episode = Episode(scenario, self._world, watch)
+        self._tracker = tracker = Tracker(scenario, watch)
+        if tracker.vision is not None:
+            onboard = self.render_mode is not None and self.render_view == "onboard"
+            tracker.vision.whole_frames = self._has_image or onboard  # whole images to show
+        observation = episode.reset()
+        self._observer = RunObserver(episode, tracker, ()) if self._record else None
+        self._own_lidar = (
+            Lidar(
+                self._world, scenario.lidar, np.random.default_rng([scenario.seed, _LIDAR_STREAM])
+            )
+            if self._has_lidar and episode.lidar is None
+            else None
+        )
+        shape = (scenario.camera.height, scenario.camera.width)
+        self._image = np.zeros((*shape, 3), np.uint8)
+        self._depth = np.zeros((*shape, 1), np.float32)
+        self._ranges = np.full(scenario.lidar.rays, scenario.lidar.range, np.float32)
+        self._ended: str | None = None
+        self._topdown = None
+        self.result = None
+        self._act(observation)
+        return self._gym_observation(), self._info(None, {})
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        episode = self._episode
+        if episode is None:
+            raise RuntimeError("reset() first: the environment has no episode")
+        if self._ended is not None:
+            raise RuntimeError(f"the episode is over ({self._ended}); reset() starts another")
+        command = self._command(action)
+        before = episode.truth().target.range
+        collisions = episode.collisions
+        if self._observer is not None:
+            self._observer.after_act(self._observation, command)
+        observation = episode.step(command)
+        reason = episode.end_reason if episode.done else None
+        new_collisions = episode.collisions - collisions
+        if reason is None:
+            self._act(observation)
+            if new_collisions and self._end_on_collision:
+                reason = "collision"
+                if self._observer is not None:  # the tick it ended on, as a run records it
+                    self._observer.after_act(observation, self._stack_command)
+        truth = episode.truth()
+        outcome = StepOutcome(
+            range_before=before,
+            range_after=truth.target.range,
+            bearing=self._bearing(),
+            dt=0.0 if episode.done else self.dt,
+            captured=reason == "captured",
+            new_collisions=new_collisions,
+        )
+        rewards = {
+            "capture": capture_reward(outcome),
+            "follow": follow_reward(outcome, self._follow_distance),
+        }
+        if callable(self._reward):
+            terms: dict[str, float] = {}
+            reward = float(self._reward(outcome))
+        else:
+            terms = self._terms(outcome)
+            reward = rewards[self._reward]
+        info = self._info(reason, terms)
+        info["rewards"] = rewards
+        if reason is not None:
+            self._ended = reason
+            if self._observer is not None:
+                self.result = self._observer.result(self._wall_start, reason)
+                info["metrics"] = dict(self.result.metrics)
+        terminated = reason in TERMINAL
+        truncated = reason == "timeout"
+        return self._gym_observation(), reward, terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None or self._episode is None:
+            return None
+        episode, tracker = self._episode, self._tracker
+        truth = episode.truth()
+        estimate = tracker.last.estimate if tracker.last is not None else None
+        if self.render_view == "onboard":
+            from pbtrack.output.video import annotate_camera
+
+            assert tracker.vision is not None
+            if tracker.vision.last_frame is None:
+                return self._image.copy()
+            return annotate_camera(tracker.vision, estimate, self._observation.t)
+        if self._topdown is None:
+            from pbtrack.output.video import TopDown
+
+            self._topdown = TopDown(self.scenario, goal_path(self.scenario))
+        return self._topdown.render(
+            truth.base,
+            truth.goal,
+            episode.pan,
+            self.scenario.camera.hfov,
+            estimate,
+            self._observation.t,
+        )
+
+    def close(self) -> None:
+        if self._episode is not None:
+            self._episode.close()
+            self._episode = None
+        if self._world is not None:
+            self._world.close()
+            self._world = None
+
+    # -- inside a step -------------------------------------------------------------------
+    def _act(self, observation: Observation) -> None:
+        """The onboard stack acts on the tick's observation: its command (the head, the
+        claims, its own speed and yaw rate) and what the sensors have delivered."""
+        tracker = self._tracker
+        vision = tracker.vision
+        if self.control_head and vision is not None:  # the head is where the policy put it
+            vision.pan, vision.tilt = observation.pan, observation.tilt
+        self._observation = observation
+        self._stack_command = command = tracker.act(observation)
+        tilt = observation.tilt if command.tilt is None else command.tilt
+        head = (command.pan - observation.pan, tilt - observation.tilt)
+        proposed = [command.speed, command.yaw_rate]
+        if self.control_head:
+            proposed.append(head[0] / self.dt)
+            if self._tilts:
+                proposed.append(head[1] / self.dt)
+        self._tracker_action = np.clip(
+            np.array(proposed) / self._limits, -1.0, 1.0, dtype=np.float64
+        ).astype(np.float32)
+        frame = vision.last_frame if vision is not None and observation.frame_due else None
+        if self._has_image and frame is not None:
+            self._image = frame.rgb
+            if self._has_depth:
+                far = np.float32(self.scenario.camera.far)  # the rasteriser's far plane
+                self._depth = np.minimum(frame.depth, far)[:, :, np.newaxis]  # is a hair beyond
+        if self._has_lidar and observation.scan_due:
+            if self._own_lidar is not None:
+                self._ranges = self._own_lidar.scan().ranges.astype(np.float32)
+            elif tracker.obstacles.last_scan is not None:
+                self._ranges = tracker.obstacles.last_scan.ranges.astype(np.float32)
+
+    def _command(self, action: Any) -> Command:
+        """The command for this tick: the policy's speed and yaw rate (its head's rates with
+        ``control_head``), the stack's head and claims otherwise."""
+        stack = self._stack_command
+        a = np.asarray(action, dtype=np.float32)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"the action must have shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"the action must be finite, got {a}")
+        if np.array_equal(a, self._tracker_action):  # the stack's own command, exactly
+            if not self.control_head:
+                return stack
+            return Command(stack.speed, stack.yaw_rate, stack.pan, stack.claim, stack.tilt)
+        scaled = np.clip(a.astype(np.float64), -1.0, 1.0) * self._limits
+        pan, tilt = stack.pan, stack.tilt
+        if self.control_head:
+            observation = self._observation
+            pan = observation.pan + float(scaled[2]) * self.dt
+            tilt = observation.tilt + float(scaled[3]) * self.dt if self._tilts else None
+        return Command(float(scaled[0]), float(scaled[1]), pan, stack.claim, tilt)
+
+    def _bearing(self) -> float:
+        """The goal's true bearing off the heading (off the camera's axis with
+        ``control_head``) [rad]."""
+        assert self._episode is not None
+        truth = self._episode.truth()
+        axis = truth.base.yaw + (self._episode.pan if self.control_head else 0.0)
+        return wrap_to_pi(truth.target.los - axis)
+
+    def _terms(self, outcome: StepOutcome) -> dict[str, float]:
+        if self._reward == "capture":
+            return capture_terms(outcome)
+        return follow_terms(outcome, self._follow_distance)
+
+    def _gym_observation(self) -> dict[str, np.ndarray]:
+        observation, tracker = self._observation, self._tracker
+        parts: dict[str, np.ndarray] = {}
+        if self._has_image:
+            parts["image"] = np.array(self._image, dtype=np.uint8)
+        if self._has_depth:
+            parts["depth"] = np.array(self._depth, dtype=np.float32)
+        if self._has_lidar:
+            parts["lidar"] = self._ranges.copy()
+        odometry = observation.odometry
+        low, high = self._state_bounds()
+        state = [odometry.speed, odometry.yaw_rate, wrap_to_pi(observation.pan), observation.tilt]
+        parts["state"] = np.clip(np.array(state, np.float32), low, high)
+        if self._has_estimate:
+            low, high = self._estimate_bounds()
+            estimate = tracker.last.estimate if tracker.last is not None else None
+            values = [0.0, 0.0, 0.0, 0.0]
+            if estimate is not None:
+                bearing = wrap_to_pi(estimate.los - odometry.yaw)
+                values = [bearing, estimate.los_rate, estimate.range, float(estimate.detected)]
+            parts["estimate"] = np.clip(np.array(values, np.float32), low, high)
+        return parts
+
+    def _info(self, reason: str | None, terms: dict[str, float]) -> dict[str, Any]:
+        assert self._episode is not None
+        episode = self._episode
+        truth = episode.truth()
+        decision = self._tracker.last
+        return {
+            "t": self._observation.t,
+            "range": truth.target.range,
+            "los": truth.target.los,
+            "bearing": self._bearing(),
+            "collisions": episode.collisions,
+            "end_reason": reason,
+            "mode": decision.mode.value if decision is not None else "",
+            "tracker_action": self._tracker_action.copy(),
+            "reward_terms": dict(terms),
+        }

@@ -1,0 +1,177 @@
+"""Any policy on an evaluation suite, through ``pbtrack/Track-v0``: the suite's episodes
+(same worlds, same seeds), the metrics and summary of ``pbtrack eval``, and each episode's
+return under both rewards.
+
+    python -m pbtrack.gym.evaluate tracker smoke --out runs/gym/tracker
+    python -m pbtrack.gym.evaluate random smoke --out runs/gym/random
+    python -m pbtrack.gym.evaluate my_module:make_policy smoke --out runs/gym/mine
+
+A policy is ``tracker`` (pbtrack's PN), ``random`` (uniform actions, seeded by the episode),
+or ``module:attribute``, a factory called with the environment that returns a
+:class:`~pbtrack.gym.policies.Policy`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import math
+import statistics
+import sys
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from pbtrack.errors import ScenarioError
+from pbtrack.eval.episode import record_metrics
+from pbtrack.eval.report import write_reports
+from pbtrack.eval.suite import load_suite
+from pbtrack.gym.env import REWARDS, TrackEnv
+from pbtrack.gym.policies import Policy, RandomPolicy, TrackerPolicy
+from pbtrack.output.files import write_json, write_text
+from pbtrack.output.folders import StagedFolder
+
+PolicyFactory = Callable[[TrackEnv, int], Policy]
+"""Makes a policy for an environment and the episode's seed."""
+
+
+def policy_factory(name: str) -> PolicyFactory:
+    """``tracker``, ``random`` or ``module:attribute`` (called with the environment)."""
+    if name == "tracker":
+        return lambda env, seed: TrackerPolicy()
+    if name == "random":
+        return lambda env, seed: RandomPolicy(env.action_space, seed)
+    module, _, attribute = name.partition(":")
+    if not module or not attribute:
+        raise ValueError(f"a policy is tracker, random or module:attribute, got {name!r}")
+    factory = getattr(importlib.import_module(module), attribute)
+    return lambda env, seed: factory(env)
+
+
+def run_policy_episode(env: TrackEnv, policy: Policy, seed: int) -> dict[str, Any]:
+    """One episode of ``policy``: its metrics (those of ``pbtrack run``), its returns under
+    each reward, and its steps."""
+    observation, info = env.reset(seed=seed)
+    returns = dict.fromkeys(REWARDS, 0.0)
+    steps = 0
+    while True:
+        observation, _, terminated, truncated, info = env.step(policy(observation, info))
+        steps += 1
+        for name, value in info["rewards"].items():
+            returns[name] += value
+        if terminated or truncated:
+            break
+    metrics = info["metrics"]
+    assert env.result is not None
+    return {
+        "metrics": record_metrics(env.result),
+        "returns": returns,
+        "steps": steps,
+        "timing": {"wall_time_s": metrics["wall_time_s"], "episode_s": metrics["wall_time_s"]},
+    }
+
+
+def evaluate_policy(
+    policy: str,
+    suite: str,
+    env_kwargs: dict[str, Any] | None = None,
+    progress: bool | None = None,
+) -> list[dict[str, Any]]:
+    """Run ``policy`` on every episode of ``suite``; one record per episode, shaped as
+    ``pbtrack eval``'s (``status``, ``metrics`` or ``error``) with ``returns`` added."""
+    make = policy_factory(policy)
+    episodes = load_suite(suite).episodes
+    records: list[dict[str, Any]] = []
+    envs: dict[str, TrackEnv] = {}
+    try:
+        bar = tqdm(episodes, desc=policy, unit="episode", disable=progress is False)
+        for episode in bar:
+            record: dict[str, Any] = {**episode.spec(), "policy": policy}
+            key = repr((episode.base, sorted(episode.overrides.items())))
+            try:
+                env = envs.get(key)
+                if env is None:  # one environment (one world) per cell, reset per seed
+                    for old in envs.values():
+                        old.close()
+                    envs = {key: TrackEnv(episode.base, episode.overrides, **(env_kwargs or {}))}
+                    env = envs[key]
+                record.update(
+                    status="ok", **run_policy_episode(env, make(env, episode.seed), episode.seed)
+                )
+            except (ScenarioError, ValueError, RuntimeError, ArithmeticError, LookupError) as exc:
+                record.update(
+                    status="failed",
+                    error=f"{type(exc).__name__}: {exc}",
+                    traceback=traceback.format_exc(limit=8)[-4000:],
+                )
+            records.append(record)
+    finally:
+        for env in envs.values():
+            env.close()
+    return records
+
+
+def returns_table(records: Sequence[dict[str, Any]]) -> str:
+    """Per policy: episodes, caught, median capture time, mean returns, collisions."""
+    lines = [
+        "| policy | episodes | caught | capture time, median [s] | capture return, mean "
+        "| follow return, mean | collisions | failed |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    by_policy: dict[str, list[dict[str, Any]]] = {}
+    for r in records:
+        by_policy.setdefault(r["policy"], []).append(r)
+    for name, group in by_policy.items():
+        ok = [r for r in group if r["status"] == "ok"]
+        times = [r["metrics"]["capture_time"] for r in ok if r["metrics"]["captured"]]
+        mean = {
+            k: statistics.fmean(r["returns"][k] for r in ok) if ok else math.nan for k in REWARDS
+        }
+        lines.append(
+            f"| {name} | {len(ok)} | {sum(bool(r['metrics']['captured']) for r in ok)} | "
+            f"{statistics.median(times) if times else math.nan:.2f} | {mean['capture']:.2f} | "
+            f"{mean['follow']:.2f} | {sum(r['metrics']['collisions'] or 0 for r in ok)} | "
+            f"{len(group) - len(ok)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m pbtrack.gym.evaluate", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument("policy", help="tracker, random or module:attribute")
+    parser.add_argument("suite", help="a bundled suite's name or a suite file")
+    parser.add_argument("--out", type=Path, required=True, help="a new folder for the results")
+    parser.add_argument(
+        "--image",
+        action="store_true",
+        help="put the camera image in the observation (needed by image policies; "
+        "the built-in policies do without it, and run faster)",
+    )
+    args = parser.parse_args(argv)
+    try:
+        policy_factory(args.policy)
+        load_suite(args.suite)
+        staged = StagedFolder(args.out)
+    except (ScenarioError, ValueError, ImportError, AttributeError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    started = time.perf_counter()
+    with staged:
+        records = evaluate_policy(args.policy, args.suite, {"image": args.image})
+        table = returns_table(records)
+        write_text(staged.staging / "returns.md", table)
+        write_json(staged.staging / "records.json", {"records": records})
+        write_reports(staged.staging, records, title=f"{args.policy} on {args.suite}")
+    print(table, end="")
+    print(f"{len(records)} episodes in {time.perf_counter() - started:.1f} s: {staged.path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
