@@ -12,9 +12,9 @@ the repetitions, after a warm-up:
   world with nothing else (the floor of ``benchmarks/run.py``): the environment's wall time
   over that floor is what pbtrack and Gymnasium add to PyBullet. Beside it, ``pbtrack run``
   of the same scenario for as many ticks, over its own floor: what pbtrack's stack alone adds.
-- **async, 1 and 2 environments**: ``gymnasium.make_vec(..., vectorization_mode="async")``,
-  each environment stepped ``--steps`` times; steps per second over all environments, and
-  the speed-up of 2 over 1.
+- **async, 1 and 2 environments**: ``gymnasium.make_vec(..., vectorization_mode="async",
+  vector_kwargs={"context": "forkserver"})``, each environment stepped ``--steps`` times after
+  50 to warm up; steps per second over all environments, and the speed-up of 2 over 1.
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ def in_process(width: int, height: int, steps: int) -> dict[str, float]:
     env = gym.make(ENV_ID, scenario="chase_vision", overrides=_overrides(width, height))
     policy = TrackerPolicy()
     observation, info = env.reset(seed=0)
-    client = env.unwrapped._world.client
+    client = env.unwrapped.world.client
     with CallLog(client) as log:
         start = time.perf_counter()
         for _ in range(steps):
@@ -61,7 +61,7 @@ def in_process(width: int, height: int, steps: int) -> dict[str, float]:
         wall = time.perf_counter() - start
     floor = log.replay()
     # pbtrack run of the same scenario, as long, on the same world: its own wall over floor
-    world = env.unwrapped._world  # noqa: SLF001
+    world = env.unwrapped.world
     hz = env.unwrapped.scenario.world.control_hz
     scenario = load_scenario(
         "chase_vision", {**_overrides(width, height), "world.duration": (steps - 1) / hz}, seed=0
@@ -79,12 +79,17 @@ def in_process(width: int, height: int, steps: int) -> dict[str, float]:
     }
 
 
-def vectorised(width: int, height: int, steps: int, num_envs: int) -> float:
-    """Steps per second over ``num_envs`` asynchronous environments."""
+def vectorised(
+    width: int, height: int, steps: int, num_envs: int, context: str = "forkserver"
+) -> float:
+    """Steps per second over ``num_envs`` asynchronous environments, their workers started by
+    ``context`` (``forkserver``: a worker forked from this process, which has had a PyBullet
+    world of its own, runs about 10 % slower)."""
     envs = gym.make_vec(
         ENV_ID,
         num_envs=num_envs,
         vectorization_mode="async",
+        vector_kwargs={"context": context},
         scenario="chase_vision",
         overrides=_overrides(width, height),
     )

@@ -7,8 +7,8 @@ for a learned policy: it reads only the observation.
 
 Evaluate it on a suite beside PN (``tracker``) and a random policy::
 
-    python -m pbtrack.gym.evaluate examples.gym_policy:make_policy benchmarks/suites/gym_small.yaml \\
-        --image --out runs/gym/pixels
+    python -m pbtrack.gym.evaluate examples.gym_policy:make_policy \\
+        benchmarks/suites/gym_small.yaml --image --out runs/gym/pixels
 
 (run from the repository's root, so that ``examples`` imports), or drive it yourself::
 
@@ -36,6 +36,8 @@ GAIN = 2.0
 
 
 def make_policy(env: Any) -> Any:
+    if "image" not in env.observation_space.spaces:
+        raise ValueError("this policy needs the camera image: a vision scenario, with --image")
     camera = env.scenario.camera
     fx = 0.5 * camera.width / math.tan(0.5 * camera.hfov)  # focal length [px]
     cx = 0.5 * (camera.width - 1)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import math
 import statistics
 import sys
 import time
@@ -116,26 +115,29 @@ def evaluate_policy(
 
 
 def returns_table(records: Sequence[dict[str, Any]]) -> str:
-    """Per policy: episodes, caught, median capture time, mean returns, collisions."""
+    """Per policy and cell: episodes, caught, median capture time, mean returns under each
+    reward, collisions and failed episodes."""
     lines = [
-        "| policy | episodes | caught | capture time, median [s] | capture return, mean "
-        "| follow return, mean | collisions | failed |",
-        "|---|---|---|---|---|---|---|---|",
+        "| policy | cell | episodes | caught | capture time, median [s] "
+        "| capture return, mean | follow return, mean | collisions | failed |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    by_policy: dict[str, list[dict[str, Any]]] = {}
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for r in records:
-        by_policy.setdefault(r["policy"], []).append(r)
-    for name, group in by_policy.items():
+        cell = ", ".join([r["block"], *(f"{k}={v}" for k, v in r["cell"].items())])
+        groups.setdefault((r["policy"], cell), []).append(r)
+    for (name, cell), group in groups.items():
         ok = [r for r in group if r["status"] == "ok"]
         times = [r["metrics"]["capture_time"] for r in ok if r["metrics"]["captured"]]
         mean = {
-            k: statistics.fmean(r["returns"][k] for r in ok) if ok else math.nan for k in REWARDS
+            k: f"{statistics.fmean(r['returns'][k] for r in ok):.2f}" if ok else "—"
+            for k in REWARDS
         }
+        median = f"{statistics.median(times):.2f}" if times else "—"
         lines.append(
-            f"| {name} | {len(ok)} | {sum(bool(r['metrics']['captured']) for r in ok)} | "
-            f"{statistics.median(times) if times else math.nan:.2f} | {mean['capture']:.2f} | "
-            f"{mean['follow']:.2f} | {sum(r['metrics']['collisions'] or 0 for r in ok)} | "
-            f"{len(group) - len(ok)} |"
+            f"| {name} | {cell} | {len(ok)} | {sum(bool(r['metrics']['captured']) for r in ok)} "
+            f"| {median} | {mean['capture']} | {mean['follow']} "
+            f"| {sum(r['metrics']['collisions'] or 0 for r in ok)} | {len(group) - len(ok)} |"
         )
     return "\n".join(lines) + "\n"
 

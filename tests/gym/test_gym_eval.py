@@ -55,7 +55,7 @@ def test_the_script_writes_a_new_folder_and_refuses_a_used_one(suite, tmp_path, 
     out = tmp_path / "tracker"
     assert main(["tracker", suite, "--out", str(out)]) == 0
     table = capsys.readouterr().out
-    assert "| tracker | 4 | 4 |" in table
+    assert "| tracker | near, perception.mode=vision | 2 | 2 |" in table
     assert {p.name for p in out.iterdir()} >= {"returns.md", "records.json", "summary.md"}
     assert len(json.loads((out / "records.json").read_text())["records"]) == 4
     assert main(["tracker", suite, "--out", str(out)]) == 2
