@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +40,7 @@ from pbtrack.gym.rewards import (
     follow_reward,
     follow_terms,
 )
+from pbtrack.output.video import TopDown
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sim.runner import RunObserver, RunResult, goal_path
 from pbtrack.sim.stopwatch import Stopwatch
@@ -84,7 +86,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     def __init__(
         self,
         scenario: str | Path = "chase_vision",
-        overrides: dict[str, Any] | None = None,
+        overrides: Mapping[str, Any] | Sequence[str] | None = None,
         reward: str | Reward = "capture",
         follow_distance: float = FOLLOW_DISTANCE,
         control_head: bool = False,
@@ -103,10 +105,25 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
         if render_view not in RENDER_VIEWS:
             raise ValueError(f"render_view must be topdown or onboard, got {render_view!r}")
-        if not (isinstance(follow_distance, int | float) and follow_distance > 0):
-            raise ValueError(f"follow_distance must be a positive number, got {follow_distance!r}")
+        distance = follow_distance
+        if isinstance(distance, bool) or not isinstance(distance, int | float):
+            raise ValueError(f"follow_distance must be a number of metres, got {distance!r}")
+        if not (math.isfinite(distance) and distance > 0):
+            raise ValueError(f"follow_distance must be positive and finite, got {distance!r}")
+        flags = {
+            "control_head": control_head,
+            "image": image,
+            "estimate": estimate,
+            "end_on_collision": end_on_collision,
+            "record": record,
+        }
+        for name, value in flags.items():
+            if not isinstance(value, bool):
+                raise ValueError(f"{name} must be True or False, got {value!r}")
         self._source = str(scenario)
-        self._overrides = dict(overrides or {})
+        self._overrides: Mapping[str, Any] | tuple[str, ...] = (
+            dict(overrides) if isinstance(overrides, Mapping) else tuple(overrides or ())
+        )
         self.scenario: Scenario = load_scenario(self._source, self._overrides)
         s = self.scenario
         self.vision = s.perception.mode == "vision"
@@ -188,6 +205,10 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Start an episode: of the scenario's own seed on the first reset without one, of
         ``seed`` when given, of a seed drawn from ``np_random`` otherwise."""
+        if seed is not None and (
+            isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63
+        ):
+            raise ValueError(f"seed must be an integer in [0, 2**63), got {seed!r}")
         super().reset(seed=seed)
         if seed is not None:
             episode_seed = seed
@@ -224,10 +245,14 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._depth = np.zeros((*shape, 1), np.float32)
         self._ranges = np.full(scenario.lidar.rays, scenario.lidar.range, np.float32)
         self._ended: str | None = None
-        self._topdown = None
+        self._topdown: TopDown | None = None
+        if self.render_mode is not None and self.render_view == "topdown":
+            self._topdown = TopDown(scenario, goal_path(scenario))
         self.result = None
         self._act(observation)
-        return self._gym_observation(), self._info(None, {})
+        info = self._info(None, {})
+        info["rewards"] = dict.fromkeys(REWARDS, 0.0)
+        return self._gym_observation(), info
 
     def step(
         self, action: np.ndarray
@@ -294,11 +319,8 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             if tracker.vision.last_frame is None:
                 return self._image.copy()
             return annotate_camera(tracker.vision, estimate, self._observation.t)
-        if self._topdown is None:
-            from pbtrack.output.video import TopDown
-
-            self._topdown = TopDown(self.scenario, goal_path(self.scenario))
-        return self._topdown.render(
+        assert self._topdown is not None
+        return self._topdown.draw(
             truth.base,
             truth.goal,
             episode.pan,
@@ -324,6 +346,9 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if self.control_head and vision is not None:  # the head is where the policy put it
             vision.pan, vision.tilt = observation.pan, observation.tilt
         self._observation = observation
+        if self._topdown is not None:  # the top view's paths: every tick, drawn or not
+            truth = self._episode.truth()
+            self._topdown.record(truth.base, truth.goal)
         self._stack_command = command = tracker.act(observation)
         tilt = observation.tilt if command.tilt is None else command.tilt
         head = (command.pan - observation.pan, tilt - observation.tilt)
@@ -351,16 +376,23 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         """The command for this tick: the policy's speed and yaw rate (its head's rates with
         ``control_head``), the stack's head and claims otherwise."""
         stack = self._stack_command
-        a = np.asarray(action, dtype=np.float32)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"the action must have shape {self.action_space.shape}, got {a.shape}")
+        shape = self.action_space.shape
+        try:
+            a = np.asarray(action)
+        except (TypeError, ValueError):
+            a = np.asarray(None)
+        if a.dtype.kind not in "biuf":
+            raise ValueError(f"the action must be {shape[0]} real numbers, got {action!r}")
+        if a.shape != shape:
+            raise ValueError(f"the action must have shape {shape}, got {a.shape}")
+        a = a.astype(np.float64)
         if not np.all(np.isfinite(a)):
             raise ValueError(f"the action must be finite, got {a}")
         if np.array_equal(a, self._tracker_action):  # the stack's own command, exactly
             if not self.control_head:
                 return stack
             return Command(stack.speed, stack.yaw_rate, stack.pan, stack.claim, stack.tilt)
-        scaled = np.clip(a.astype(np.float64), -1.0, 1.0) * self._limits
+        scaled = np.clip(a, -1.0, 1.0) * self._limits
         pan, tilt = stack.pan, stack.tilt
         if self.control_head:
             observation = self._observation

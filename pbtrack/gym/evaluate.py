@@ -19,6 +19,7 @@ import statistics
 import sys
 import time
 import traceback
+from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -101,7 +102,7 @@ def evaluate_policy(
                 record.update(
                     status="ok", **run_policy_episode(env, make(env, episode.seed), episode.seed)
                 )
-            except (ScenarioError, ValueError, RuntimeError, ArithmeticError, LookupError) as exc:
+            except Exception as exc:  # the policy's or the episode's: recorded, the suite goes on
                 record.update(
                     status="failed",
                     error=f"{type(exc).__name__}: {exc}",
@@ -163,6 +164,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ScenarioError, ValueError, ImportError, AttributeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # the folder cannot be made: permissions, a file in the way
+        print(f"error: {args.out}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
     started = time.perf_counter()
     with staged:
         records = evaluate_policy(args.policy, args.suite, {"image": args.image})
@@ -171,6 +175,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         write_json(staged.staging / "records.json", {"records": records})
         write_reports(staged.staging, records, title=f"{args.policy} on {args.suite}")
     print(table, end="")
+    failures = Counter(r["error"] for r in records if r["status"] == "failed")
+    for error, count in failures.most_common():
+        print(f"failed ({count} episode{'s' * (count > 1)}): {error}", file=sys.stderr)
     print(f"{len(records)} episodes in {time.perf_counter() - started:.1f} s: {staged.path}")
     return 0
 

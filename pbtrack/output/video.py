@@ -172,9 +172,26 @@ class TopDown:
         estimate: LosEstimate | None,
         t: float,
     ) -> np.ndarray:
-        image = self._background.copy()
+        """Add this instant to the paths and draw the view."""
+        self.record(state, goal)
+        return self.draw(state, goal, pan, hfov, estimate, t)
+
+    def record(self, state: BaseState, goal: GoalState) -> None:
+        """Add an instant to the robot's and the goal's paths, without drawing."""
         self._robot_trail.append(self._px(state.x, state.y))
         self._goal_trail.append(self._px(goal.x, goal.y))
+
+    def draw(
+        self,
+        state: BaseState,
+        goal: GoalState,
+        pan: float,
+        hfov: float,
+        estimate: LosEstimate | None,
+        t: float,
+    ) -> np.ndarray:
+        """The view now, with the paths recorded so far."""
+        image = self._background.copy()
         cv2.polylines(image, [np.array(self._goal_trail, np.int32)], False, (220, 60, 60), 1)
         cv2.polylines(image, [np.array(self._robot_trail, np.int32)], False, (40, 90, 220), 2)
         # camera field of view

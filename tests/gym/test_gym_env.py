@@ -299,13 +299,43 @@ def test_bad_arguments_and_actions_are_refused_clearly():
         TrackEnv("paper/ex1_stationary", control_head=True)
     with pytest.raises(ScenarioError, match=r"guidance\.Nx"):
         TrackEnv("paper/ex1_stationary", {"guidance.Nx": 3})
+    for flag in ("image", "estimate", "record"):
+        with pytest.raises(ValueError, match=f"{flag} must be True or False"):
+            TrackEnv("paper/ex1_stationary", **{flag: "no"})
+    for distance in (0, -1.0, math.inf, True, "2"):
+        with pytest.raises(ValueError, match="follow_distance"):
+            TrackEnv("paper/ex1_stationary", follow_distance=distance)
     env = TrackEnv("paper/ex1_stationary")
     env.reset()
     with pytest.raises(ValueError, match="shape"):
         env.step(np.zeros(3))
     with pytest.raises(ValueError, match="finite"):
         env.step(np.array([np.nan, 0.0]))
+    for wrong in (None, ["a", "b"], {"speed": 1}, ["0.5", "0.5"], [1j, 0]):
+        with pytest.raises(ValueError, match="the action must be 2 real numbers"):
+            env.step(wrong)
+    for seed in (-1, 2**63, 1.5, True):
+        with pytest.raises(ValueError, match="seed must be an integer"):
+            env.reset(seed=seed)
     env.close()
+
+
+def test_actions_beyond_the_box_are_clipped_and_overrides_may_be_strings():
+    runs = []
+    for action, overrides in (
+        ([1.0, -1.0], {"world.duration": 1.0}),
+        ([1e40, -7], ["world.duration=1.0"]),
+    ):
+        env = TrackEnv("paper/ex1_stationary", overrides)
+        env.reset()
+        while True:
+            *_, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        runs.append(env.result.trajectory)
+        env.close()
+    for key in ("robot_x", "robot_y", "robot_yaw"):
+        assert np.array_equal(runs[0][key], runs[1][key]), key
 
 
 # -- the head -------------------------------------------------------------------------------
@@ -390,6 +420,24 @@ def test_render_gives_the_top_view_or_the_onboard_view():
     assert TrackEnv("chase_vision", SMALL).render() is None  # no render_mode
     for env in (top, onboard):
         env.close()
+
+
+def test_the_top_view_draws_every_tick_however_seldom_it_is_rendered():
+    final = []
+    for every in (1, 1000):
+        env = TrackEnv("paper/ex1_stationary", {"world.duration": 4.0}, render_mode="rgb_array")
+        _, info = env.reset()
+        steps = 0
+        while True:
+            _, _, terminated, truncated, info = env.step(info["tracker_action"])
+            steps += 1
+            if steps % every == 0:
+                env.render()
+            if terminated or truncated:
+                break
+        final.append(env.render())
+        env.close()
+    assert np.array_equal(*final)
 
 
 def test_async_vector_envs_step_in_parallel_processes():

@@ -60,6 +60,12 @@ def test_the_script_writes_a_new_folder_and_refuses_a_used_one(suite, tmp_path, 
     assert len(json.loads((out / "records.json").read_text())["records"]) == 4
     assert main(["tracker", suite, "--out", str(out)]) == 2
     assert "already exists" in capsys.readouterr().err
+    # a factory that is no factory: every episode fails, each with the reason, and the suite ends
+    assert main(["math:pi", suite, "--out", str(tmp_path / "pi")]) == 0
+    captured = capsys.readouterr()
+    assert "failed (4 episodes): TypeError: 'float' object is not callable" in captured.err
+    (tmp_path / "file").write_text("")
+    assert main(["tracker", suite, "--out", str(tmp_path / "file" / "sub")]) == 1
     assert main(["nobody", suite, "--out", str(tmp_path / "x")]) == 2
     assert main(["tracker", "no_such_suite", "--out", str(tmp_path / "y")]) == 2
     assert not (tmp_path / "y").exists()
