@@ -69,6 +69,11 @@ def _add_run_commands(commands: argparse._SubParsersAction) -> None:
     _add_set(run)
     run.add_argument("--video", action="store_true", help="write camera.mp4 and topdown.mp4")
     run.add_argument("--frames", action="store_true", help="write frames/NNNNNN.png")
+    run.add_argument(
+        "--log",
+        choices=("mcap",),
+        help="also write the run as a log: mcap, run.mcap for Foxglove (the mcap extra)",
+    )
 
     _command(
         commands,
@@ -298,6 +303,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         scenario_obstacles(scenario)
     except ScenarioError as exc:
         raise ScenarioError(args.scenario, exc.key, exc.problem) from None
+    logs = []
+    if args.log == "mcap":
+        from pbtrack.output.mcap_log import McapLog, require_foxglove
+
+        require_foxglove()  # before the run: a missing extra is said at once
+        logs.append(lambda episode, tracker: McapLog(staging / "run.mcap", episode, tracker))
     out = args.out if args.out is not None else default_folder(scenario.name)
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:
@@ -309,7 +320,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
             args.video,
             args.frames,
         ) as recording:
-            result = run_scenario(scenario, sinks=[recording] if args.video or args.frames else ())
+            result = run_scenario(
+                scenario, sinks=[recording] if args.video or args.frames else (), logs=logs
+            )
         write_run(staging, result)
     m = result.metrics
     if m["captured"]:

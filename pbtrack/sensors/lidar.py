@@ -66,6 +66,11 @@ class Lidar:
             else np.linspace(-config.fov / 2, config.fov / 2, count)
         )
 
+    @property
+    def offsets(self) -> np.ndarray:
+        """Each ray's direction off the heading [rad], in scan order."""
+        return self._offsets
+
     def set_odometry(self, odometry: BaseState | None) -> None:
         """The robot's odometry now; None: it is the truth, and so are the scans' poses."""
         self._odometry = odometry

@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -21,7 +21,13 @@ from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.vision import VisionPerception
-from pbtrack.sim.evaluation import FitJudge, FrameJudge, frame_columns, in_true_world
+from pbtrack.sim.evaluation import (
+    FitJudge,
+    FrameJudge,
+    FrameRecord,
+    frame_columns,
+    in_true_world,
+)
 from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder
@@ -45,6 +51,21 @@ class FrameSink(Protocol):
     ) -> None: ...
 
 
+class RunLogger(Protocol):
+    """Writes a run's log as it goes (``--log mcap``): called once a tick, after the tracker
+    has acted, with the command the robot is given and the frame judged then (if one was)."""
+
+    def tick(
+        self, observation: Observation, command: Command, frame: FrameRecord | None
+    ) -> None: ...
+
+    def close(self) -> None: ...
+
+
+LogFactory = Callable[[Episode, Tracker], RunLogger]
+"""Makes a run's logger from its episode (reset) and tracker."""
+
+
 @dataclass(frozen=True)
 class RunResult:
     """Everything a run produced."""
@@ -63,7 +84,10 @@ class RunResult:
 
 
 def run_scenario(
-    scenario: Scenario, world: World | None = None, sinks: Sequence[FrameSink] = ()
+    scenario: Scenario,
+    world: World | None = None,
+    sinks: Sequence[FrameSink] = (),
+    logs: Sequence[LogFactory] = (),
 ) -> RunResult:
     """Run ``scenario`` to its end: an :class:`Episode` and a :class:`Tracker` in a loop,
     observed by the recorder, the evaluation and the frame sinks.
@@ -72,6 +96,8 @@ def run_scenario(
         scenario: a validated scenario.
         world: a world to reuse (one PyBullet client per process); a new one by default.
         sinks: receivers of every camera frame (video, PNG frames); vision mode only.
+        logs: makers of the run's loggers (an MCAP file), each called once the episode is
+            reset; every logger is closed when the run ends, however it ends.
     """
     wall_start = time.perf_counter()
     watch = Stopwatch()
@@ -81,7 +107,8 @@ def run_scenario(
             tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
         try:
             observation = episode.reset()
-            observer = RunObserver(episode, tracker, sinks)
+            loggers = [make(episode, tracker) for make in logs]
+            observer = RunObserver(episode, tracker, sinks, loggers)
             log.info(
                 "%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles)
             )
@@ -92,6 +119,9 @@ def run_scenario(
         except PluginError as exc:
             exc.source = scenario.name
             raise
+        finally:
+            for logger in locals().get("loggers", ()):
+                logger.close()
         result = observer.result(wall_start)
         m = result.metrics
         log.info(
@@ -111,8 +141,15 @@ class RunObserver:
     once a tick, after the tracker has acted and before the episode steps, with the command
     that the robot is given (the tracker's own, or a policy's in the Gymnasium env)."""
 
-    def __init__(self, episode: Episode, tracker: Tracker, sinks: Sequence[FrameSink]) -> None:
+    def __init__(
+        self,
+        episode: Episode,
+        tracker: Tracker,
+        sinks: Sequence[FrameSink],
+        loggers: Sequence[RunLogger] = (),
+    ) -> None:
         self._episode, self._tracker, self._sinks = episode, tracker, sinks
+        self._loggers = loggers
         self._dead_reckoned = episode.dead_reckoning is not None
         self._recorder = Recorder(COLUMNS + ODOMETRY_COLUMNS if self._dead_reckoned else COLUMNS)
         self._frames = FrameJudge(episode.world, episode.scenario)
@@ -128,8 +165,9 @@ class RunObserver:
                 circles = in_true_world(circles, observation.odometry, state)
             self._fits.judge(circles, state.x, state.y)
             watch.lap("evaluation")
+        frame = None
         if vision is not None and observation.frame_due:
-            self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when it was taken
+            frame = self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when taken
             watch.lap("evaluation")
             if vision.last_frame is not None:
                 watch.lap("perception")
@@ -137,6 +175,11 @@ class RunObserver:
                     sink.write(observation.t, vision, state, truth.goal, self._decision.estimate)
         watch.lap("video")
         self._record(observation, command)
+        if self._loggers:
+            watch.lap("record")
+            for logger in self._loggers:
+                logger.tick(observation, command, frame)
+            watch.lap("log")
 
     @property
     def _decision(self) -> Decision:
