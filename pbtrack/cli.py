@@ -123,6 +123,20 @@ def _add_run_commands(commands: argparse._SubParsersAction) -> None:
     )
     _add_set(paper)
 
+    dataset = _command(
+        commands,
+        "dataset",
+        "write camera frames with the goal's true boxes, for training a detector",
+        "Run a scenario, or every vision episode of a suite, and write each camera frame as "
+        "it was seen (images/, PNG), its depth (depth/, 16-bit PNG in mm) and the goal's true "
+        "box, outline and centre (annotations.json, COCO). The folder appears only when "
+        "complete.",
+    )
+    dataset.add_argument("source", help="a scenario or a suite: a file, or a bundled name")
+    dataset.add_argument("--out", type=Path, required=True, help="output folder, new or empty")
+    dataset.add_argument("--seed", type=int, help="a scenario's seed (suites have their own)")
+    _add_set(dataset)
+
 
 def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
     """``eval``, ``report`` and ``suites``."""
@@ -207,6 +221,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "validate": _cmd_validate,
         "schema": _cmd_schema,
         "paper": _cmd_paper,
+        "dataset": _cmd_dataset,
         "eval": lambda a: _cmd_eval(a, argv),
         "report": _cmd_report,
         "suites": _cmd_suites,
@@ -337,6 +352,61 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"{m['final_los_deg']:.2f}°, {m['realtime_factor']:.3g}× real time\n"
         f"outputs in {folder.path}"
     )
+    return EXIT_OK
+
+
+def _cmd_dataset(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from pbtrack.config.load import load_scenario, read_scenario_mapping, resolve_scenario_path
+    from pbtrack.env.episode import scenario_obstacles
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.suite import bundled_suites, load_suite
+    from pbtrack.output.dataset import Coco, DatasetLog
+    from pbtrack.output.folders import StagedFolder
+    from pbtrack.sim.runner import run_scenario
+    from pbtrack.world import World
+
+    source = args.source
+    is_suite = source.removesuffix(".yaml") in bundled_suites()
+    if not is_suite:
+        path = resolve_scenario_path(source)
+        is_suite = "blocks" in read_scenario_mapping(path, source)
+    if is_suite:
+        if args.seed is not None:
+            raise ScenarioError("--seed", None, "a suite has its own seeds; leave --seed out")
+        suite = load_suite(source, args.overrides)
+        runs = [(e.id, load_scenario(e.base, e.overrides, seed=e.seed)) for e in suite.episodes]
+    else:
+        runs = [(source, load_scenario(source, args.overrides, seed=args.seed))]
+    vision = [(label, s) for label, s in runs if s.perception.mode == "vision"]
+    if not vision:
+        raise ScenarioError(
+            source, "perception.mode", "the dataset is camera frames: it needs 'vision'"
+        )
+    for label, scenario in vision:  # a field that cannot be placed: now, naming the episode
+        try:
+            scenario_obstacles(scenario)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{source} ({label})", exc.key, exc.problem) from None
+    if len(vision) < len(runs):
+        left_out = len(runs) - len(vision)
+        print(
+            f"pbtrack: {left_out} oracle episode{'s' * (left_out > 1)} left out (no camera)",
+            file=sys.stderr,
+        )
+    coco = Coco(f"pbtrack dataset {source}")
+    with StagedFolder(args.out) as folder, World() as world:
+        for label, scenario in tqdm(vision, desc="episodes", unit="episode", disable=None):
+            logs = [
+                lambda episode, tracker, label=label: DatasetLog(
+                    folder.staging, label, coco, episode, tracker
+                )
+            ]
+            run_scenario(scenario, world, logs=logs)
+        coco.write(folder.staging / "annotations.json")
+    images, boxes = len(coco.data["images"]), len(coco.data["annotations"])
+    print(f"{images} frames, {boxes} with the goal's box, of {len(vision)} episodes: {folder.path}")
     return EXIT_OK
 
 

@@ -49,7 +49,7 @@ def check_free(path: Path) -> None:
         )
 
 
-RESULT_MARKERS = ("metrics.json", "suite.json", "results.jsonl", "paper.json")
+RESULT_MARKERS = ("metrics.json", "suite.json", "results.jsonl", "paper.json", "annotations.json")
 """Files that make a folder a run's, a suite's or a paper reproduction's results."""
 
 

@@ -463,11 +463,8 @@ class Camera:
             (position, rotation), label = self._render_poses(pose)
         else:
             (position, rotation), label = render_from, render_from
-        forward, up = rotation[:, 2], -rotation[:, 1]
         client = self._world.client
-        view = pb.computeViewMatrix(
-            position.tolist(), (position + forward).tolist(), up.tolist(), physicsClientId=client
-        )
+        view = self._view_matrix(position, rotation)
         c = self.config
         if window is None:
             window = (0, c.height, 0, c.width)
@@ -496,6 +493,38 @@ class Camera:
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
         return Frame(rgb, depth, label[0], label[1], window, (c.height, c.width))
+
+    def _view_matrix(self, position: np.ndarray, rotation: np.ndarray) -> tuple[float, ...]:
+        forward, up = rotation[:, 2], -rotation[:, 1]
+        return pb.computeViewMatrix(
+            position.tolist(),
+            (position + forward).tolist(),
+            up.tolist(),
+            physicsClientId=self._world.client,
+        )
+
+    def goal_mask(self) -> np.ndarray:
+        """The pixels of the whole image that show the goal, in the frame due now: the
+        renderer's own segmentation (the visible silhouette, what hides it left out), through
+        the lens where it has one; at the instant of the frame (a blurred frame smears the
+        goal around it). For labels: it renders again, and changes nothing."""
+        (position, rotation), _ = self._render_poses(None)
+        c, world = self.config, self._world
+        with self._scene_then():
+            _, _, _, _, segmentation = pb.getCameraImage(
+                c.width,
+                c.height,
+                self._view_matrix(position, rotation),
+                self._projection,
+                renderer=self._renderer,
+                physicsClientId=world.client,
+            )
+        mask = np.asarray(segmentation, dtype=np.int32).reshape(c.height, c.width) == world.goal_id
+        if self._lens is not None:
+            mask = cv2.remap(
+                mask.astype(np.uint8), *self._lens, cv2.INTER_NEAREST, borderValue=0
+            ).astype(bool)
+        return mask
 
     @contextlib.contextmanager
     def _scene_then(self) -> Iterator[None]:

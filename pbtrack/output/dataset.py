@@ -1,0 +1,147 @@
+"""``pbtrack dataset``: camera frames with the goal's true box, for training a detector.
+
+For each camera frame of each episode: the image as the camera gives it with nothing drawn
+on it (``images/EPISODE/NNNNNN.png``), its depth in millimetres (``depth/EPISODE/NNNNNN.png``,
+16-bit; 0 where nothing is within ``camera.far``), and, where the goal shows, its box, its
+outline and its true centre in ``annotations.json`` (COCO). The box and outline come from
+the renderer's own segmentation of the goal (what hides it is left out); the centre is the
+goal centre's projection (``frames.csv``'s ``u_true``, ``v_true``). COCO's pixel convention
+is kept: (0, 0) is the top-left corner of the top-left pixel, so the centre is OpenCV's
+pixel + 0.5.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import cv2
+import numpy as np
+
+from pbtrack.output.files import atomic_open
+
+if TYPE_CHECKING:
+    from pbtrack.env.episode import Episode
+    from pbtrack.env.types import Command, Observation
+    from pbtrack.sim.evaluation import FrameRecord
+    from pbtrack.tracker.tracker import Tracker
+
+CATEGORY = {"id": 1, "name": "goal", "supercategory": "target"}
+DEPTH_SCALE = 1000.0
+"""Depth PNG units per metre (millimetres)."""
+
+
+def episode_folder_name(label: str) -> str:
+    """A folder name for an episode's frames."""
+    return re.sub(r"[^\w.+=-]+", "_", label).strip("._") or "episode"
+
+
+class Coco:
+    """The COCO file's images, annotations and categories, gathered over the episodes."""
+
+    def __init__(self, description: str) -> None:
+        self.data: dict[str, Any] = {
+            "info": {"description": description, "version": "1.0"},
+            "images": [],
+            "annotations": [],
+            "categories": [CATEGORY],
+        }
+
+    def add_image(self, file_name: str, width: int, height: int, **extra: Any) -> int:
+        image_id = len(self.data["images"]) + 1
+        self.data["images"].append(
+            {"id": image_id, "file_name": file_name, "width": width, "height": height, **extra}
+        )
+        return image_id
+
+    def add_goal(self, image_id: int, mask: np.ndarray, centre: tuple[float, float]) -> None:
+        rows, cols = np.nonzero(mask)
+        top, left = int(rows.min()), int(cols.min())
+        height, width = int(rows.max()) - top + 1, int(cols.max()) - left + 1
+        contours, _ = cv2.findContours(
+            mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE
+        )
+        polygons = [
+            (c.reshape(-1, 2).astype(float) + 0.5).ravel().tolist() for c in contours if len(c) >= 3
+        ]
+        self.data["annotations"].append(
+            {
+                "id": len(self.data["annotations"]) + 1,
+                "image_id": image_id,
+                "category_id": CATEGORY["id"],
+                "bbox": [left, top, width, height],
+                "area": int(mask.sum()),
+                "segmentation": polygons,
+                "iscrowd": 0,
+                "centre": [centre[0] + 0.5, centre[1] + 0.5],
+            }
+        )
+
+    def write(self, path: Path) -> None:
+        import json
+
+        with atomic_open(path) as f:
+            json.dump(self.data, f)
+
+
+class DatasetLog:
+    """Writes each camera frame of one run into the dataset (a :class:`RunLogger`).
+
+    Args:
+        root: the dataset's folder.
+        label: the episode's name, and its frames' folder.
+        coco: where the annotations go.
+        episode: the run's episode, reset.
+        tracker: its tracker (made to keep whole images, as for a video).
+    """
+
+    def __init__(
+        self, root: Path, label: str, coco: Coco, episode: Episode, tracker: Tracker
+    ) -> None:
+        assert tracker.vision is not None and episode.camera is not None
+        tracker.vision.whole_frames = True
+        self._root, self._coco = root, coco
+        self._episode, self._tracker = episode, tracker
+        self._folder = episode_folder_name(label)
+        self._label = label
+        for kind in ("images", "depth"):
+            (root / kind / self._folder).mkdir(parents=True, exist_ok=True)
+        self.frames = 0
+
+    def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
+        vision, camera = self._tracker.vision, self._episode.camera
+        assert vision is not None and camera is not None
+        if frame is None or vision.last_frame is None:
+            return
+        image = vision.last_frame
+        name = f"{self.frames:06d}.png"
+        rgb_path = self._root / "images" / self._folder / name
+        far = camera.config.far
+        depth = np.where(image.depth < far, image.depth * DEPTH_SCALE, 0.0)
+        millimetres = np.clip(np.rint(depth), 0, 65535).astype(np.uint16)
+        for path, pixels in (
+            (rgb_path, image.rgb[:, :, ::-1]),
+            (self._root / "depth" / self._folder / name, millimetres),
+        ):
+            ok, encoded = cv2.imencode(".png", np.ascontiguousarray(pixels))
+            assert ok
+            with atomic_open(path, "wb") as f:
+                f.write(encoded.tobytes())
+        height, width = image.rgb.shape[:2]
+        image_id = self._coco.add_image(
+            f"images/{self._folder}/{name}",
+            width,
+            height,
+            depth_file=f"depth/{self._folder}/{name}",
+            episode=self._label,
+            t=frame.t,
+        )
+        mask = camera.goal_mask()
+        if mask.any() and math.isfinite(frame.u_true):
+            self._coco.add_goal(image_id, mask, (frame.u_true, frame.v_true))
+        self.frames += 1
+
+    def close(self) -> None:
+        pass
