@@ -71,8 +71,9 @@ def _add_run_commands(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--frames", action="store_true", help="write frames/NNNNNN.png")
     run.add_argument(
         "--log",
-        choices=("mcap",),
-        help="also write the run as a log: mcap, run.mcap for Foxglove (the mcap extra)",
+        choices=("mcap", "rerun"),
+        help="also write the run as a log: mcap, run.mcap for Foxglove (the mcap extra); "
+        "rerun, run.rrd for Rerun (the rerun extra)",
     )
 
     _command(
@@ -324,6 +325,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         require_foxglove()  # before the run: a missing extra is said at once
         logs.append(lambda episode, tracker: McapLog(staging / "run.mcap", episode, tracker))
+    elif args.log == "rerun":
+        from pbtrack.output.rerun_log import RerunLog, require_rerun
+
+        require_rerun()
+        logs.append(lambda episode, tracker: RerunLog(staging / "run.rrd", episode, tracker))
     out = args.out if args.out is not None else default_folder(scenario.name)
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:

@@ -29,12 +29,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import cv2
-import numpy as np
 
 from pbtrack import footprint
-from pbtrack.angles import rotation_from_quaternion
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle
 from pbtrack.errors import MissingExtraError
+from pbtrack.output.poses import OPTICAL_IN_HEAD, camera_head, histogram_outline
 
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
@@ -55,10 +54,6 @@ TOPICS = {
 }
 """Each topic and the name of its schema."""
 JPEG_QUALITY = 90
-HEAD_FROM_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-"""The camera head's axes (x forward, y left, z up) from the optical frame's."""
-OPTICAL_IN_HEAD = (-0.5, 0.5, -0.5, 0.5)
-"""That rotation as a quaternion (x, y, z, w)."""
 _TRACKER_SCHEMA = {
     "type": "object",
     "properties": {
@@ -91,17 +86,6 @@ def require_foxglove() -> Any:
             "--log mcap needs the Foxglove SDK, an optional extra: pip install 'pbtrack[mcap]'"
         ) from None
     return foxglove
-
-
-def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation matrix (each component's magnitude from the diagonal, its
-    sign from the antisymmetric part: exact for a rotation, and fast)."""
-    (a, b, c), (d, e, f), (g, h, k) = rotation.tolist()
-    w = math.sqrt(max(0.0, 1.0 + a + e + k)) / 2.0
-    x = math.copysign(math.sqrt(max(0.0, 1.0 + a - e - k)) / 2.0, h - f)
-    y = math.copysign(math.sqrt(max(0.0, 1.0 - a + e - k)) / 2.0, c - g)
-    z = math.copysign(math.sqrt(max(0.0, 1.0 - a - e + k)) / 2.0, d - b)
-    return x, y, z, w
 
 
 def _number(value: float) -> float | None:
@@ -259,16 +243,8 @@ class McapLog:
             for c in model.circles
         ]
         reach = self._episode.scenario.lidar.range
-        # H(γ) = r_i / R_view where an obstacle covers γ, 0 where γ is free (38)–(39): the
-        # outline is drawn at the obstacle's range where covered, at R_view where free
-        points = [
-            m.Point3(
-                x=state.x + reach * (h or 1.0) * math.cos(g),
-                y=state.y + reach * (h or 1.0) * math.sin(g),
-                z=0.05,
-            )
-            for g, h in zip(model.gammas.tolist(), model.histogram.tolist(), strict=True)
-        ]
+        outline = histogram_outline(model.gammas, model.histogram, state.x, state.y, reach)
+        points = [m.Point3(x=x, y=y, z=0.05) for x, y in outline]
         histogram = m.LinePrimitive(
             type=m.LinePrimitiveLineType.LineLoop,
             pose=self._pose((0, 0, 0), (0, 0, 0, 1)),
@@ -303,13 +279,8 @@ class McapLog:
             ),
         ]
         if episode.camera is not None:
-            position, rotation = episode.camera.pose()
-            base_rotation = rotation_from_quaternion(*base_quaternion)  # world from base
-            relative = base_rotation.T @ (np.asarray(position) - np.asarray(base_position))
-            head = base_rotation.T @ rotation @ HEAD_FROM_OPTICAL.T
-            transforms.append(
-                self._transform(t, "base_link", "camera_head", relative, _quaternion(head))
-            )
+            relative, head = camera_head(episode.camera, base_position, base_quaternion)
+            transforms.append(self._transform(t, "base_link", "camera_head", relative, head))
             transforms.append(
                 self._transform(t, "camera_head", "camera_optical", (0, 0, 0), OPTICAL_IN_HEAD)
             )

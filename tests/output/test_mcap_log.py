@@ -144,7 +144,8 @@ def test_a_missing_extra_is_one_clear_line(monkeypatch):
 def test_quaternions_of_rotation_matrices():
     from scipy.spatial.transform import Rotation
 
-    from pbtrack.output.mcap_log import HEAD_FROM_OPTICAL, OPTICAL_IN_HEAD, _quaternion
+    from pbtrack.output.poses import HEAD_FROM_OPTICAL, OPTICAL_IN_HEAD
+    from pbtrack.output.poses import quaternion as _quaternion
 
     rotations = Rotation.random(500, random_state=0)
     for matrix, expected in zip(rotations.as_matrix(), rotations.as_quat(), strict=True):

@@ -1,0 +1,244 @@
+"""``--log rerun``: a run as a Rerun recording (``run.rrd``), on the timeline ``sim`` (the
+simulated time), with the content of the MCAP log as Rerun entities (``ENTITIES``):
+
+- ``world/base`` (the true base, every tick) ``/head`` (the pan-tilt head) ``/camera`` (the
+  optical frame: its pinhole and the frame's ``image``, JPEG, as rendered: a window is the
+  crop it is, its principal point shifted; the accepted blob and the goal's true centre as
+  2-D points in ``detections``), and the footprint;
+- ``world/goal`` (its pose every tick, a sphere), ``world/obstacles`` (static),
+  ``world/odometry`` (the believed position), ``world/lidar`` (each scan's hit points),
+  ``world/obstacle_model`` (the fitted circles and the polar histogram H(γ) at each scan);
+- ``tracker/*`` (σ̂, σ̂̇, r̂, N, c as scalars; the mode as text) and ``truth/*`` (range, LOS),
+  every tick.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import cv2
+import numpy as np
+
+from pbtrack import footprint
+from pbtrack.config.schema import BoxObstacle, CylinderObstacle
+from pbtrack.errors import MissingExtraError
+from pbtrack.output.poses import OPTICAL_IN_HEAD, camera_head, histogram_outline
+
+if TYPE_CHECKING:
+    from pbtrack.env.episode import Episode
+    from pbtrack.env.types import Command, Observation
+    from pbtrack.sim.evaluation import FrameRecord
+    from pbtrack.tracker.tracker import Tracker
+
+TIMELINE = "sim"
+SCALARS = ("los_est", "los_rate_est", "range_est", "N", "c")
+ENTITIES = (
+    "world/base",
+    "world/base/footprint",
+    "world/base/head",
+    "world/base/head/camera",
+    "world/base/head/camera/image",
+    "world/base/head/camera/detections",
+    "world/goal",
+    "world/obstacles",
+    "world/odometry",
+    "world/lidar",
+    "world/obstacle_model/circles",
+    "world/obstacle_model/histogram",
+    *(f"tracker/{name}" for name in SCALARS),
+    "tracker/mode",
+    "truth/range",
+    "truth/los",
+)
+"""Every entity a vision run with obstacles logs (a run without a camera or obstacles logs
+those it has)."""
+
+
+def require_rerun() -> Any:
+    try:
+        import rerun
+    except ImportError:
+        raise MissingExtraError(
+            "--log rerun needs the Rerun SDK, an optional extra: pip install 'pbtrack[rerun]'"
+        ) from None
+    return rerun
+
+
+def _rgb(color: Any) -> list[int]:
+    return [round(255 * c) for c in color]
+
+
+class RerunLog:
+    """Writes one run into ``path`` as it goes (a :class:`~pbtrack.sim.runner.RunLogger`)."""
+
+    def __init__(self, path: Path, episode: Episode, tracker: Tracker) -> None:
+        rr = self._rr = require_rerun()
+        self._episode, self._tracker = episode, tracker
+        scenario = episode.scenario
+        self._rec = rr.RecordingStream("pbtrack", recording_id=f"{scenario.name}-{scenario.seed}")
+        self._rec.save(path)
+        rec = self._rec
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        centres, sizes, box_colors, c_centres, c_radii, c_lengths, c_colors = ([] for _ in range(7))
+        for o in episode.obstacles:
+            if isinstance(o, CylinderObstacle):
+                c_centres.append([o.x, o.y, o.height / 2])
+                c_radii.append(o.radius)
+                c_lengths.append(o.height)
+                c_colors.append(_rgb(o.color))
+            elif isinstance(o, BoxObstacle):
+                centres.append([o.x, o.y, o.size[2] / 2])
+                sizes.append(list(o.size))
+                box_colors.append(_rgb(o.color))
+        if c_centres:
+            rec.log(
+                "world/obstacles",
+                rr.Cylinders3D(
+                    centers=c_centres, radii=c_radii, lengths=c_lengths, colors=c_colors
+                ),
+                static=True,
+            )
+        if centres:
+            rec.log(
+                "world/obstacles/boxes",
+                rr.Boxes3D(centers=centres, sizes=sizes, colors=box_colors),
+                static=True,
+            )
+        radius = scenario.goal.radius
+        rec.log(
+            "world/goal",
+            rr.Ellipsoids3D(half_sizes=[[radius] * 3], colors=[_rgb(scenario.goal.color)]),
+            static=True,
+        )
+        rec.log(
+            "world/base/footprint",
+            rr.Boxes3D(
+                sizes=[[footprint.LENGTH, footprint.WIDTH, 0.3]], colors=[[230, 180, 20, 150]]
+            ),
+            static=True,
+        )
+        if episode.camera is not None:
+            rec.log(
+                "world/base/head/camera",
+                rr.Transform3D(quaternion=rr.Quaternion(xyzw=list(OPTICAL_IN_HEAD))),
+                static=True,
+            )
+        self.frames = 0
+        self.scans = 0
+
+    def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
+        rr, rec, episode, tracker = self._rr, self._rec, self._episode, self._tracker
+        t = observation.t
+        rec.set_time(TIMELINE, duration=t)
+        position, orientation = episode.world.base_pose()
+        rec.log(
+            "world/base",
+            rr.Transform3D(translation=list(position), quaternion=rr.Quaternion(xyzw=orientation)),
+        )
+        truth = episode.truth()
+        goal = truth.goal
+        rec.log(
+            "world/goal", rr.Transform3D(translation=[goal.x, goal.y, episode.scenario.goal.radius])
+        )
+        odometry = observation.odometry
+        rec.log("world/odometry", rr.Points3D([[odometry.x, odometry.y, 0.02]], radii=0.05))
+        if episode.camera is not None:
+            relative, head = camera_head(episode.camera, position, orientation)
+            rec.log(
+                "world/base/head",
+                rr.Transform3D(translation=relative.tolist(), quaternion=rr.Quaternion(xyzw=head)),
+            )
+        decision = tracker.last
+        assert decision is not None
+        estimate = decision.estimate
+        values = {
+            "los_est": estimate.los if estimate else math.nan,
+            "los_rate_est": estimate.los_rate if estimate else math.nan,
+            "range_est": estimate.range if estimate else math.nan,
+            "N": decision.nav_constant,
+            "c": decision.c,
+        }
+        for name, value in values.items():
+            if math.isfinite(value):
+                rec.log(f"tracker/{name}", rr.Scalars(value))
+        rec.log("tracker/mode", rr.TextLog(decision.mode.value))
+        rec.log("truth/range", rr.Scalars(truth.target.range))
+        rec.log("truth/los", rr.Scalars(truth.target.los))
+        vision = tracker.vision
+        if frame is not None and vision is not None and vision.last_frame is not None:
+            self._frame(frame)
+        if episode.obstacles and observation.scan_due:
+            self._scan()
+
+    def _frame(self, record: FrameRecord) -> None:
+        rr, rec, vision = self._rr, self._rec, self._tracker.vision
+        assert vision is not None and vision.last_frame is not None
+        image = vision.last_frame
+        top, _, left, _ = image.window
+        height, width = image.rgb.shape[:2]
+        k = vision.intrinsics
+        rec.log(
+            "world/base/head/camera",
+            rr.Pinhole(
+                focal_length=[k.fx, k.fy],
+                principal_point=[k.cx - left + 0.5, k.cy - top + 0.5],
+                width=width,
+                height=height,
+                camera_xyz=rr.ViewCoordinates.RDF,
+            ),
+        )
+        ok, jpeg = cv2.imencode(".jpg", image.rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, 90])
+        assert ok
+        rec.log(
+            "world/base/head/camera/image",
+            rr.EncodedImage(contents=jpeg.tobytes(), media_type="image/jpeg"),
+        )
+        points, colors = [], []
+        detection = vision.last_detection
+        if detection is not None:  # Rerun's pixel origin is the top-left corner, as COCO's
+            points.append([detection.u - left + 0.5, detection.v - top + 0.5])
+            colors.append([30, 230, 50])
+        if math.isfinite(record.u_true):
+            points.append([record.u_true - left + 0.5, record.v_true - top + 0.5])
+            colors.append([255, 128, 0])
+        rec.log(
+            "world/base/head/camera/detections",
+            rr.Points2D(points, colors=colors, radii=3.0) if points else rr.Clear(recursive=False),
+        )
+        self.frames += 1
+
+    def _scan(self) -> None:
+        rr, rec, model = self._rr, self._rec, self._tracker.obstacles
+        scan = model.last_scan
+        if scan is not None:
+            hits = scan.points()
+            rec.log(
+                "world/lidar",
+                rr.Points3D(np.column_stack([hits, np.full(len(hits), 0.3)]), radii=0.03),
+            )
+            self.scans += 1
+        circles = model.circles
+        rec.log(
+            "world/obstacle_model/circles",
+            rr.Cylinders3D(
+                centers=[[c.x, c.y, 0.02] for c in circles],
+                radii=[c.radius for c in circles],
+                lengths=[0.04] * len(circles),
+                colors=[[30, 130, 255, 180]] * len(circles),
+            ),
+        )
+        state = self._episode.truth().base
+        reach = self._episode.scenario.lidar.range
+        outline = [
+            [x, y, 0.05]
+            for x, y in histogram_outline(model.gammas, model.histogram, state.x, state.y, reach)
+        ]
+        if outline:
+            outline.append(outline[0])
+            rec.log("world/obstacle_model/histogram", rr.LineStrips3D([outline]))
+
+    def close(self) -> None:
+        self._rec.flush()
+        self._rec.disconnect()
