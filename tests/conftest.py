@@ -35,3 +35,17 @@ def default_sigint() -> None:
     """For a child process: Ctrl-C's default action, which a shell's background job inherits
     as ignored (Python then installs no KeyboardInterrupt for it)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def hide_module(monkeypatch: pytest.MonkeyPatch, hidden: str) -> None:
+    """Make ``import hidden`` fail, as where an optional extra is not installed."""
+    import builtins
+
+    real = builtins.__import__
+
+    def fake(name: str, *args: object, **kwargs: object) -> object:
+        if name == hidden:
+            raise ImportError(name)
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", fake)

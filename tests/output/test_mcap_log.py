@@ -124,19 +124,12 @@ def test_an_image_decodes_to_its_calibrated_size_and_marks_the_true_centre(logge
 
 
 def test_a_missing_extra_is_one_clear_line(monkeypatch):
-    import builtins
+    from conftest import hide_module
 
     from pbtrack.errors import MissingExtraError
     from pbtrack.output import mcap_log
 
-    real = builtins.__import__
-
-    def no_foxglove(name, *args, **kwargs):
-        if name == "foxglove":
-            raise ImportError(name)
-        return real(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_foxglove)
+    hide_module(monkeypatch, "foxglove")
     with pytest.raises(MissingExtraError, match=r"pip install 'pbtrack\[mcap\]'"):
         mcap_log.require_foxglove()
 

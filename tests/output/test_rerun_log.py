@@ -77,18 +77,11 @@ def test_counts_match_the_runs_own_outputs(recorded):
 
 
 def test_a_missing_extra_is_one_clear_line(monkeypatch):
-    import builtins
+    from conftest import hide_module
 
     from pbtrack.errors import MissingExtraError
     from pbtrack.output import rerun_log
 
-    real = builtins.__import__
-
-    def no_rerun(name, *args, **kwargs):
-        if name == "rerun":
-            raise ImportError(name)
-        return real(name, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "__import__", no_rerun)
+    hide_module(monkeypatch, "rerun")
     with pytest.raises(MissingExtraError, match=r"pip install 'pbtrack\[rerun\]'"):
         rerun_log.require_rerun()
