@@ -164,6 +164,11 @@ def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
     evaluate.add_argument(
         "--retry-failed", action="store_true", help="with --resume, run failed episodes again"
     )
+    evaluate.add_argument(
+        "--log",
+        choices=("mcap", "rerun"),
+        help="also keep each episode's log in logs/ (as `pbtrack run --log`); off by default",
+    )
 
     report = _command(
         commands,
@@ -500,6 +505,14 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         raise ScenarioError("--address", None, "joins a Ray cluster: it needs --executor ray")
     out = args.out or Path("runs") / "eval" / Path(args.suite).stem
     command = "pbtrack " + shlex.join(sys.argv[1:] if argv is None else list(argv))
+    if args.log == "mcap":
+        from pbtrack.output.mcap_log import require_foxglove
+
+        require_foxglove()  # before any episode: a missing extra is said at once
+    elif args.log == "rerun":
+        from pbtrack.output.rerun_log import require_rerun
+
+        require_rerun()
 
     started = time.perf_counter()
     try:
@@ -513,6 +526,7 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
             retry_failed=args.retry_failed,
             progress=sys.stderr.isatty(),
             command=command,
+            log_format=args.log,
         )
     except KeyboardInterrupt:
         results = out / "results.jsonl"

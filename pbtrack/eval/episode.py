@@ -7,16 +7,21 @@ episode that raises is returned as failed, with its error: it never stops the su
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
+import os
 import time
 import traceback
+from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 from pbtrack.config.load import load_scenario
+from pbtrack.output.folders import safe_name
 from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.metrics import los_error_by_range
-from pbtrack.sim.runner import RunResult, run_scenario
+from pbtrack.sim.runner import LogFactory, RunResult, run_scenario
 from pbtrack.world import World
 
 METRICS = (
@@ -64,11 +69,14 @@ def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
     return its record: the spec, ``status`` (``ok`` or ``failed``), ``metrics`` or
     ``error``, and ``timing``."""
     started = time.perf_counter()
-    record: dict[str, Any] = dict(spec)
+    record: dict[str, Any] = {k: v for k, v in spec.items() if k != "log"}  # log: a worker's
     try:
         scenario = load_scenario(spec["base"], spec["overrides"], seed=spec["seed"])
-        result = run_scenario(scenario, _world())
+        with _episode_log(spec) as (logs, name):
+            result = run_scenario(scenario, _world(), logs=logs)
         record.update(status="ok", metrics=record_metrics(result))
+        if name is not None:
+            record["log_file"] = f"logs/{name}"
         timing = {
             "wall_time_s": result.metrics["wall_time_s"],
             "realtime_factor": result.metrics["realtime_factor"],
@@ -83,6 +91,32 @@ def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
     timing["episode_s"] = time.perf_counter() - started
     record["timing"] = timing
     return record
+
+
+LOG_SUFFIX = {"mcap": ".mcap", "rerun": ".rrd"}
+
+
+@contextlib.contextmanager
+def _episode_log(spec: dict[str, Any]) -> Iterator[tuple[list[LogFactory], str | None]]:
+    """The episode's logger, when the suite asks for logs: written under a temporary name
+    and renamed into ``logs/`` once the episode has run (a failed episode leaves none)."""
+    asked = spec.get("log")
+    if not asked:
+        yield [], None
+        return
+    folder = Path(asked["folder"])
+    name = safe_name(spec["id"]) + LOG_SUFFIX[asked["format"]]
+    partial = folder / f".{name}.partial-{os.getpid()}"
+    partial.unlink(missing_ok=True)
+    if asked["format"] == "mcap":
+        from pbtrack.output.mcap_log import McapLog as Log
+    else:
+        from pbtrack.output.rerun_log import RerunLog as Log  # type: ignore[assignment]
+    try:
+        yield [lambda episode, tracker: Log(partial, episode, tracker)], name
+        os.replace(partial, folder / name)
+    finally:
+        partial.unlink(missing_ok=True)
 
 
 def record_metrics(result: RunResult) -> dict[str, Any]:

@@ -42,8 +42,10 @@ def evaluate(
     retry_failed: bool = False,
     progress: bool = False,
     command: str = "",
+    log_format: str | None = None,
 ) -> EvalOutcome:
-    """Run every episode of the suite not yet in ``out/results.jsonl``, then the reports.
+    """Run every episode of the suite not yet in ``out/results.jsonl``, then the reports;
+    with ``log_format`` (``mcap`` or ``rerun``), each episode's log too, in ``out/logs/``.
 
     Raises:
         ScenarioError: a bad suite, or an ``out`` that holds another suite's results (or
@@ -59,7 +61,16 @@ def evaluate(
         out.mkdir(parents=True, exist_ok=True)
         with FolderLock(out):
             return _evaluate(
-                suite, source, out, workers, executor, resume, retry_failed, progress, command
+                suite,
+                source,
+                out,
+                workers,
+                executor,
+                resume,
+                retry_failed,
+                progress,
+                command,
+                log_format,
             )
 
 
@@ -73,6 +84,7 @@ def _evaluate(
     retry_failed: bool,
     progress: bool,
     command: str,
+    log_format: str | None = None,
 ) -> EvalOutcome:
     results = ResultsLog(out / "results.jsonl")
     records = _check_folder(suite, out, results, resume)
@@ -95,6 +107,10 @@ def _evaluate(
         results.rewrite(records)
     done = {r["id"] for r in records}
     todo = [e.spec() for e in suite.episodes if e.id not in done]
+    if log_format is not None:  # where each worker writes its episode's log
+        (out / "logs").mkdir(exist_ok=True)
+        for spec in todo:
+            spec["log"] = {"format": log_format, "folder": str((out / "logs").absolute())}
     failed = sum(r["status"] != "ok" for r in records)
     with (
         results,

@@ -13,7 +13,6 @@ pixel + 0.5.
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +20,7 @@ import cv2
 import numpy as np
 
 from pbtrack.output.files import atomic_open
+from pbtrack.output.folders import safe_name
 
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
@@ -31,11 +31,6 @@ if TYPE_CHECKING:
 CATEGORY = {"id": 1, "name": "goal", "supercategory": "target"}
 DEPTH_SCALE = 1000.0
 """Depth PNG units per metre (millimetres)."""
-
-
-def episode_folder_name(label: str) -> str:
-    """A folder name for an episode's frames."""
-    return re.sub(r"[^\w.+=-]+", "_", label).strip("._") or "episode"
 
 
 class Coco:
@@ -104,7 +99,7 @@ class DatasetLog:
         tracker.vision.whole_frames = True
         self._root, self._coco = root, coco
         self._episode, self._tracker = episode, tracker
-        self._folder = episode_folder_name(label)
+        self._folder = safe_name(label)
         self._label = label
         for kind in ("images", "depth"):
             (root / kind / self._folder).mkdir(parents=True, exist_ok=True)

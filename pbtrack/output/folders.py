@@ -67,6 +67,11 @@ def check_not_inside_results(path: Path) -> None:
             )
 
 
+def safe_name(label: str) -> str:
+    """A file or folder name made of ``label`` (an episode's id, a scenario's name)."""
+    return re.sub(r"[^\w.+=-]+", "_", label).strip("._")[:MAX_NAME] or "run"
+
+
 def default_folder(name: str, parent: Path = Path("runs")) -> Path:
     """``parent/NAME-YYYYmmdd-HHMMSS``, the name made safe as a single folder name."""
     safe = re.sub(r"[^\w.+-]+", "_", name).strip("._") or "run"
