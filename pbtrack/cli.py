@@ -123,7 +123,10 @@ def _add_run_commands(commands: argparse._SubParsersAction) -> None:
         help="run only this experiment (repeatable), e.g. paper/ex4_line",
     )
     _add_set(paper)
+    _add_dataset_command(commands)
 
+
+def _add_dataset_command(commands: argparse._SubParsersAction) -> None:
     dataset = _command(
         commands,
         "dataset",

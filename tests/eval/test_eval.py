@@ -37,6 +37,8 @@ def test_smoke_on_two_local_workers(local_run):
     assert sorted(r["id"] for r in records) == sorted(e.id for e in suite.episodes)
     assert all(r["status"] == "ok" for r in records), [r.get("error") for r in records]
     assert outcome.ran == 8 and outcome.failed == 0
+    assert not (out / "logs").exists()  # no episode logs unless asked (--log)
+    assert not any("log_file" in r for r in records)
     for name in ("summary.md", "summary.csv", "capture_vs_N.png", "vision_vs_oracle.png"):
         assert (out / name).stat().st_size > 0
     rows = (out / "summary.csv").read_text().splitlines()

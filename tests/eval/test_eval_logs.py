@@ -1,4 +1,4 @@
-"""``pbtrack eval SUITE --log mcap``: one log per episode in ``logs/``, off by default."""
+"""``pbtrack eval SUITE --log mcap``: one log per episode in ``logs/``."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ blocks:
 """
 
 
-def test_each_episode_keeps_its_log_and_none_without_the_flag(tmp_path):
+def test_each_episode_keeps_its_log(tmp_path):  # without --log: tests/eval/test_eval.py
     suite = tmp_path / "tiny.yaml"
     suite.write_text(SUITE)
     out = tmp_path / "logged"
@@ -42,6 +42,3 @@ def test_each_episode_keeps_its_log_and_none_without_the_flag(tmp_path):
     assert sorted(p.name for p in (out / "logs").iterdir()) == sorted(
         r["log_file"].removeprefix("logs/") for r in records
     )  # nothing partial left
-    plain = tmp_path / "plain"
-    assert run_cli("eval", str(suite), "--out", str(plain), "--workers", "1").returncode == 0
-    assert not (plain / "logs").exists()

@@ -30,7 +30,13 @@ from pbtrack.gym.rewards import (  # noqa: E402
 )
 from pbtrack.sim.runner import run_scenario  # noqa: E402
 
-NEAR = {"goal.x": 4.0, "goal.y": 2.0, "goal.motion.speed": 0.25}
+NEAR = {
+    "goal.x": 4.0,
+    "goal.y": 2.0,
+    "goal.motion.speed": 0.25,
+    "camera.width": 160,
+    "camera.height": 120,
+}
 """chase_vision with the goal 4.5 m away: caught in about 5 s."""
 SMALL = {"camera.width": 64, "camera.height": 48}
 

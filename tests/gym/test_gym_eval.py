@@ -43,9 +43,11 @@ def test_the_tracker_policy_scores_as_pbtrack_eval_does(suite):
         assert record["steps"] == round(60 * record["metrics"]["sim_time"]) + 1
 
 
-def test_a_random_policy_is_seeded_by_the_episode(suite):
-    first = evaluate_policy("random", suite, {"image": False}, progress=False)
-    again = evaluate_policy("random", suite, {"image": False}, progress=False)
+def test_a_random_policy_is_seeded_by_the_episode(tmp_path):
+    short = tmp_path / "short.yaml"
+    short.write_text(SUITE.replace("world.duration: 9.0", "world.duration: 2.0"))
+    first = evaluate_policy("random", str(short), {"image": False}, progress=False)
+    again = evaluate_policy("random", str(short), {"image": False}, progress=False)
     assert [r["returns"] for r in first] == [r["returns"] for r in again]
     assert first[0]["returns"] != first[1]["returns"]  # seeds 0 and 1
     assert not any(r["metrics"]["captured"] for r in first)
