@@ -6,7 +6,8 @@ simulated time), with the content of the MCAP log as Rerun entities (``ENTITIES`
   crop it is, its principal point shifted; the accepted blob and the goal's true centre as
   2-D points in ``detections``), and the footprint;
 - ``world/goal`` (its pose every tick, a sphere), ``world/obstacles`` (static),
-  ``world/odometry`` (the believed position), ``world/lidar`` (each scan's hit points),
+  ``world/odometry`` (the believed position), ``world/paths`` (the robot's and the goal's
+  paths so far, every 0.5 s), ``world/lidar`` (each scan's hit points),
   ``world/obstacle_model`` (the fitted circles and the polar histogram H(γ) at each scan);
 - ``tracker/*`` (σ̂, σ̂̇, r̂, N, c as scalars; the mode as text) and ``truth/*`` (range, LOS),
   every tick.
@@ -33,6 +34,8 @@ if TYPE_CHECKING:
     from pbtrack.tracker.tracker import Tracker
 
 TIMELINE = "sim"
+PATH_EVERY = 0.5
+"""The robot's and the goal's paths so far are logged every this long [s]."""
 SCALARS = ("los_est", "los_rate_est", "range_est", "N", "c")
 ENTITIES = (
     "world/base",
@@ -44,6 +47,7 @@ ENTITIES = (
     "world/goal",
     "world/obstacles",
     "world/odometry",
+    "world/paths",
     "world/lidar",
     "world/obstacle_model/circles",
     "world/obstacle_model/histogram",
@@ -66,6 +70,29 @@ def require_rerun() -> Any:
     return rerun
 
 
+def _layout(rr: Any) -> Any:
+    """The recording's default layout: the world in 3-D, the camera, σ̂ against σ and r̂
+    against r."""
+    rrb = rr.blueprint
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="world", name="world"),
+            rrb.Vertical(
+                rrb.Spatial2DView(origin="world/base/head/camera", name="camera"),
+                rrb.TimeSeriesView(
+                    origin="/", contents=["tracker/los_est", "truth/los"], name="σ̂ and σ [rad]"
+                ),
+                rrb.TimeSeriesView(
+                    origin="/", contents=["tracker/range_est", "truth/range"], name="r̂ and r [m]"
+                ),
+            ),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline=TIMELINE, play_state="following"),
+        collapse_panels=True,
+    )
+
+
 def _rgb(color: Any) -> list[int]:
     return [round(255 * c) for c in color]
 
@@ -78,7 +105,7 @@ class RerunLog:
         self._episode, self._tracker = episode, tracker
         scenario = episode.scenario
         self._rec = rr.RecordingStream("pbtrack", recording_id=f"{scenario.name}-{scenario.seed}")
-        self._rec.save(path)
+        self._rec.save(path, default_blueprint=_layout(rr))
         rec = self._rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         centres, sizes, box_colors, c_centres, c_radii, c_lengths, c_colors = ([] for _ in range(7))
@@ -120,13 +147,24 @@ class RerunLog:
             static=True,
         )
         if episode.camera is not None:
+            k = episode.camera.intrinsics
             rec.log(
                 "world/base/head/camera",
                 rr.Transform3D(quaternion=rr.Quaternion(xyzw=list(OPTICAL_IN_HEAD))),
+                rr.Pinhole(
+                    focal_length=[k.fx, k.fy],
+                    principal_point=[k.cx + 0.5, k.cy + 0.5],  # Rerun's origin: a corner
+                    width=k.width,
+                    height=k.height,
+                    camera_xyz=rr.ViewCoordinates.RDF,
+                    image_plane_distance=1.0,
+                ),
                 static=True,
             )
         self.frames = 0
         self.scans = 0
+        self._paths: tuple[list[list[float]], list[list[float]]] = ([], [])
+        self._path_every = max(1, round(PATH_EVERY * scenario.world.control_hz))
 
     def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
         rr, rec, episode, tracker = self._rr, self._rec, self._episode, self._tracker
@@ -144,6 +182,14 @@ class RerunLog:
         )
         odometry = observation.odometry
         rec.log("world/odometry", rr.Points3D([[odometry.x, odometry.y, 0.02]], radii=0.05))
+        robot_path, goal_path = self._paths
+        robot_path.append([position[0], position[1], 0.02])
+        goal_path.append([goal.x, goal.y, 0.02])
+        if observation.tick % self._path_every == 0:
+            rec.log(
+                "world/paths",
+                rr.LineStrips3D([robot_path, goal_path], colors=[[40, 90, 220], [220, 60, 60]]),
+            )
         if episode.camera is not None:
             relative, head = camera_head(episode.camera, position, orientation)
             rec.log(
@@ -173,23 +219,17 @@ class RerunLog:
             self._scan()
 
     def _frame(self, record: FrameRecord) -> None:
+        """The frame delivered now, in the whole image: a window rendered alone is put where
+        it lies, the rest black (Rerun's viewer wants one image size per entity)."""
         rr, rec, vision = self._rr, self._rec, self._tracker.vision
         assert vision is not None and vision.last_frame is not None
         image = vision.last_frame
-        top, _, left, _ = image.window
-        height, width = image.rgb.shape[:2]
-        k = vision.intrinsics
-        rec.log(
-            "world/base/head/camera",
-            rr.Pinhole(
-                focal_length=[k.fx, k.fy],
-                principal_point=[k.cx - left + 0.5, k.cy - top + 0.5],
-                width=width,
-                height=height,
-                camera_xyz=rr.ViewCoordinates.RDF,
-            ),
-        )
-        ok, jpeg = cv2.imencode(".jpg", image.rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, 90])
+        rgb = image.rgb
+        if not image.whole:
+            top, bottom, left, right = image.window
+            rgb = np.zeros((*image.image_size, 3), np.uint8)
+            rgb[top:bottom, left:right] = image.rgb
+        ok, jpeg = cv2.imencode(".jpg", rgb[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, 90])
         assert ok
         rec.log(
             "world/base/head/camera/image",
@@ -198,10 +238,10 @@ class RerunLog:
         points, colors = [], []
         detection = vision.last_detection
         if detection is not None:  # Rerun's pixel origin is the top-left corner, as COCO's
-            points.append([detection.u - left + 0.5, detection.v - top + 0.5])
+            points.append([detection.u + 0.5, detection.v + 0.5])
             colors.append([30, 230, 50])
         if math.isfinite(record.u_true):
-            points.append([record.u_true - left + 0.5, record.v_true - top + 0.5])
+            points.append([record.u_true + 0.5, record.v_true + 0.5])
             colors.append([255, 128, 0])
         rec.log(
             "world/base/head/camera/detections",
