@@ -420,7 +420,8 @@ def _cmd_dataset(args: argparse.Namespace) -> int:
             run_scenario(scenario, world, logs=logs)
         coco.write(folder.staging / "annotations.json")
     images, boxes = len(coco.data["images"]), len(coco.data["annotations"])
-    print(f"{images} frames, {boxes} with the goal's box, of {len(vision)} episodes: {folder.path}")
+    episodes = f"{len(vision)} episode{'s' * (len(vision) > 1)}"
+    print(f"{images} frames, {boxes} with the goal's box, of {episodes}: {folder.path}")
     return EXIT_OK
 
 
@@ -540,7 +541,9 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         )
         print(
             f"pbtrack: interrupted; {kept}; "
-            f"`pbtrack eval {args.suite} --out {out} --resume` finishes the suite",
+            f"`pbtrack eval {args.suite} --out {out} --resume"
+            + (f" --log {args.log}" if args.log else "")
+            + "` finishes the suite",
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED

@@ -87,7 +87,7 @@ def _evaluate(
     log_format: str | None = None,
 ) -> EvalOutcome:
     results = ResultsLog(out / "results.jsonl")
-    records = _check_folder(suite, out, results, resume)
+    records = _check_folder(suite, out, results, resume, log_format)
     write_json(
         out / "suite.json",
         {
@@ -97,8 +97,10 @@ def _evaluate(
             "digest": suite.digest,
             "episodes": len(suite.episodes),
             "command": command,
+            "log": log_format,
         },
     )
+    _remove_partial_logs(out)  # of workers stopped mid-episode (Ctrl-C, a kill)
     with atomic_open(out / "suite.yaml") as f, open(source, encoding="utf-8") as src:
         shutil.copyfileobj(src, f)
     results.repair()  # a last line cut short (read() has said so) goes before appending
@@ -134,23 +136,34 @@ def _evaluate(
                 log.warning("episode %s failed: %s", record["id"], record.get("error"))
             bar.update()
 
-        if todo:
-            if executor == "ray":
+        try:
+            if todo and executor == "ray":
                 run_ray(todo, workers, on_record)
-            else:
+            elif todo:
                 run_local(todo, workers, on_record)
+        finally:
+            _remove_partial_logs(out)
     reports = write_reports(
         out, results.read(), f"Suite `{suite.name}`", suite.description, command
     )
     return EvalOutcome(suite, len(todo), len(done), failed, reports)
 
 
+def _remove_partial_logs(out: Path) -> None:
+    """Episode logs left half-written by workers that were stopped: one eval at a time
+    writes to ``out`` (its lock), so none of them is being written now."""
+    logs = out / "logs"
+    if logs.is_dir():
+        for partial in logs.glob(".*.partial-*"):
+            partial.unlink(missing_ok=True)
+
+
 def _check_folder(
-    suite: Suite, out: Path, results: ResultsLog, resume: bool
+    suite: Suite, out: Path, results: ResultsLog, resume: bool, log_format: str | None = None
 ) -> list[dict[str, Any]]:
     """The records ``out`` already holds for ``suite``, checked before anything is written:
-    an ``out`` that holds anything needs ``resume``, and then the same suite's manifest and
-    only its episodes."""
+    an ``out`` that holds anything needs ``resume``, and then the same suite's manifest, only
+    its episodes, and the same ``--log`` (a folder's episodes are all logged alike)."""
     held = [p.name for p in out.iterdir() if p.name != LOCK_NAME]
     if not held:
         return []
@@ -169,6 +182,15 @@ def _check_folder(
             f"holds results of another suite or another definition of it "
             f"({previous.get('suite')!r}, digest {previous.get('digest')}, now "
             f"{suite.digest}); choose another --out",
+        )
+    logged = previous.get("log")
+    if logged != log_format:
+        wanted = f"--log {logged}" if logged else "no --log"
+        raise ScenarioError(
+            str(out),
+            "--log",
+            f"its episodes were run with {wanted}: resume with {wanted}, so that every "
+            "episode is logged alike",
         )
     records = results.read()
     known = {e.id for e in suite.episodes}

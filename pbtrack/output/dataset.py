@@ -1,13 +1,13 @@
 """``pbtrack dataset``: camera frames with the goal's true box, for training a detector.
 
 For each camera frame of each episode: the image as the camera gives it with nothing drawn
-on it (``images/EPISODE/NNNNNN.png``), its depth in millimetres (``depth/EPISODE/NNNNNN.png``,
-16-bit; 0 where nothing is within ``camera.far``), and, where the goal shows, its box, its
-outline and its true centre in ``annotations.json`` (COCO). The box and outline come from
-the renderer's own segmentation of the goal (what hides it is left out); the centre is the
-goal centre's projection (``frames.csv``'s ``u_true``, ``v_true``). COCO's pixel convention
-is kept: (0, 0) is the top-left corner of the top-left pixel, so the centre is OpenCV's
-pixel + 0.5.
+on it (``images/EPISODE/NNNNNN.png``), its depth in millimetres
+(``depth/EPISODE/NNNNNN.png``, 16-bit; 0 where no body is in view, the sky beyond
+``camera.far``), and, where the goal shows, its box, its mask (uncompressed RLE) and its
+true centre in ``annotations.json`` (COCO). The box and the mask come from the renderer's
+own segmentation (what hides the goal is left out); the centre is the goal centre's
+projection (``frames.csv``'s ``u_true``, ``v_true``). COCO's pixel convention is kept:
+(0, 0) is the top-left corner of the top-left pixel, so the centre is OpenCV's pixel + 0.5.
 """
 
 from __future__ import annotations
@@ -33,6 +33,18 @@ DEPTH_SCALE = 1000.0
 """Depth PNG units per metre (millimetres)."""
 
 
+def run_lengths(mask: np.ndarray) -> dict[str, Any]:
+    """COCO's uncompressed RLE of a mask: the lengths of alternate runs of 0 and 1 down the
+    columns (column-major), starting with 0s; the pixels exactly, however thin."""
+    flat = np.asfortranarray(mask).ravel(order="F").astype(np.int8)
+    changes = np.flatnonzero(np.diff(flat)) + 1
+    edges = np.concatenate([[0], changes, [flat.size]])
+    counts = np.diff(edges).tolist()
+    if flat[0]:  # the first run counts 0s
+        counts.insert(0, 0)
+    return {"size": [int(mask.shape[0]), int(mask.shape[1])], "counts": counts}
+
+
 class Coco:
     """The COCO file's images, annotations and categories, gathered over the episodes."""
 
@@ -55,12 +67,6 @@ class Coco:
         rows, cols = np.nonzero(mask)
         top, left = int(rows.min()), int(cols.min())
         height, width = int(rows.max()) - top + 1, int(cols.max()) - left + 1
-        contours, _ = cv2.findContours(
-            mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE
-        )
-        polygons = [
-            (c.reshape(-1, 2).astype(float) + 0.5).ravel().tolist() for c in contours if len(c) >= 3
-        ]
         self.data["annotations"].append(
             {
                 "id": len(self.data["annotations"]) + 1,
@@ -68,7 +74,7 @@ class Coco:
                 "category_id": CATEGORY["id"],
                 "bbox": [left, top, width, height],
                 "area": int(mask.sum()),
-                "segmentation": polygons,
+                "segmentation": run_lengths(mask),
                 "iscrowd": 0,
                 "centre": [centre[0] + 0.5, centre[1] + 0.5],
             }
@@ -113,8 +119,8 @@ class DatasetLog:
         image = vision.last_frame
         name = f"{self.frames:06d}.png"
         rgb_path = self._root / "images" / self._folder / name
-        far = camera.config.far
-        depth = np.where(image.depth < far, image.depth * DEPTH_SCALE, 0.0)
+        bodies = camera.segmentation()
+        depth = np.where(bodies >= 0, image.depth * DEPTH_SCALE, 0.0)  # 0: nothing there
         millimetres = np.clip(np.rint(depth), 0, 65535).astype(np.uint16)
         for path, pixels in (
             (rgb_path, image.rgb[:, :, ::-1]),
@@ -133,7 +139,7 @@ class DatasetLog:
             episode=self._label,
             t=frame.t,
         )
-        mask = camera.goal_mask()
+        mask = bodies == self._episode.world.goal_id
         if mask.any() and math.isfinite(frame.u_true):
             self._coco.add_goal(image_id, mask, (frame.u_true, frame.v_true))
         self.frames += 1

@@ -7,7 +7,7 @@ Topics (``TOPICS`` names their schemas):
   ``base_link → camera_head`` (the pan-tilt head: x forward, z up),
   ``camera_head → camera_optical`` (x right, y down, z forward) and ``world → goal``, every
   tick;
-- ``/odom``: the pose and twist the robot believes (dead-reckoned under
+- ``/odom``: the pose the robot believes (dead-reckoned under
   ``robot.odometry_noise``), every tick;
 - ``/tracker``: σ̂, σ̂̇, r̂, the mode, N, c, the commanded heading and twist; ``/truth``: the
   true range and LOS; every tick (JSON);

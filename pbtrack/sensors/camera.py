@@ -503,11 +503,11 @@ class Camera:
             physicsClientId=self._world.client,
         )
 
-    def goal_mask(self) -> np.ndarray:
-        """The pixels of the whole image that show the goal, in the frame due now: the
-        renderer's own segmentation (the visible silhouette, what hides it left out), through
-        the lens where it has one; at the instant of the frame (a blurred frame smears the
-        goal around it). For labels: it renders again, and changes nothing."""
+    def segmentation(self) -> np.ndarray:
+        """Which body each pixel of the whole image shows in the frame due now (−1: none,
+        the sky beyond ``camera.far``): the renderer's own segmentation, through the lens
+        where it has one; at the instant of the frame (a blurred frame smears around it).
+        For labels: it renders again, and changes nothing."""
         (position, rotation), _ = self._render_poses(None)
         c, world = self.config, self._world
         with self._scene_then():
@@ -519,12 +519,12 @@ class Camera:
                 renderer=self._renderer,
                 physicsClientId=world.client,
             )
-        mask = np.asarray(segmentation, dtype=np.int32).reshape(c.height, c.width) == world.goal_id
-        if self._lens is not None:
-            mask = cv2.remap(
-                mask.astype(np.uint8), *self._lens, cv2.INTER_NEAREST, borderValue=0
-            ).astype(bool)
-        return mask
+        bodies = np.asarray(segmentation, dtype=np.int32).reshape(c.height, c.width)
+        if self._lens is not None:  # (outside the ideal image: none)
+            bodies = cv2.remap(
+                bodies.astype(np.float32), *self._lens, cv2.INTER_NEAREST, borderValue=-1
+            ).astype(np.int32)
+        return bodies
 
     @contextlib.contextmanager
     def _scene_then(self) -> Iterator[None]:

@@ -42,3 +42,10 @@ def test_each_episode_keeps_its_log(tmp_path):  # without --log: tests/eval/test
     assert sorted(p.name for p in (out / "logs").iterdir()) == sorted(
         r["log_file"].removeprefix("logs/") for r in records
     )  # nothing partial left
+    # a resume logs as the first run did, and clears what a stopped worker left half-written
+    refused = run_cli("eval", str(suite), "--out", str(out), "--resume")
+    assert refused.returncode == 2 and "resume with --log mcap" in refused.stderr
+    (out / "logs" / ".near_x.mcap.partial-123").write_bytes(b"MCAP")
+    resumed = run_cli("eval", str(suite), "--out", str(out), "--resume", "--log", "mcap")
+    assert resumed.returncode == 0, resumed.stderr
+    assert not list((out / "logs").glob(".*"))

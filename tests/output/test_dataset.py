@@ -41,6 +41,21 @@ def _sphere_box(centre, radius, position, rotation, k):
     return u0, v0, u1, v1
 
 
+def depth_of(root, image):
+    return cv2.imread(str(root / image["depth_file"]), cv2.IMREAD_UNCHANGED)
+
+
+def test_run_lengths_are_cocos_and_keep_a_one_pixel_sliver():
+    from pbtrack.output.dataset import run_lengths
+
+    mask = np.zeros((4, 3), bool)
+    mask[1:3, 0] = True  # column 0, rows 1-2
+    mask[0, 2] = True  # a single pixel
+    assert run_lengths(mask) == {"size": [4, 3], "counts": [1, 2, 5, 1, 3]}
+    full = np.ones((2, 2), bool)
+    assert run_lengths(full) == {"size": [2, 2], "counts": [0, 4]}
+
+
 def test_boxes_are_the_projected_sphere_and_the_run_is_unchanged(tmp_path, world):
     scenario = load_scenario("chase_vision", NEAR)
     coco = Coco("test")
@@ -78,6 +93,8 @@ def test_boxes_are_the_projected_sphere_and_the_run_is_unchanged(tmp_path, world
         # rule for a pixel on an edge; measured up to 1.15 px here)
         for edge, expected in ((left, u0), (left + width, u1), (top, v0), (top + height, v1)):
             assert edge == pytest.approx(expected, abs=1.5)
+    sky = depth_of(tmp_path, images[0])[0, :]  # the top row: the sky, nothing in view
+    assert not sky.any()
     first = cv2.imread(str(tmp_path / images[0]["file_name"]))
     assert first.shape == (240, 320, 3)
     depth = cv2.imread(str(tmp_path / images[0]["depth_file"]), cv2.IMREAD_UNCHANGED)
@@ -103,8 +120,12 @@ def test_the_command_writes_a_valid_coco_dataset_from_a_suite(tmp_path):
     for image in images:
         assert (out / image["file_name"]).is_file() and (out / image["depth_file"]).is_file()
         for annotation in coco.loadAnns(coco.getAnnIds(imgIds=image["id"])):
-            mask = coco.annToMask(annotation)  # the outline, as pycocotools draws it
-            assert mask.sum() == pytest.approx(annotation["area"], rel=0.5)
+            mask = coco.annToMask(annotation)  # the mask, as pycocotools decodes it
+            assert mask.sum() == annotation["area"]
+            rows, cols = np.nonzero(mask)
+            left, top, width, height = annotation["bbox"]
+            assert (cols.min(), rows.min()) == (left, top)
+            assert (cols.max() + 1 - left, rows.max() + 1 - top) == (width, height)
     bad = run_cli("dataset", "paper/ex1_stationary", "--out", str(tmp_path / "x"))
     assert bad.returncode == 2 and "needs 'vision'" in bad.stderr
     again = run_cli("dataset", str(suite), "--out", str(out))
