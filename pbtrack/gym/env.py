@@ -35,9 +35,7 @@ from pbtrack.gym.rewards import (
     FOLLOW_DISTANCE,
     Reward,
     StepOutcome,
-    capture_reward,
     capture_terms,
-    follow_reward,
     follow_terms,
 )
 from pbtrack.output.video import TopDown
@@ -250,7 +248,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             self._topdown = TopDown(scenario, goal_path(scenario))
         self.result = None
         self._act(observation)
-        info = self._info(None, {})
+        info = self._info(None, self._bearing(), {})
         info["rewards"] = dict.fromkeys(REWARDS, 0.0)
         return self._gym_observation(), info
 
@@ -276,26 +274,27 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
                 reason = "collision"
                 if self._observer is not None:  # the tick it ended on, as a run records it
                     self._observer.after_act(observation, self._stack_command)
-        truth = episode.truth()
+        bearing = self._bearing()
         outcome = StepOutcome(
             range_before=before,
-            range_after=truth.target.range,
-            bearing=self._bearing(),
+            range_after=episode.truth().target.range,
+            bearing=bearing,
             dt=0.0 if episode.done else self.dt,
             captured=reason == "captured",
             new_collisions=new_collisions,
         )
-        rewards = {
-            "capture": capture_reward(outcome),
-            "follow": follow_reward(outcome, self._follow_distance),
+        terms_of = {  # both rewards' terms, once: their sums are capture_reward, follow_reward
+            "capture": capture_terms(outcome),
+            "follow": follow_terms(outcome, self._follow_distance),
         }
+        rewards = {name: math.fsum(terms.values()) for name, terms in terms_of.items()}
         if callable(self._reward):
-            terms: dict[str, float] = {}
+            chosen: dict[str, float] = {}
             reward = float(self._reward(outcome))
         else:
-            terms = self._terms(outcome)
+            chosen = terms_of[self._reward]
             reward = rewards[self._reward]
-        info = self._info(reason, terms)
+        info = self._info(reason, bearing, chosen)
         info["rewards"] = rewards
         if reason is not None:
             self._ended = reason
@@ -408,11 +407,6 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         axis = truth.base.yaw + (self._episode.pan if self.control_head else 0.0)
         return wrap_to_pi(truth.target.los - axis)
 
-    def _terms(self, outcome: StepOutcome) -> dict[str, float]:
-        if self._reward == "capture":
-            return capture_terms(outcome)
-        return follow_terms(outcome, self._follow_distance)
-
     def _gym_observation(self) -> dict[str, np.ndarray]:
         observation, tracker = self._observation, self._tracker
         parts: dict[str, np.ndarray] = {}
@@ -436,7 +430,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             parts["estimate"] = np.clip(np.array(values, np.float32), low, high)
         return parts
 
-    def _info(self, reason: str | None, terms: dict[str, float]) -> dict[str, Any]:
+    def _info(self, reason: str | None, bearing: float, terms: dict[str, float]) -> dict[str, Any]:
         assert self._episode is not None
         episode = self._episode
         truth = episode.truth()
@@ -445,7 +439,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             "t": self._observation.t,
             "range": truth.target.range,
             "los": truth.target.los,
-            "bearing": self._bearing(),
+            "bearing": bearing,
             "collisions": episode.collisions,
             "end_reason": reason,
             "mode": decision.mode.value if decision is not None else "",
