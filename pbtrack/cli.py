@@ -67,7 +67,11 @@ def _add_run_commands(commands: argparse._SubParsersAction) -> None:
     )
     run.add_argument("--seed", type=int, help="replace the scenario's seed")
     _add_set(run)
-    run.add_argument("--video", action="store_true", help="write camera.mp4 and topdown.mp4")
+    run.add_argument(
+        "--video",
+        action="store_true",
+        help="write camera.mp4, topdown.mp4 and replay.mp4 (both, over plots)",
+    )
     run.add_argument("--frames", action="store_true", help="write frames/NNNNNN.png")
     run.add_argument(
         "--log",
@@ -306,7 +310,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.output.run_dir import write_run
     from pbtrack.output.video import Recording
-    from pbtrack.sim.runner import goal_path, run_scenario
+    from pbtrack.sim.runner import run_scenario
 
     scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
     if (args.video or args.frames) and scenario.perception.mode != "vision":
@@ -342,13 +346,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:
         staging = folder.staging
-        with Recording(
-            staging,
-            scenario,
-            goal_path(scenario) if args.video else None,
-            args.video,
-            args.frames,
-        ) as recording:
+        with Recording(staging, scenario, args.video, args.frames) as recording:
             result = run_scenario(
                 scenario, sinks=[recording] if args.video or args.frames else (), logs=logs
             )

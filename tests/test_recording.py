@@ -8,39 +8,59 @@ import imageio_ffmpeg
 import numpy as np
 from conftest import run_cli
 
+from pbtrack.output.topview import FOOTER, HEADER, OBSTACLE
+from pbtrack.output.video import Recording
 
-def test_video_and_frames(tmp_path):
+
+def _decoded(path):
+    """Every frame of an MP4, decoded: its size (width, height) and the frames."""
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    assert meta["codec"].startswith("h264"), path.name
+    width, height = meta["size"]
+    return (width, height), [np.frombuffer(f, np.uint8).reshape(height, width, 3) for f in reader]
+
+
+def test_every_video_of_a_run_with_obstacles_has_a_frame_for_each_camera_frame(tmp_path):
+    """`clutter_random` (a random field of 14 obstacles): camera.mp4, topdown.mp4 and
+    replay.mp4 each decode to one frame per row of frames.csv, of the sizes the views have;
+    the replay is the onboard view (scaled to the top view's height) beside the top view,
+    over its strip of plots; the top view shows the field."""
     out = tmp_path / "run"
     done = run_cli(
         "run",
-        "chase_vision",
+        "clutter_random",
         "--video",
         "--frames",
-        "--set",
-        "world.duration=2.0",
-        "--set",
-        "camera.width=160",
-        "--set",
-        "camera.height=120",
+        *("--set", "world.duration=2.0", "--set", "camera.width=160", "--set", "camera.height=120"),
         "--out",
         str(out),
     )
     assert done.returncode == 0, done.stderr
+    rows = np.genfromtxt(out / "frames.csv", delimiter=",", names=True)
     frames = 2 * 15 + 1  # 15 frames/s over 2 s, t = 0 included
+    assert len(rows) == frames
     pngs = sorted((out / "frames").glob("*.png"))
     assert len(pngs) == frames and pngs[0].name == "000000.png"
-    for name, size in (("camera.mp4", (160, 120)), ("topdown.mp4", (480, 480))):
-        reader = imageio_ffmpeg.read_frames(str(out / name))
-        meta = next(reader)
-        assert tuple(meta["size"]) == size
-        assert meta["codec"].startswith("h264")
-        count = sum(1 for _ in reader)
-        assert count == frames
+    top_height = HEADER + 480 + FOOTER
+    onboard_width = 2 * round(160 * top_height / 120 / 2)
+    sizes = {
+        "camera.mp4": (160, 120),
+        "topdown.mp4": (480, top_height),
+        "replay.mp4": (onboard_width + 480, top_height + Recording.STRIP),
+    }
+    decoded = {}
+    for name, size in sizes.items():
+        decoded[name] = _decoded(out / name)
+        assert decoded[name][0] == size, name
+        assert len(decoded[name][1]) == len(rows), name
     assert not list(out.glob(".*"))  # no partial files left
-    for extra in ("frames.csv", "los.png"):
-        assert (out / extra).is_file()
-    rows = np.genfromtxt(out / "frames.csv", delimiter=",", names=True)
-    assert len(rows) == frames
+    assert (out / "los.png").is_file()
+    last_top = decoded["topdown.mp4"][1][-1].astype(int)
+    replay = decoded["replay.mp4"][1][-1].astype(int)
+    assert np.abs(replay[:top_height, onboard_width:] - last_top).mean() < 6  # H.264's loss
+    grey = np.all(np.abs(last_top - OBSTACLE) < 12, axis=-1)
+    assert grey.sum() > 14 * 20  # its 14 obstacles, some 20 px and more each
 
 
 def test_recording_needs_vision(tmp_path):
@@ -76,12 +96,14 @@ def test_egl_renderer_sees_the_goal_or_says_why_not(tmp_path):
 
 
 def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):
-    """The headline run: near its end the goal is large and off-centre, and the detection
-    window touches the image's edges (at frame 412 it covers 319 of the 320 columns). Each
-    frame of the video and each PNG must still be the whole 320 × 240 view, and the video's
-    frames must be the PNGs' (a frame of another size would shear every later one)."""
+    """The headline chase, started near the goal (caught at 10.8 s): near its end the goal is
+    large and off-centre, and the detection window touches the image's edges (17 frames
+    render more than half the image but not all of it). Each frame of the video and each PNG
+    must still be the whole 320 × 240 view, and the video's frames must be the PNGs' (a
+    frame of another size would shear every later one)."""
     out = tmp_path / "run"
-    done = run_cli("run", "chase_vision", "--video", "--frames", "--out", str(out))
+    near = ("--set", "robot.x=8", "--set", "robot.y=14", "--set", "robot.yaw=0.5")
+    done = run_cli("run", "chase_vision", *near, "--video", "--frames", "--out", str(out))
     assert done.returncode == 0, done.stderr
     rows = np.genfromtxt(out / "frames.csv", delimiter=",", names=True)
     assert np.any((rows["rendered"] > 0.5) & (rows["rendered"] < 1.0))  # edge-wide windows
@@ -100,17 +122,3 @@ def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):
         detected = [row["detected"] for row in csv.DictReader(f)]
     assert sum(value != "nan" for value in detected) == len(rows)
     assert set(detected) <= {"0.0", "1.0", "nan"}
-
-
-def test_the_top_view_draws_a_random_obstacle_field(tmp_path):
-    """`clutter_random` has no fixed obstacles, only a field drawn from the seed."""
-    out = tmp_path / "run"
-    done = run_cli(
-        "run", "clutter_random", "--video", "--set", "world.duration=0.5", "--out", str(out)
-    )
-    assert done.returncode == 0, done.stderr
-    reader = imageio_ffmpeg.read_frames(str(out / "topdown.mp4"))
-    next(reader)
-    first = np.frombuffer(next(reader), np.uint8).reshape(480, 480, 3).astype(int)
-    grey = np.all(np.abs(first - 150) < 12, axis=-1)  # obstacles are drawn (150, 150, 150)
-    assert grey.sum() > 14 * 20  # its 14 obstacles, some 20 px and more each

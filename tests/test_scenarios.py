@@ -155,8 +155,8 @@ def test_a_video_of_a_windowed_run_shows_the_whole_view_and_changes_nothing(worl
         def __init__(self):
             self.shapes = set()
 
-        def write(self, t, vision, state, goal, estimate):
-            self.shapes.add(vision.last_frame.rgb.shape)
+        def write(self, frame):
+            self.shapes.add(frame.vision.last_frame.rgb.shape)
 
     sink = Sink()
     recorded = run_scenario(scenario, world, [sink])

@@ -17,15 +17,13 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from scipy.stats import binomtest
 
 from pbtrack.eval.episode import RANGE_EDGES
 from pbtrack.output.files import save_figure, write_text
+from pbtrack.output.style import styled
 
 PERCEPTION, ACTUATION, NAV_CONSTANT, MANOEUVRE = (
     "perception.mode",
@@ -222,6 +220,7 @@ def _label(cell: dict[str, str], leave_out: set[str]) -> str:
     return ", ".join(v for k, v in cell.items() if k not in leave_out) or "all"
 
 
+@styled
 def plot_capture_vs_n(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
     """Capture rate (with its interval) and median capture time against N, one panel pair
     per manoeuvre, one line per combination of the other factors."""
@@ -237,9 +236,11 @@ def plot_capture_vs_n(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
         for r in rows:
             if r.cell.get(MANOEUVRE, "") == panel:
                 lines[_label(r.cell, {NAV_CONSTANT, MANOEUVRE})].append(r)
-        for label, members in sorted(lines.items()):
+        dodge = 0.03 * (len(lines) - 1)  # lines side by side, so that equal ones both show
+        for k, (label, members) in enumerate(sorted(lines.items())):
             members.sort(key=lambda r: float(r.cell[NAV_CONSTANT]))
-            n = [float(r.cell[NAV_CONSTANT]) for r in members]
+            shift = -dodge / 2 + (dodge * k / (len(lines) - 1) if len(lines) > 1 else 0.0)
+            n = [float(r.cell[NAV_CONSTANT]) + shift for r in members]
             rate = np.array([r.capture_rate for r in members], dtype=float)
             err = np.array(
                 [[r.capture_rate - r.ci_low, r.ci_high - r.capture_rate] for r in members],  # type: ignore[operator]
@@ -250,20 +251,19 @@ def plot_capture_vs_n(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
                 np.nan if r.capture_time_median is None else r.capture_time_median for r in members
             ]
             axes[1, j].plot(n, times, marker="o", label=label)
-        axes[0, j].set_title(panel or "capture")
+        axes[0, j].set_title(f"{panel}: capture rate" if panel else "capture rate")
         axes[0, j].set_ylim(-0.05, 1.05)
-        axes[0, j].set_ylabel("capture rate")
+        axes[0, j].set_ylabel("capture rate (95 % interval)")
         axes[1, j].set_ylabel("median capture time [s]")
         axes[1, j].set_xlabel("N")
-        for ax in axes[:, j]:
-            ax.grid(alpha=0.3)
-    axes[0, -1].legend(fontsize=7, loc="lower right")
+    axes[0, -1].legend(loc="lower right")
     fig.tight_layout()
-    save_figure(path, fig, dpi=110)
+    save_figure(path, fig)
     plt.close(fig)
     return True
 
 
+@styled
 def plot_vision_vs_oracle(path: Path, _: Any, records: Sequence[dict[str, Any]]) -> bool:
     """Capture time under vision against oracle, episode by episode (same cell otherwise,
     same seed)."""
@@ -285,18 +285,25 @@ def plot_vision_vs_oracle(path: Path, _: Any, records: Sequence[dict[str, Any]])
             groups[actuation].append((oracle["capture_time"], vision["capture_time"]))
         elif oracle["captured"] != vision["captured"]:
             lost += 1
-    top = 1.0
+    low, top = np.inf, 1.0
     for label, points in sorted(groups.items()):
         xy = np.array(points)
-        ax.scatter(xy[:, 0], xy[:, 1], s=14, alpha=0.7, label=label or None)
-        top = max(top, float(xy.max()))
-    ax.plot([0, top], [0, top], color="0.5", lw=1, ls="--", label="equal")
+        ax.scatter(xy[:, 0], xy[:, 1], s=14, alpha=0.7, label=label or "episode")
+        low, top = min(low, float(xy.min())), max(top, float(xy.max()))
+    low = 0.0 if not np.isfinite(low) else low
+    pad = 0.08 * max(top - low, 1.0)  # the axes span the data, not 0 to the data
+    low, top = max(0.0, low - pad), top + pad
+    ax.plot([low, top], [low, top], color="0.5", lw=1, ls="--", label="equal times")
+    ax.set_xlim(low, top)
+    ax.set_ylim(low, top)
+    ax.set_aspect("equal")
     ax.set_xlabel("capture time, oracle [s]")
     ax.set_ylabel("capture time, vision [s]")
     ax.set_title(f"{len(pairs)} paired episodes; caught by only one of the two: {lost}")
     return _finish(path, fig, ax)
 
 
+@styled
 def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -> bool:
     """The vision LOS error against the range to the goal: per range bin, the median over
     episodes of each episode's RMSE in that bin, with the interquartile band."""
@@ -307,17 +314,26 @@ def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -
             groups[r["cell"].get(ACTUATION, "")].append(bins)
     if not groups:
         return False
-    centres = [0.5 * (a + b) for a, b in itertools.pairwise(RANGE_EDGES)]
+    centres = np.array([0.5 * (a + b) for a, b in itertools.pairwise(RANGE_EDGES)])
+    halves = np.diff(RANGE_EDGES) / 2.0
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for label, episodes in sorted(groups.items()):
         values = np.array([[np.nan if v is None else v for v in e] for e in episodes])
         has = ~np.all(np.isnan(values), axis=0)
-        x = np.array(centres)[has]
-        quartiles = np.nanpercentile(values[:, has], [25, 50, 75], axis=0)
-        ax.plot(
-            x, quartiles[1], marker="o", label=f"{label or 'vision'} ({len(episodes)} episodes)"
+        low, median, high = np.nanpercentile(values[:, has], [25, 50, 75], axis=0)
+        ax.errorbar(
+            centres[has],
+            median,
+            xerr=halves[has],
+            yerr=[median - low, high - median],
+            marker="o",
+            capsize=3,
+            label=f"{label or 'vision'} ({len(episodes)} episodes)",
         )
-        ax.fill_between(x, quartiles[0], quartiles[2], alpha=0.2)
+    ax.set_xlim(0.0, RANGE_EDGES[-1])
+    ax.set_yscale("log")
+    key = "median over episodes; bars: the range bin\nand the interquartile range"
+    ax.plot([], [], " ", label=key)
     ax.set_xlabel("range to the goal [m]")
     ax.set_ylabel("LOS RMSE [°]")
     ax.set_title("Vision LOS error against range")
@@ -338,6 +354,7 @@ def sweeps(rows: Sequence[CellRow]) -> dict[str, list[CellRow]]:
     }
 
 
+@styled
 def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
     """One row of panels per one-factor block: capture rate (with its 95 % interval), LOS
     RMSE over frames and over every tick, and median capture time, against the levels."""
@@ -371,21 +388,20 @@ def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
         axes[i, 2].set_ylabel("capture time [s]")
         for ax in axes[i]:
             ax.set_xticks(x, levels, fontsize=7, rotation=15)
-            ax.grid(alpha=0.3)
-    axes[0, 1].legend(fontsize=8)
+        axes[i, 1].set_xlabel(next(iter(members[0].cell)))  # the factor swept
+    axes[0, 1].legend()
     axes[0, 0].set_title("capture rate (95 % interval)")
     axes[0, 1].set_title("LOS RMSE, median over episodes")
     axes[0, 2].set_title("median capture time")
     fig.tight_layout()
-    save_figure(path, fig, dpi=100)
+    save_figure(path, fig)
     plt.close(fig)
     return True
 
 
 def _finish(path: Path, fig: Any, ax: Any) -> bool:
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     fig.tight_layout()
-    save_figure(path, fig, dpi=110)
+    save_figure(path, fig)
     plt.close(fig)
     return True

@@ -38,9 +38,10 @@ from pbtrack.gym.rewards import (
     capture_terms,
     follow_terms,
 )
-from pbtrack.output.video import TopDown
+from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.sensors.lidar import Lidar
-from pbtrack.sim.runner import RunObserver, RunResult, goal_path
+from pbtrack.sim.evaluation import in_true_world
+from pbtrack.sim.runner import RunObserver, RunResult
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Tracker
 from pbtrack.world import World
@@ -245,7 +246,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._ended: str | None = None
         self._topdown: TopDown | None = None
         if self.render_mode is not None and self.render_view == "topdown":
-            self._topdown = TopDown(scenario, goal_path(scenario))
+            self._topdown = TopDown(scenario)
         self.result = None
         self._act(observation)
         info = self._info(None, self._bearing(), {})
@@ -311,21 +312,21 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         episode, tracker = self._episode, self._tracker
         truth = episode.truth()
         estimate = tracker.last.estimate if tracker.last is not None else None
+        mode = tracker.last.mode.value if tracker.last is not None else "navigate"
         if self.render_view == "onboard":
             from pbtrack.output.video import annotate_camera
 
             assert tracker.vision is not None
             if tracker.vision.last_frame is None:
                 return self._image.copy()
-            return annotate_camera(tracker.vision, estimate, self._observation.t)
+            return annotate_camera(tracker.vision, estimate, self._observation.t, mode)
         assert self._topdown is not None
+        guess = estimated_goal(estimate, self._observation.odometry, truth.base)
+        circles = tracker.obstacles.circles if tracker.obstacles.last_scan is not None else ()
+        if episode.dead_reckoning is not None:
+            circles = in_true_world(circles, self._observation.odometry, truth.base)
         return self._topdown.draw(
-            truth.base,
-            truth.goal,
-            episode.pan,
-            self.scenario.camera.hfov,
-            estimate,
-            self._observation.t,
+            truth.base, truth.goal, episode.pan, guess, self._observation.t, mode, circles
         )
 
     def close(self) -> None:
@@ -347,7 +348,8 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._observation = observation
         if self._topdown is not None:  # the top view's paths: every tick, drawn or not
             truth = self._episode.truth()
-            self._topdown.record(truth.base, truth.goal)
+            mode = self._tracker.last.mode.value if self._tracker.last is not None else "navigate"
+            self._topdown.record(truth.base, truth.goal, mode)
         self._stack_command = command = tracker.act(observation)
         tilt = observation.tilt if command.tilt is None else command.tilt
         head = (command.pan - observation.pan, tilt - observation.tilt)

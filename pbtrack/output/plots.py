@@ -1,13 +1,11 @@
-"""Top-view path plots, drawn as the paper's figures are."""
+"""A run's figures: the top view of its paths (as the paper draws them), σ̂ against σ, and
+the polar histogram; all in the style of :mod:`pbtrack.output.style`."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.patches as mpatches
 import matplotlib.pyplot as plt
 import numpy as np
@@ -15,7 +13,13 @@ from matplotlib.axes import Axes
 
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.guidance.avoidance import Engagement
+from pbtrack.output import style
 from pbtrack.output.files import save_figure
+from pbtrack.output.style import MODE_COLORS, styled
+
+SHOWN_MODES = {"avoid", "search"}
+"""A lone run's path is coloured by mode when it holds one of these: otherwise it was all
+navigation (and the last approach's regulation), and one colour says it better."""
 
 
 def draw_by_mode(ax: Axes, trajectory: dict[str, np.ndarray]) -> None:
@@ -35,9 +39,10 @@ def draw_by_mode(ax: Axes, trajectory: dict[str, np.ndarray]) -> None:
                 zorder=2,
             )
             start = k
+    present = set(modes.tolist())
     for mode, color in MODE_COLORS.items():
-        if mode in set(modes):
-            ax.plot([], [], color=color, lw=3.0, alpha=0.45, label=mode)
+        if mode in present:
+            ax.plot([], [], color=color, lw=3.0, alpha=0.45, label=f"mode: {mode}")
 
 
 def draw_obstacles(ax: Axes, obstacles: Sequence[CylinderObstacle | BoxObstacle]) -> None:
@@ -58,26 +63,25 @@ def draw_obstacles(ax: Axes, obstacles: Sequence[CylinderObstacle | BoxObstacle]
 
 
 def draw_run(
-    ax: Axes, trajectory: dict[str, np.ndarray], label: str, color: str, thin: bool = False
+    ax: Axes,
+    trajectory: dict[str, np.ndarray],
+    label: str,
+    color: str,
+    thin: bool = False,
+    goal_color: str | None = None,
 ) -> None:
-    """One run: robot path (solid), goal path (dashed), start (○) and end (× caught) marks."""
+    """One run: robot path (solid), goal path (dashed, in ``goal_color`` or the run's), start
+    (○) and end (×) marks."""
     rx, ry = trajectory["robot_x"], trajectory["robot_y"]
     gx, gy = trajectory["goal_x"], trajectory["goal_y"]
     ax.plot(rx, ry, color=color, lw=0.9 if thin else 1.6, label=label, zorder=3)
     if np.ptp(gx) + np.ptp(gy) > 1e-6:
-        ax.plot(gx, gy, color=color, lw=1.0, ls="--", alpha=0.7, zorder=2)
+        ax.plot(gx, gy, color=goal_color or color, lw=1.0, ls="--", alpha=0.8, zorder=2)
     ax.plot(rx[0], ry[0], "o", color=color, mfc="white", zorder=4)
     ax.plot(rx[-1], ry[-1], "x", color=color, ms=8, mew=2, zorder=4)
 
 
-MODE_COLORS = {
-    "navigate": "tab:blue",
-    "avoid": "tab:orange",
-    "regulate": "0.5",
-    "search": "tab:red",
-}
-
-
+@styled
 def plot_paths(
     path: Path,
     scenario: Scenario,
@@ -88,15 +92,21 @@ def plot_paths(
     """Write a top view of one or more runs of the same world to ``path``.
 
     ``runs`` holds (label, trajectory[, switches]); a detour point P (where avoidance first
-    switched N) is marked. A single run is drawn coloured by guidance mode.
+    switched N) is marked. A single run is drawn in the robot's colour over bands of its
+    guidance modes when it avoided or searched (:data:`SHOWN_MODES`), its goal's path in the
+    goal's colour; several runs each in a colour of their own.
     """
     fig, ax = plt.subplots(figsize=(6.4, 6.0))
     draw_obstacles(ax, scenario.obstacles if obstacles is None else obstacles)
     colors = plt.get_cmap("tab10").colors
+    lone = len(runs) == 1
     for i, (label, trajectory, *rest) in enumerate(runs):
-        if len(runs) == 1:
+        by_mode = lone and bool(SHOWN_MODES & set(trajectory["mode"].tolist()))
+        if by_mode:
             draw_by_mode(ax, trajectory)
-        draw_run(ax, trajectory, label, colors[i % len(colors)], thin=len(runs) == 1)
+        color = style.ROBOT if lone else colors[i % len(colors)]
+        goal_color = style.GOAL if lone else None
+        draw_run(ax, trajectory, label, color, thin=by_mode, goal_color=goal_color)
         for switch in (rest[0] if rest else ())[:1]:
             k = int(np.searchsorted(trajectory["t"], switch.t))
             ax.plot(
@@ -117,67 +127,83 @@ def plot_paths(
             )
     first = runs[0][1]
     if any(np.ptp(r[1]["goal_x"]) + np.ptp(r[1]["goal_y"]) > 1e-6 for r in runs):
-        ax.plot([], [], color="0.3", lw=1.0, ls="--", label="goal path (dashed)")
+        goal_label = "goal's path" if lone else "goal's path (dashed, the run's colour)"
+        ax.plot([], [], color=style.GOAL if lone else "0.3", lw=1.0, ls="--", label=goal_label)
     ax.plot(
         first["goal_x"][0],
         first["goal_y"][0],
         "*",
-        color="crimson",
+        color=style.GOAL,
         ms=14,
         zorder=5,
-        label="goal start",
+        label="goal's start",
     )
+    ax.plot([], [], "o", color="0.3", mfc="white", label="robot's start")
+    ax.plot([], [], "x", color="0.3", ms=8, mew=2, label="end of the run")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(title)
-    ax.legend(fontsize=8, loc="best")
+    if len(ax.get_legend_handles_labels()[1]) > 7:  # a long legend would hide paths
+        fig.set_size_inches(9.0, 6.0)  # room beside the map for it
+        style.legend_outside(ax)
+    else:
+        ax.legend(loc="best")
     fig.tight_layout()
-    save_figure(path, fig, dpi=110)
+    save_figure(path, fig)
     plt.close(fig)
 
 
+@styled
 def plot_los(path: Path, trajectory: dict[str, np.ndarray], title: str) -> None:
-    """σ̂ against σ over time, and the error, for a vision run."""
+    """σ̂ against σ over time, and the error's size, for a vision run: on a logarithmic axis,
+    so that neither the error while tracking (hundredths of a degree) nor the large one near
+    capture or while searching (degrees) is cut off."""
     t = trajectory["t"]
     fig, (top, bottom) = plt.subplots(
         2, 1, figsize=(7.0, 5.2), sharex=True, gridspec_kw={"height_ratios": [2, 1]}
     )
-    top.plot(t, np.degrees(trajectory["los_true"]), color="0.2", lw=1.2, label="σ (truth)")
+    top.plot(t, np.degrees(trajectory["los_true"]), color=style.TRUTH, lw=1.2, label="σ (truth)")
     top.plot(
-        t, np.degrees(trajectory["los_est"]), color="tab:red", lw=1.0, ls="--", label="σ̂ (vision)"
+        t,
+        np.degrees(trajectory["los_est"]),
+        color=style.ESTIMATE,
+        lw=1.1,
+        ls="--",
+        label="σ̂ (vision)",
     )
     top.set_ylabel("LOS angle [°]")
-    top.legend(fontsize=8)
-    top.grid(True, alpha=0.3)
     top.set_title(f"{title}: line of sight")
     error = np.degrees(np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"]))))
-    bottom.plot(t, error, color="tab:red", lw=0.8)
-    searching = trajectory["mode"] == "search"
-    if searching.any():
-        bottom.fill_between(
-            t,
-            0,
-            1,
-            where=searching,
-            color="0.85",
-            label="searching",
-            transform=bottom.get_xaxis_transform(),
-        )
-        bottom.legend(fontsize=8)
-    bottom.set_ylabel("σ̂ − σ [°]")
-    bottom.set_xlabel("t [s]")
-    bottom.grid(True, alpha=0.3)
-    finite = error[np.isfinite(error)]
+    size = np.abs(error)
+    finite = size[np.isfinite(size) & (size > 0)]
+    floor = max(1e-4, float(np.percentile(finite, 1)) / 2) if len(finite) else 1e-4
+    bottom.semilogy(t, np.maximum(size, floor), color=style.ESTIMATE, lw=0.8)
     if len(finite):
-        bound = max(0.5, float(np.percentile(np.abs(finite), 99)) * 1.2)
-        bottom.set_ylim(-bound, bound)
+        bottom.set_ylim(floor, max(1.0, float(finite.max()) * 2))
+    searching = trajectory["mode"] == "search"
+    for ax in (top, bottom):
+        if searching.any():
+            ax.fill_between(
+                t,
+                0,
+                1,
+                where=searching,
+                color=MODE_COLORS["search"],
+                alpha=0.15,
+                lw=0,
+                label="searching (no detection)",
+                transform=ax.get_xaxis_transform(),
+            )
+    top.legend()
+    bottom.set_ylabel("|σ̂ − σ| [°]")
+    bottom.set_xlabel("t [s]")
     fig.tight_layout()
-    save_figure(path, fig, dpi=110)
+    save_figure(path, fig)
     plt.close(fig)
 
 
+@styled
 def plot_histogram(path: Path, engagement: Engagement, view_range: float) -> None:
     """The polar histogram H(γ) when avoidance first engaged, with the heading and the LOS
     (the paper's Fig. 5), beside a top view of the circles C_i."""
@@ -189,7 +215,7 @@ def plot_histogram(path: Path, engagement: Engagement, view_range: float) -> Non
         gammas,
         engagement.histogram,
         step="mid",
-        color="tab:orange",
+        color=MODE_COLORS["avoid"],
         alpha=0.6,
         label="H(γ) = r_i / R_view",
     )
@@ -202,31 +228,44 @@ def plot_histogram(path: Path, engagement: Engagement, view_range: float) -> Non
     left.set_xlabel("γ [°]")
     left.set_ylabel("distance ratio")
     left.set_title(f"polar histogram at t = {engagement.t:.2f} s, (38)/(39)")
-    left.legend(fontsize=8)
-    left.grid(True, alpha=0.3)
+    left.legend()
     rx, ry = engagement.robot
-    right.plot(rx, ry, "s", color="tab:blue", label="robot")
-    for view in engagement.views:
+    right.plot(rx, ry, "s", color=style.ROBOT, label="robot")
+    for k, view in enumerate(engagement.views):
         c = view.circle
-        right.add_patch(mpatches.Circle((c.x, c.y), c.radius, fill=False, ec="tab:orange"))
+        right.add_patch(
+            mpatches.Circle(
+                (c.x, c.y),
+                c.radius,
+                fill=False,
+                ec=MODE_COLORS["avoid"],
+                label=None if k else "C_i",
+            )
+        )
         reach = view.range * np.cos(view.half_width)
         for beta in (view.beta1, view.beta2):
             right.plot(
                 [rx, rx + reach * np.cos(beta)],
                 [ry, ry + reach * np.sin(beta)],
-                color="tab:orange",
+                color=MODE_COLORS["avoid"],
                 lw=0.7,
+                label="tangents β_i1, β_i2" if (k, beta) == (0, view.beta1) else None,
             )
     right.plot(
         [rx, rx + view_range * np.cos(engagement.heading)],
         [ry, ry + view_range * np.sin(engagement.heading)],
-        color="tab:blue",
+        color=style.ROBOT,
         lw=1.2,
+        label="heading",
     )
-    right.add_patch(mpatches.Circle((rx, ry), view_range, fill=False, ls=":", ec="0.5"))
+    right.add_patch(
+        mpatches.Circle((rx, ry), view_range, fill=False, ls=":", ec="0.5", label="R_view")
+    )
     right.set_aspect("equal", adjustable="datalim")
-    right.set_title("circles C_i, tangents β_i1, β_i2, heading")
-    right.grid(True, alpha=0.3)
+    right.set_xlabel("x [m]")
+    right.set_ylabel("y [m]")
+    right.set_title("circles C_i, their tangents, the heading")
+    style.legend_outside(right)
     fig.tight_layout()
-    save_figure(path, fig, dpi=110)
+    save_figure(path, fig)
     plt.close(fig)

@@ -1,8 +1,10 @@
-"""Recording a vision run: the onboard view, a top view, and PNG frames.
+"""Recording a vision run: the onboard view, the top view, the replay that puts both side
+by side over a strip of σ̂ against σ and r̂ against r, and PNG frames.
 
-Each writer receives every camera frame. Videos are H.264 MP4 (yuv420p, which ordinary
-players open), encoded by ffmpeg through imageio-ffmpeg. Every file is written under a
-temporary name and renamed into place only when complete.
+Each writer receives every camera frame, and every video runs at the camera's rate. Videos
+are H.264 MP4 (yuv420p, which ordinary players open), encoded by ffmpeg through
+imageio-ffmpeg. Every file is written under a temporary name and renamed into place only
+when complete.
 """
 
 from __future__ import annotations
@@ -10,27 +12,47 @@ from __future__ import annotations
 import errno
 import math
 import os
+import queue
+import threading
 from pathlib import Path
 from types import TracebackType
+from typing import TYPE_CHECKING
 
 import cv2
 import imageio_ffmpeg
 import numpy as np
 
-from pbtrack import footprint
-from pbtrack.actuation.base import BaseState
-from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
-from pbtrack.env.episode import scenario_obstacles
-from pbtrack.goal.motion import GoalState
+from pbtrack.angles import wrap_to_pi
+from pbtrack.config.schema import Scenario
+from pbtrack.output import style
+from pbtrack.output.draw import (
+    WHITE,
+    darken,
+    dashed_rectangle,
+    nice_step,
+    polylines_finite,
+    spans,
+    text,
+    text_width,
+)
 from pbtrack.output.files import atomic_open
+from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.vision import VisionPerception
 
-GREEN, WHITE, YELLOW = (40, 220, 40), (255, 255, 255), (255, 220, 0)
+if TYPE_CHECKING:
+    from pbtrack.sim.runner import FrameContext
+
+ESTIMATE, TRUTH = style.rgb(style.ESTIMATE), style.rgb(style.TRUTH)
+WINDOW, LIGHT = style.rgb(style.WINDOW), (235, 235, 235)
 
 
 class Mp4Writer:
-    """Frames in, an H.264 MP4 out; the file appears under its name only when closed."""
+    """Frames in, an H.264 MP4 out; the file appears under its name only when closed.
+
+    Frames go to ffmpeg from a thread of the writer's own, so that the run goes on while the
+    pipe drains; a frame once written must not be changed.
+    """
 
     def __init__(self, path: Path, size: tuple[int, int], fps: float) -> None:
         self.path = path
@@ -46,23 +68,36 @@ class Mp4Writer:
             pix_fmt_in="rgb24",
             pix_fmt_out="yuv420p",
             macro_block_size=2,
-            output_params=["-f", "mp4"],
+            output_params=["-f", "mp4", "-preset", "veryfast"],  # 40 % less time, same size
             ffmpeg_log_level="error",
         )
         self._writer.send(None)
+        self._queue: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=4)
+        self._error: OSError | None = None
+        self._thread = threading.Thread(target=self._drain, name=path.name, daemon=True)
+        self._thread.start()
+
+    def _drain(self) -> None:
+        while (frame := self._queue.get()) is not None:
+            if self._error is None:
+                try:
+                    self._writer.send(frame)
+                except OSError as exc:  # ffmpeg stopped (a full disk): not a closed pipe of ours
+                    self._error = OSError(errno.EIO, f"the encoder stopped ({exc})", str(self.path))
 
     def write(self, rgb: np.ndarray) -> None:
         """Append one frame, which must be ``size`` (a frame of another size would shear
         this one and shift every later one)."""
         if rgb.shape != (self.size[1], self.size[0], 3):
             raise ValueError(f"{self.path.name}: a {rgb.shape} frame in a {self.size} video")
-        try:
-            self._writer.send(np.ascontiguousarray(rgb))
-        except OSError as exc:  # ffmpeg stopped (a full disk): not a closed pipe of ours
-            raise OSError(errno.EIO, f"the encoder stopped ({exc})", str(self.path)) from None
+        if self._error is not None:
+            raise self._error
+        self._queue.put(np.ascontiguousarray(rgb))
         self.frames += 1
 
     def close(self, keep: bool = True) -> None:
+        self._queue.put(None)
+        self._thread.join()
         try:
             self._writer.close()
         except OSError as exc:
@@ -70,166 +105,204 @@ class Mp4Writer:
             if keep:
                 raise OSError(errno.EIO, f"the encoder failed ({exc})", str(self.path)) from None
             return
+        if keep and self._error is not None:
+            self._partial.unlink(missing_ok=True)
+            raise self._error
         if keep and self.frames:
             os.replace(self._partial, self.path)
         else:
             self._partial.unlink(missing_ok=True)
 
 
-def annotate_camera(vision: VisionPerception, estimate: LosEstimate | None, t: float) -> np.ndarray:
-    """The onboard view with the detected blob, the crosshair and σ̂ drawn on it."""
+def annotate_camera(
+    vision: VisionPerception,
+    estimate: LosEstimate | None,
+    t: float,
+    mode: str | None = None,
+    truth: tuple[float, float, float, float] | None = None,
+    size: tuple[int, int] | None = None,
+) -> np.ndarray:
+    """The onboard view, optionally scaled to ``size`` (width, height) [px], with what the
+    tracker made of it: the predicted detection window (dashed), the detected blob's box and
+    centre, the goal's true centre (a ring), the crosshair, and on a translucent band the
+    time, the mode, σ̂ against σ and r̂ against r. ``truth`` is (σ [rad], r [m], u, v [px]):
+    the true line of sight and range, and where the goal's centre truly projects."""
     frame = vision.last_frame
     assert frame is not None
-    image = frame.rgb.copy()
-    h, w = image.shape[:2]
-    cx, cy = w // 2, h // 2
-    arm = max(4, w // 40)
+    h, w = frame.rgb.shape[:2]
+    image = (
+        frame.rgb.copy()
+        if size is None
+        else cv2.resize(frame.rgb, size, interpolation=cv2.INTER_LINEAR)
+    )
+    kx, ky = image.shape[1] / w, image.shape[0] / h
+
+    def px(u: float, v: float) -> tuple[int, int]:
+        return round((u + 0.5) * kx - 0.5), round((v + 0.5) * ky - 0.5)
+
+    k = image.shape[1] / 320.0  # sizes are set for a 320-px-wide view
+    arm = max(4, round(8 * k))
+    cx, cy = px(vision.intrinsics.cx, vision.intrinsics.cy)
     cv2.line(image, (cx - arm, cy), (cx + arm, cy), WHITE, 1)
     cv2.line(image, (cx, cy - arm), (cx, cy + arm), WHITE, 1)
+    if vision.last_window is not None:
+        top, bottom, left, right = vision.last_window
+        dashed_rectangle(image, (*px(left, top), *px(right - 1, bottom - 1)), WINDOW, 4 * k)
     detection = vision.last_detection
     if detection is not None:
         x, y, bw, bh = detection.bbox
-        cv2.rectangle(image, (x - 2, y - 2), (x + bw + 1, y + bh + 1), GREEN, 1)
-        cv2.drawMarker(
-            image, (round(detection.u), round(detection.v)), GREEN, cv2.MARKER_CROSS, arm, 1
-        )
-    if estimate is None:
-        text = f"t={t:5.1f}s  searching"
-    else:
-        text = f"t={t:5.1f}s  los={math.degrees(estimate.los):7.2f} deg  r={estimate.range:5.1f} m"
-    scale = max(0.3, w / 900)
-    cv2.putText(
-        image,
-        text,
-        (4, max(12, round(h * 0.06))),
-        cv2.FONT_HERSHEY_SIMPLEX,
-        scale,
-        YELLOW if detection is None else GREEN,
-        1,
-        cv2.LINE_AA,
-    )
+        cv2.rectangle(image, px(x - 2, y - 2), px(x + bw + 1, y + bh + 1), ESTIMATE, 1)
+        cv2.drawMarker(image, px(detection.u, detection.v), ESTIMATE, cv2.MARKER_CROSS, arm, 1)
+    if truth is not None and math.isfinite(truth[2]) and math.isfinite(truth[3]):
+        cv2.circle(image, px(truth[2], truth[3]), max(3, round(4 * k)), WHITE, 1, cv2.LINE_AA)
+    if image.shape[1] >= 160:  # narrower, no text could be read
+        _camera_band(image, estimate, t, mode, truth, detection is not None, k)
     return image
 
 
-class TopDown:
-    """A top view of robot, goal, their paths, obstacles and the camera's field of view."""
+def _camera_band(
+    image: np.ndarray,
+    estimate: LosEstimate | None,
+    t: float,
+    mode: str | None,
+    truth: tuple[float, float, float, float] | None,
+    detected: bool,
+    k: float,
+) -> None:
+    """The onboard view's two lines of text, on a band darkened at the bottom of the view
+    (where the robot's own chassis is)."""
+    k = min(k, 1.8)  # a bigger view gets bigger text, up to a point
+    scale, line, pad = max(0.3, 0.38 * k), round(15 * k), round(5 * k)
+    h, w = image.shape[:2]
+    darken(image, h - 2 * line - pad, h)
+    first = [(f"t {t:6.2f} s  ", WHITE)]
+    if mode:
+        first.append((mode.upper(), style.mode_rgb(mode, light=True)))
+    first.append(("  blob" if detected else "  no blob", ESTIMATE if detected else LIGHT))
+    spans(image, first, (pad, h - line - pad), scale)
+    key = [("vision", ESTIMATE), (" / true", LIGHT)]
+    spans(image, key, (w - pad - text_width("vision / true", scale), h - line - pad), scale)
+    second: list[tuple[str, tuple[int, int, int]]] = []
+    if estimate is None:
+        second.append(("no estimate: searching", LIGHT))
+    else:
+        second += [("LOS ", WHITE), (f"{math.degrees(estimate.los):.2f}", ESTIMATE)]
+        if truth is not None:
+            second.append((f" / {math.degrees(truth[0]):.2f}", LIGHT))
+        second += [(" deg   r ", WHITE), (f"{estimate.range:.2f}", ESTIMATE)]
+        if truth is not None:
+            second.append((f" / {truth[1]:.2f}", LIGHT))
+        second.append((" m", WHITE))
+    spans(image, second, (pad, h - pad), scale)
 
-    def __init__(self, scenario: Scenario, goal_path: np.ndarray, size: int = 480) -> None:
-        points = [goal_path, np.array([[scenario.robot.x, scenario.robot.y]])]
-        self._obstacles = scenario_obstacles(scenario)  # a random field's too
-        points += [np.array([[o.x, o.y]]) for o in self._obstacles]
-        allpts = np.vstack(points)
-        lo, hi = allpts.min(axis=0) - 4.0, allpts.max(axis=0) + 4.0
-        span = float(max(hi - lo))
-        self._origin = (lo + hi) / 2.0 - span / 2.0
-        self._scale = size / span
-        self._size = size
-        self._scenario = scenario
-        self._robot_trail: list[tuple[int, int]] = []
-        self._goal_trail: list[tuple[int, int]] = []
-        self._background = self._draw_background()
 
-    def _px(self, x: float, y: float) -> tuple[int, int]:
-        u = (x - self._origin[0]) * self._scale
-        v = self._size - (y - self._origin[1]) * self._scale
-        return round(u), round(v)
+class Strip:
+    """σ̂ against σ and r̂ against r up to the current time, as two small plots side by side."""
 
-    def _draw_background(self) -> np.ndarray:
-        image = np.full((self._size, self._size, 3), 245, np.uint8)
-        step = 5.0  # grid every 5 m
-        span = self._size / self._scale
-        for axis in (0, 1):
-            value = math.floor(self._origin[axis] / step) * step
-            while value <= self._origin[axis] + span:
-                ends = (
-                    ((value, self._origin[1]), (value, self._origin[1] + span))
-                    if axis == 0
-                    else ((self._origin[0], value), (self._origin[0] + span, value))
-                )
-                cv2.line(image, self._px(*ends[0]), self._px(*ends[1]), (225, 225, 225), 1)
-                value += step
-        for o in self._obstacles:
-            if isinstance(o, CylinderObstacle):
-                cv2.circle(
-                    image,
-                    self._px(o.x, o.y),
-                    max(1, round(o.radius * self._scale)),
-                    (150, 150, 150),
-                    -1,
-                )
-            elif isinstance(o, BoxObstacle):
-                box = ((o.x, o.y), (o.size[0], o.size[1]), math.degrees(o.yaw))
-                corners = np.array([self._px(*c) for c in cv2.boxPoints(box)], np.int32)
-                cv2.fillPoly(image, [corners], (150, 150, 150))
-        return image
-
-    def render(
-        self,
-        state: BaseState,
-        goal: GoalState,
-        pan: float,
-        hfov: float,
-        estimate: LosEstimate | None,
-        t: float,
-    ) -> np.ndarray:
-        """Add this instant to the paths and draw the view."""
-        self.record(state, goal)
-        return self.draw(state, goal, pan, hfov, estimate, t)
-
-    def record(self, state: BaseState, goal: GoalState) -> None:
-        """Add an instant to the robot's and the goal's paths, without drawing."""
-        self._robot_trail.append(self._px(state.x, state.y))
-        self._goal_trail.append(self._px(goal.x, goal.y))
-
-    def draw(
-        self,
-        state: BaseState,
-        goal: GoalState,
-        pan: float,
-        hfov: float,
-        estimate: LosEstimate | None,
-        t: float,
-    ) -> np.ndarray:
-        """The view now, with the paths recorded so far."""
-        image = self._background.copy()
-        cv2.polylines(image, [np.array(self._goal_trail, np.int32)], False, (220, 60, 60), 1)
-        cv2.polylines(image, [np.array(self._robot_trail, np.int32)], False, (40, 90, 220), 2)
-        # camera field of view
-        heading = state.yaw + pan
-        reach = 6.0
-        apex = (state.x, state.y)
-        left = (
-            state.x + reach * math.cos(heading + hfov / 2),
-            state.y + reach * math.sin(heading + hfov / 2),
+    def __init__(self, width: int, height: int) -> None:
+        self.size = (width, height)
+        self._rows = np.empty((256, 5))  # t, σ, σ̂ [deg] (σ unwrapped, σ̂ beside it), r, r̂
+        self._count = 0
+        half = width // 2
+        self._panels = (
+            _Panel(half, height, "LOS [deg]:"),
+            _Panel(width - half, height, "range [m]:"),
         )
-        right = (
-            state.x + reach * math.cos(heading - hfov / 2),
-            state.y + reach * math.sin(heading - hfov / 2),
+
+    def add(self, t: float, los: float, los_hat: float, r: float, r_hat: float) -> None:
+        """Add an instant (angles in rad; σ̂ and r̂ nan while there is no estimate)."""
+        if self._count == len(self._rows):
+            self._rows = np.concatenate((self._rows, np.empty_like(self._rows)))
+        sigma = math.degrees(los)
+        if self._count:  # unwrapped: continuous through ±180°
+            previous = self._rows[self._count - 1, 1]
+            sigma += 360.0 * round((previous - sigma) / 360.0)
+        sigma_hat = sigma + math.degrees(wrap_to_pi(los_hat - los))
+        self._rows[self._count] = (t, sigma, sigma_hat, r, r_hat)
+        self._count += 1
+
+    def draw(self) -> np.ndarray:
+        t, sigma, sigma_hat, r, r_hat = self._rows[: self._count].T
+        return np.hstack(
+            (self._panels[0].draw(t, (sigma, sigma_hat)), self._panels[1].draw(t, (r, r_hat)))
         )
-        wedge = np.array([self._px(*apex), self._px(*left), self._px(*right)], np.int32)
-        overlay = image.copy()
-        cv2.fillPoly(overlay, [wedge], (255, 230, 120))
-        image = cv2.addWeighted(overlay, 0.4, image, 0.6, 0)
-        body = ((state.x, state.y), (footprint.LENGTH, footprint.WIDTH), math.degrees(state.yaw))
-        corners = np.array([self._px(*c) for c in cv2.boxPoints(body)], np.int32)
-        cv2.fillPoly(image, [corners], (230, 180, 20))
-        tip = (state.x + 0.7 * math.cos(state.yaw), state.y + 0.7 * math.sin(state.yaw))
-        cv2.line(image, self._px(state.x, state.y), self._px(*tip), (40, 40, 40), 2)
-        cv2.circle(
-            image,
-            self._px(goal.x, goal.y),
-            max(3, round(self._scenario.goal.radius * self._scale)),
-            tuple(round(255 * c) for c in self._scenario.goal.color),
-            -1,
-        )
-        if estimate is not None:
-            ex = state.x + estimate.range * math.cos(estimate.los)
-            ey = state.y + estimate.range * math.sin(estimate.los)
-            cv2.drawMarker(image, self._px(ex, ey), (0, 0, 0), cv2.MARKER_TILTED_CROSS, 10, 1)
-        cv2.putText(
-            image, f"t={t:5.1f}s", (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA
-        )
-        return image
+
+
+class _Panel:
+    """One small line plot, the truth and the estimate against time since 0. Its axes change
+    only in whole grid steps; between changes only the newest stretch of line is drawn."""
+
+    GRID, LABEL = (226, 226, 226), (110, 110, 110)
+
+    def __init__(self, width: int, height: int, title: str) -> None:
+        self.image = np.empty((height, width, 3), np.uint8)
+        self._title = title
+        self._box = (46, width - 12, 20, height - 22)  # left, right, top, bottom [px]
+        self._axes: tuple[float, float, float] | None = None  # time span, lo, hi
+        self._low, self._high = math.inf, -math.inf
+        self._drawn = 0
+
+    def draw(self, t: np.ndarray, series: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        count = len(t)
+        for values in series:
+            new = values[self._drawn : count]
+            new = new[np.isfinite(new)]
+            if len(new):
+                self._low = min(self._low, float(new.min()))
+                self._high = max(self._high, float(new.max()))
+        axes = self._axes_now(float(t[-1]) if count else 0.0)
+        if axes != self._axes:
+            self._axes, start = axes, 0
+            self._background()
+        else:
+            start = max(0, self._drawn - 1)
+        left, right, top, bottom = self._box
+        span, lo, hi = axes
+        u = left + t[start:count] / span * (right - left)
+        for values, color, width in zip(series[::-1], (ESTIMATE, TRUTH), (3, 1), strict=True):
+            v = bottom - (values[start:count] - lo) / (hi - lo) * (bottom - top)
+            polylines_finite(self.image, np.column_stack((u, v)), color, width)
+        self._drawn = count
+        return self.image
+
+    def _axes_now(self, end: float) -> tuple[float, float, float]:
+        span = max(5.0, end)
+        span = math.ceil(span / nice_step(span, 5)) * nice_step(span, 5)
+        low, high = (self._low, self._high) if self._low <= self._high else (0.0, 1.0)
+        step = nice_step(max(high - low, 1.0), 4)
+        lo, hi = math.floor(low / step - 0.1) * step, math.ceil(high / step + 0.1) * step
+        return span, lo, hi
+
+    def _background(self) -> None:
+        assert self._axes is not None
+        span, lo, hi = self._axes
+        panel, (left, right, top, bottom) = self.image, self._box
+        panel[:] = style.rgb("#fafafa")
+        step = nice_step(hi - lo, 5)
+        value = math.ceil(lo / step - 1e-9) * step
+        while value <= hi + 1e-9:
+            v = round(bottom - (value - lo) / (hi - lo) * (bottom - top))
+            cv2.line(panel, (left, v), (right, v), self.GRID, 1)
+            words = f"{value:g}"
+            text(panel, words, (left - 6 - text_width(words, 0.35), v + 4), 0.35, self.LABEL)
+            value += step
+        step = nice_step(span, 6)
+        value = 0.0
+        while value <= span + 1e-9:
+            u = round(left + value / span * (right - left))
+            cv2.line(panel, (u, top), (u, bottom), self.GRID, 1)
+            words = f"{value:g}"
+            width = text_width(words, 0.35)
+            text(panel, words, (min(u - width // 2, right - width), bottom + 14), 0.35, self.LABEL)
+            value += step
+        text(panel, "t [s]", (4, bottom + 14), 0.35, self.LABEL)
+        cv2.rectangle(panel, (left, top), (right, bottom), (180, 180, 180), 1)
+        x = text(panel, self._title, (left, 14), 0.42, TRUTH) + 8
+        spans(panel, [("truth", TRUTH), ("   vision's estimate", ESTIMATE)], (x, 14), 0.42)
+
+
+def _even(n: float) -> int:
+    return 2 * max(1, round(n / 2))
 
 
 class Recording:
@@ -239,45 +312,55 @@ class Recording:
     PNG frames already written stay, each complete.
     """
 
-    def __init__(
-        self,
-        out_dir: Path,
-        scenario: Scenario,
-        goal_path: np.ndarray | None,
-        video: bool,
-        frames: bool,
-    ) -> None:
-        self._camera = self._topdown_video = None
+    STRIP = 190  # the replay's strip of plots [px]
+
+    def __init__(self, out_dir: Path, scenario: Scenario, video: bool, frames: bool) -> None:
+        self._writers: list[Mp4Writer] = []
         self._topdown: TopDown | None = None
         self._frames_dir = out_dir / "frames" if frames else None
         self._view = (scenario.camera.height, scenario.camera.width, 3)
         self._count = 0
-        fps = scenario.camera.rate_hz
-        self._hfov = scenario.camera.hfov
         if video:
-            assert goal_path is not None, "a video's top view draws the goal's path"
+            fps = scenario.camera.rate_hz
             size = (scenario.camera.width, scenario.camera.height)
-            self._camera = Mp4Writer(out_dir / "camera.mp4", size, fps)
-            self._topdown = TopDown(scenario, goal_path)
-            self._topdown_video = Mp4Writer(out_dir / "topdown.mp4", (480, 480), fps)
+            self._topdown = top = TopDown(scenario)
+            height, top_width = top.shape[:2]
+            self._onboard = (_even(size[0] * height / size[1]), height)  # the replay's
+            self._strip = Strip(self._onboard[0] + top_width, self.STRIP)
+            self._writers = [
+                Mp4Writer(out_dir / "camera.mp4", size, fps),
+                Mp4Writer(out_dir / "topdown.mp4", (top_width, height), fps),
+                Mp4Writer(
+                    out_dir / "replay.mp4", (self._onboard[0] + top_width, height + self.STRIP), fps
+                ),
+            ]
         if self._frames_dir is not None:
             self._frames_dir.mkdir(parents=True, exist_ok=True)
 
-    def write(
-        self,
-        t: float,
-        vision: VisionPerception,
-        state: BaseState,
-        goal: GoalState,
-        estimate: LosEstimate | None,
-    ) -> None:
-        annotated = annotate_camera(vision, estimate, t)
-        if self._camera is not None:
-            self._camera.write(annotated)
-        if self._topdown is not None and self._topdown_video is not None:
-            self._topdown_video.write(
-                self._topdown.render(state, goal, vision.pan, self._hfov, estimate, t)
+    def write(self, frame: FrameContext) -> None:
+        vision, state, goal, estimate = frame.vision, frame.state, frame.goal, frame.estimate
+        distance = math.hypot(goal.x - state.x, goal.y - state.y)
+        los = math.atan2(goal.y - state.y, goal.x - state.x)
+        truth = (los, distance, frame.record.u_true, frame.record.v_true)
+        annotated = annotate_camera(vision, estimate, frame.t, frame.mode, truth)
+        if self._topdown is not None:
+            camera, topdown, replay = self._writers
+            camera.write(annotated)
+            self._topdown.record(state, goal, frame.mode)
+            guess = estimated_goal(estimate, frame.odometry, state)
+            top = self._topdown.draw(
+                state, goal, vision.pan, guess, frame.t, frame.mode, frame.circles
             )
+            topdown.write(top)
+            self._strip.add(
+                frame.t,
+                los,
+                math.nan if estimate is None else estimate.los,
+                distance,
+                math.nan if estimate is None else estimate.range,
+            )
+            onboard = annotate_camera(vision, estimate, frame.t, frame.mode, truth, self._onboard)
+            replay.write(np.vstack((np.hstack((onboard, top)), self._strip.draw())))
         if self._frames_dir is not None:
             if annotated.shape != self._view:
                 raise ValueError(f"frame {self._count}: {annotated.shape}, not {self._view}")
@@ -297,6 +380,5 @@ class Recording:
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
-        for writer in (self._camera, self._topdown_video):
-            if writer is not None:
-                writer.close(keep=exc_type is None)
+        for writer in self._writers:
+            writer.close(keep=exc_type is None)

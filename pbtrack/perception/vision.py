@@ -125,6 +125,9 @@ class VisionPerception:
         self.frames: list[FrameSeen] = []
         self.last_frame: Frame | None = None
         self.last_detection: Blob | None = None
+        self.last_window: Window | None = None
+        """The detection window of the last frame (top, bottom, left, right) [px], where the
+        goal was predicted; None when the whole image was searched."""
         self.whole_frames = False
         """Keep the whole image in ``last_frame`` (for a video) even when only a window of
         it was rendered for detection."""
@@ -279,6 +282,7 @@ class VisionPerception:
             frame = camera.render(None, pose, meter=False)
             watch.lap("video")
         self.last_frame, self.last_detection = frame, detection if accepted else None
+        self.last_window = window
         return accepted
 
     def _search_prior(

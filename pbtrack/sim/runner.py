@@ -20,6 +20,7 @@ from pbtrack.errors import PluginError
 from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
 from pbtrack.perception.estimate import LosEstimate
+from pbtrack.perception.obstacles import Circle
 from pbtrack.perception.vision import VisionPerception
 from pbtrack.sim.evaluation import (
     FitJudge,
@@ -38,17 +39,26 @@ from pbtrack.world import World
 log = logging.getLogger(__name__)
 
 
+@dataclass(frozen=True)
+class FrameContext:
+    """What a frame sink is given at each camera frame: the frame (in ``vision``), what the
+    tracker made of it, and the truth beside it."""
+
+    t: float  # [s]
+    vision: VisionPerception  # the frame in ``last_frame``, its blob and window
+    state: BaseState  # the robot's true pose
+    goal: GoalState  # the goal's true state
+    estimate: LosEstimate | None  # the tracker's σ̂ and r̂ (None while it has none)
+    mode: str  # the guidance mode
+    record: FrameRecord  # the frame judged against the truth (u_true, v_true, ...)
+    odometry: BaseState  # the robot's pose as it believes it (σ̂ is taken from it)
+    circles: tuple[Circle, ...] = ()  # obstacle circles fitted to lidar, in the true world
+
+
 class FrameSink(Protocol):
     """Receives each camera frame of a vision run (a video or PNG writer)."""
 
-    def write(
-        self,
-        t: float,
-        vision: VisionPerception,
-        state: BaseState,
-        goal: GoalState,
-        estimate: LosEstimate | None,
-    ) -> None: ...
+    def write(self, frame: FrameContext) -> None: ...
 
 
 class RunLogger(Protocol):
@@ -169,10 +179,21 @@ class RunObserver:
         if vision is not None and observation.frame_due:
             frame = self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when taken
             watch.lap("evaluation")
-            if vision.last_frame is not None:
+            if vision.last_frame is not None and self._sinks:
                 watch.lap("perception")
+                context = FrameContext(
+                    observation.t,
+                    vision,
+                    state,
+                    truth.goal,
+                    self._decision.estimate,
+                    self._decision.mode.value,
+                    frame,
+                    observation.odometry,
+                    self._fitted_circles(observation),
+                )
                 for sink in self._sinks:
-                    sink.write(observation.t, vision, state, truth.goal, self._decision.estimate)
+                    sink.write(context)
         watch.lap("video")
         self._record(observation, command)
         if self._loggers:
@@ -180,6 +201,17 @@ class RunObserver:
             for logger in self._loggers:
                 logger.tick(observation, command, frame)
             watch.lap("log")
+
+    def _fitted_circles(self, observation: Observation) -> tuple[Circle, ...]:
+        """The tracker's obstacle circles as fitted to its last lidar scan, in the true world
+        (none under the oracle, whose circles are the true geometry)."""
+        model = self._tracker.obstacles
+        if model.last_scan is None:
+            return ()
+        if self._dead_reckoned:
+            base = self._episode.truth().base
+            return tuple(in_true_world(model.circles, observation.odometry, base))
+        return tuple(model.circles)
 
     @property
     def _decision(self) -> Decision:

@@ -28,6 +28,7 @@ from pbtrack.gym.rewards import (  # noqa: E402
     follow_reward,
     follow_terms,
 )
+from pbtrack.output.topview import TopDown  # noqa: E402
 from pbtrack.sim.runner import run_scenario  # noqa: E402
 
 NEAR = {
@@ -418,7 +419,7 @@ def test_the_env_pays_the_chosen_reward_and_the_closing_term_telescopes():
 def test_render_gives_the_top_view_or_the_onboard_view():
     top = TrackEnv("chase_vision", SMALL, render_mode="rgb_array")
     top.reset()
-    assert top.render().shape == (480, 480, 3)
+    assert top.render().shape == TopDown(top.scenario).shape == (558, 480, 3)
     onboard = TrackEnv("chase_vision", SMALL, render_mode="rgb_array", render_view="onboard")
     onboard.reset()
     frame = onboard.render()

@@ -105,7 +105,7 @@ class _Sink:
     def __init__(self):
         self.frames = 0
 
-    def write(self, t, vision, state, goal, estimate):
+    def write(self, frame):
         self.frames += 1
 
 

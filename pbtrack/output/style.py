@@ -1,0 +1,86 @@
+"""One style for every figure and video frame: sizes, fonts, and a colour for each thing
+drawn (the robot, the goal, the estimate, each guidance mode), set here and nowhere else.
+
+Matplotlib figures are drawn inside :func:`styled` (``rc_context``: a caller's own
+``rcParams`` are left as they were); video frames take the same colours as RGB tuples.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any, ParamSpec, TypeVar
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from matplotlib.colors import to_rgb
+
+ROBOT = "#1f77b4"
+GOAL = "#d62750"
+ESTIMATE = "#2ca02c"  # what vision estimates: σ̂, r̂, the detection
+TRUTH = "#303030"  # σ, r: the truth beside an estimate
+OBSTACLE = "#8c8c8c"
+FITTED = "#9467bd"  # obstacle circles fitted to lidar returns
+FIELD_OF_VIEW = "#ffd34d"
+WINDOW = "#ffd34d"  # the predicted detection window in the onboard view
+
+MODE_COLORS = {
+    "navigate": ROBOT,
+    "avoid": "#ff7f0e",
+    "regulate": "#7f7f7f",
+    "search": "#d62728",
+}
+"""A colour per guidance mode, in figures and in the videos alike."""
+
+DPI = 110
+RC = {
+    "figure.dpi": DPI,
+    "savefig.dpi": DPI,
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "legend.fontsize": 8,
+    "legend.framealpha": 0.85,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "lines.linewidth": 1.4,
+    "savefig.bbox": "tight",
+    "savefig.pad_inches": 0.08,
+}
+
+P = ParamSpec("P")
+R = TypeVar("R")
+
+
+def styled(draw: Callable[P, R]) -> Callable[P, R]:
+    """Run a figure-drawing function under this style."""
+
+    @functools.wraps(draw)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
+        with plt.rc_context(RC):
+            return draw(*args, **kwargs)
+
+    return wrapper
+
+
+def rgb(color: str | tuple[float, ...]) -> tuple[int, int, int]:
+    """A colour as 8-bit RGB, for drawing into a video frame."""
+    r, g, b = to_rgb(color)
+    return round(255 * r), round(255 * g), round(255 * b)
+
+
+def mode_rgb(mode: str, light: bool = False) -> tuple[int, int, int]:
+    """A mode's colour; ``light``: lifted towards white, to read as text on a dark band."""
+    r, g, b = rgb(MODE_COLORS.get(mode, TRUTH))
+    if light:
+        return tuple(round(c + 0.45 * (255 - c)) for c in (r, g, b))  # type: ignore[return-value]
+    return r, g, b
+
+
+def legend_outside(ax: Any, **kwargs: Any) -> None:
+    """A legend that sits beside the axes, not over the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
