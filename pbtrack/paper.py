@@ -158,7 +158,7 @@ def run_paper(
     with World() as world:
         for name in names:
             base = load_scenario(name, overrides)
-            runs: list[tuple[str, dict[str, Any]]] = []
+            runs: list[tuple[Any, ...]] = []
             obstacles: dict[object, None] = {}  # every run's obstacles, in order, once
             exp_rows: list[RunRow] = []
             folders: set[str] = set()
@@ -181,7 +181,7 @@ def run_paper(
                         world,
                     )
                     write_run(folder / "kinematic", reference)
-                runs.append((label, result.trajectory, result.switches))
+                runs.append((label, result.trajectory, result.switches, result.obstacles))
                 obstacles.update(dict.fromkeys(result.obstacles))
                 exp_rows.append(check_run(name, label, result, reference))
                 if on_run is not None:

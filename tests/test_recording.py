@@ -8,7 +8,10 @@ import imageio_ffmpeg
 import numpy as np
 from conftest import run_cli
 
-from pbtrack.output.topview import FOOTER, HEADER, OBSTACLE
+from pbtrack.config.load import load_scenario
+from pbtrack.env.episode import scenario_obstacles
+from pbtrack.output import style
+from pbtrack.output.topview import FOOTER, HEADER
 from pbtrack.output.video import Recording
 
 
@@ -59,8 +62,11 @@ def test_every_video_of_a_run_with_obstacles_has_a_frame_for_each_camera_frame(t
     last_top = decoded["topdown.mp4"][1][-1].astype(int)
     replay = decoded["replay.mp4"][1][-1].astype(int)
     assert np.abs(replay[:top_height, onboard_width:] - last_top).mean() < 6  # H.264's loss
-    grey = np.all(np.abs(last_top - OBSTACLE) < 12, axis=-1)
-    assert grey.sum() > 14 * 20  # its 14 obstacles, some 20 px and more each
+    field = scenario_obstacles(load_scenario("clutter_random"))
+    painted = np.zeros(last_top.shape[:2], bool)
+    for color in {style.rgb(tuple(o.color)) for o in field}:  # each in its own colour
+        painted |= np.all(np.abs(last_top - color) < 12, axis=-1)
+    assert painted.sum() > 14 * 20  # its 14 obstacles, some 20 px and more each
 
 
 def test_recording_needs_vision(tmp_path):

@@ -17,13 +17,17 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no window, whatever display there is
 import matplotlib.pyplot as plt
 import numpy as np
 from scipy.stats import binomtest
 
 from pbtrack.eval.episode import RANGE_EDGES
+from pbtrack.output import style
 from pbtrack.output.files import save_figure, write_text
-from pbtrack.output.style import styled
+from pbtrack.output.style import log_y, styled
 
 PERCEPTION, ACTUATION, NAV_CONSTANT, MANOEUVRE = (
     "perception.mode",
@@ -246,11 +250,12 @@ def plot_capture_vs_n(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
                 [[r.capture_rate - r.ci_low, r.ci_high - r.capture_rate] for r in members],  # type: ignore[operator]
                 dtype=float,
             ).T
-            axes[0, j].errorbar(n, rate, yerr=err, marker="o", capsize=3, label=label)
+            look = style.series(label)
+            axes[0, j].errorbar(n, rate, yerr=err, marker="o", capsize=3, label=label, **look)
             times = [
                 np.nan if r.capture_time_median is None else r.capture_time_median for r in members
             ]
-            axes[1, j].plot(n, times, marker="o", label=label)
+            axes[1, j].plot(n, times, marker="o", label=label, **look)
         axes[0, j].set_title(f"{panel}: capture rate" if panel else "capture rate")
         axes[0, j].set_ylim(-0.05, 1.05)
         axes[0, j].set_ylabel("capture rate (95 % interval)")
@@ -329,9 +334,10 @@ def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -
             marker="o",
             capsize=3,
             label=f"{label or 'vision'} ({len(episodes)} episodes)",
+            **style.series(f"vision {label}"),
         )
     ax.set_xlim(0.0, RANGE_EDGES[-1])
-    ax.set_yscale("log")
+    log_y(ax)
     key = "median over episodes; bars: the range bin\nand the interquartile range"
     ax.plot([], [], " ", label=key)
     ax.set_xlabel("range to the goal [m]")
@@ -378,7 +384,7 @@ def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
             axes[i, 1].plot(
                 x, [np.nan if v is None else v for v in values], marker="o", label=label
             )
-        axes[i, 1].set_yscale("log")
+        log_y(axes[i, 1])
         axes[i, 1].set_ylabel("LOS RMSE [°]")
         times = [
             np.nan if r.capture_time_median is None else r.capture_time_median for r in members

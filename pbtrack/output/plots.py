@@ -5,7 +5,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no window, whatever display there is
 import matplotlib.patches as mpatches
 import matplotlib.pyplot as plt
 import numpy as np
@@ -23,30 +27,29 @@ navigation (and the last approach's regulation), and one colour says it better."
 
 
 def draw_by_mode(ax: Axes, trajectory: dict[str, np.ndarray]) -> None:
-    """The robot's path coloured by guidance mode (navigate, avoid, regulate, search)."""
+    """The robot's path, each stretch in its guidance mode's colour (as in the videos)."""
     modes = trajectory["mode"]
     x, y = trajectory["robot_x"], trajectory["robot_y"]
     start = 0
     for k in range(1, len(modes) + 1):
         if k == len(modes) or modes[k] != modes[start]:
-            ax.plot(
-                x[start : k + 1],
-                y[start : k + 1],
-                color=MODE_COLORS.get(modes[start], "k"),
-                lw=3.0,
-                alpha=0.45,
-                solid_capstyle="butt",
-                zorder=2,
-            )
+            color = MODE_COLORS.get(modes[start], "k")
+            ax.plot(x[start : k + 1], y[start : k + 1], color=color, lw=1.8, zorder=3)
             start = k
     present = set(modes.tolist())
     for mode, color in MODE_COLORS.items():
         if mode in present:
-            ax.plot([], [], color=color, lw=3.0, alpha=0.45, label=f"mode: {mode}")
+            ax.plot([], [], color=color, lw=1.8, label=f"robot's path: {mode}")
 
 
-def draw_obstacles(ax: Axes, obstacles: Sequence[CylinderObstacle | BoxObstacle]) -> None:
-    for obstacle in obstacles:
+def draw_obstacles(
+    ax: Axes,
+    obstacles: Sequence[CylinderObstacle | BoxObstacle],
+    edges: Sequence[Any] | None = None,
+) -> None:
+    """The obstacles in their own colours; ``edges``: an outline colour for each (a run's
+    colour, for obstacles of that run alone)."""
+    for k, obstacle in enumerate(obstacles):
         if isinstance(obstacle, CylinderObstacle):
             patch = mpatches.Circle((obstacle.x, obstacle.y), obstacle.radius)
         else:
@@ -58,7 +61,13 @@ def draw_obstacles(ax: Axes, obstacles: Sequence[CylinderObstacle | BoxObstacle]
                 angle=np.degrees(obstacle.yaw),
                 rotation_point="center",
             )
-        patch.set(facecolor=obstacle.color, edgecolor="0.3", zorder=1)
+        edge = None if edges is None else edges[k]
+        patch.set(
+            facecolor=obstacle.color,
+            edgecolor=edge or "0.3",
+            lw=2.0 if edge else 1.0,
+            zorder=1,
+        )
         ax.add_patch(patch)
 
 
@@ -67,18 +76,52 @@ def draw_run(
     trajectory: dict[str, np.ndarray],
     label: str,
     color: str,
-    thin: bool = False,
+    by_mode: bool = False,
     goal_color: str | None = None,
 ) -> None:
-    """One run: robot path (solid), goal path (dashed, in ``goal_color`` or the run's), start
-    (○) and end (×) marks."""
+    """One run: robot path (solid; in its modes' colours when ``by_mode``), goal path
+    (dashed, in ``goal_color`` or the run's), start (○) and end (×) marks, the goal's end (●)."""
     rx, ry = trajectory["robot_x"], trajectory["robot_y"]
     gx, gy = trajectory["goal_x"], trajectory["goal_y"]
-    ax.plot(rx, ry, color=color, lw=0.9 if thin else 1.6, label=label, zorder=3)
+    if by_mode:
+        draw_by_mode(ax, trajectory)
+    else:
+        ax.plot(rx, ry, color=color, lw=1.6, label=label, zorder=3)
     if np.ptp(gx) + np.ptp(gy) > 1e-6:
         ax.plot(gx, gy, color=goal_color or color, lw=1.0, ls="--", alpha=0.8, zorder=2)
+        ax.plot(gx[-1], gy[-1], "o", color=goal_color or color, ms=5, zorder=4)
     ax.plot(rx[0], ry[0], "o", color=color, mfc="white", zorder=4)
     ax.plot(rx[-1], ry[-1], "x", color=color, ms=8, mew=2, zorder=4)
+
+
+def _obstacle_edges(
+    obstacles: Sequence[CylinderObstacle | BoxObstacle], runs: Sequence[tuple], colors: Sequence
+) -> list[Any] | None:
+    """Where runs had obstacles of their own (``runs`` items with a 4th element), the colour
+    of the first run that had each obstacle, for those not shared by every run."""
+    if not all(len(run) >= 4 for run in runs):
+        return None
+    owners = [[i for i, run in enumerate(runs) if o in run[3]] for o in obstacles]
+    return [
+        None if len(who) == len(runs) or not who else colors[who[0] % len(colors)] for who in owners
+    ]
+
+
+def _mark_detours(ax: Axes, runs: Sequence[tuple], colors: Sequence) -> None:
+    """Each run's detour point P (where avoidance first switched N), labelled once where
+    several fall together."""
+    labelled: list[tuple[float, float]] = []
+    for i, (_, trajectory, *rest) in enumerate(runs):
+        for switch in (rest[0] if rest else ())[:1]:
+            k = int(np.searchsorted(trajectory["t"], switch.t))
+            x, y = float(trajectory["robot_x"][k]), float(trajectory["robot_y"][k])
+            color = style.ROBOT if len(runs) == 1 else colors[i % len(colors)]
+            ax.plot(x, y, "D", ms=6, color=color, mec="black", zorder=6)
+            if all(np.hypot(x - a, y - b) > 1.5 for a, b in labelled):
+                ax.annotate("P", (x, y), xytext=(5, 5), textcoords="offset points", zorder=7)
+                labelled.append((x, y))
+    if labelled:
+        ax.plot([], [], "D", ms=6, color="0.6", mec="black", label="P: avoidance first switched N")
 
 
 @styled
@@ -91,55 +134,24 @@ def plot_paths(
 ) -> None:
     """Write a top view of one or more runs of the same world to ``path``.
 
-    ``runs`` holds (label, trajectory[, switches]); a detour point P (where avoidance first
-    switched N) is marked. A single run is drawn in the robot's colour over bands of its
-    guidance modes when it avoided or searched (:data:`SHOWN_MODES`), its goal's path in the
-    goal's colour; several runs each in a colour of their own.
+    ``runs`` holds (label, trajectory[, switches[, obstacles]]); a detour point P is marked.
+    A single run is drawn in the robot's colour, or in its modes' colours when it avoided or
+    searched (:data:`SHOWN_MODES`), its goal's path in the goal's colour; several runs each
+    in a colour of their own, and an obstacle that only some runs had is outlined in the
+    colour of the first of them.
     """
     fig, ax = plt.subplots(figsize=(6.4, 6.0))
-    draw_obstacles(ax, scenario.obstacles if obstacles is None else obstacles)
     colors = plt.get_cmap("tab10").colors
+    shown = list(scenario.obstacles if obstacles is None else obstacles)
+    draw_obstacles(ax, shown, _obstacle_edges(shown, runs, colors))
     lone = len(runs) == 1
-    for i, (label, trajectory, *rest) in enumerate(runs):
+    for i, (label, trajectory, *_) in enumerate(runs):
         by_mode = lone and bool(SHOWN_MODES & set(trajectory["mode"].tolist()))
-        if by_mode:
-            draw_by_mode(ax, trajectory)
         color = style.ROBOT if lone else colors[i % len(colors)]
         goal_color = style.GOAL if lone else None
-        draw_run(ax, trajectory, label, color, thin=by_mode, goal_color=goal_color)
-        for switch in (rest[0] if rest else ())[:1]:
-            k = int(np.searchsorted(trajectory["t"], switch.t))
-            ax.plot(
-                trajectory["robot_x"][k],
-                trajectory["robot_y"][k],
-                "D",
-                ms=6,
-                color=colors[i % len(colors)],
-                mec="black",
-                zorder=6,
-            )
-            ax.annotate(
-                "P",
-                (trajectory["robot_x"][k], trajectory["robot_y"][k]),
-                fontsize=8,
-                xytext=(4, 4),
-                textcoords="offset points",
-            )
-    first = runs[0][1]
-    if any(np.ptp(r[1]["goal_x"]) + np.ptp(r[1]["goal_y"]) > 1e-6 for r in runs):
-        goal_label = "goal's path" if lone else "goal's path (dashed, the run's colour)"
-        ax.plot([], [], color=style.GOAL if lone else "0.3", lw=1.0, ls="--", label=goal_label)
-    ax.plot(
-        first["goal_x"][0],
-        first["goal_y"][0],
-        "*",
-        color=style.GOAL,
-        ms=14,
-        zorder=5,
-        label="goal's start",
-    )
-    ax.plot([], [], "o", color="0.3", mfc="white", label="robot's start")
-    ax.plot([], [], "x", color="0.3", ms=8, mew=2, label="end of the run")
+        draw_run(ax, trajectory, label, color, by_mode=by_mode, goal_color=goal_color)
+    _mark_detours(ax, runs, colors)
+    _path_legend(ax, scenario, runs, shown)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -152,6 +164,37 @@ def plot_paths(
     fig.tight_layout()
     save_figure(path, fig)
     plt.close(fig)
+
+
+def _path_legend(
+    ax: Axes,
+    scenario: Scenario,
+    runs: Sequence[tuple],
+    obstacles: Sequence[CylinderObstacle | BoxObstacle],
+) -> None:
+    """The legend's entries for what every run shares: starts, ends, goal, obstacles."""
+    lone, first = len(runs) == 1, runs[0][1]
+    mark = style.ROBOT if lone else "0.3"
+    if any(np.ptp(r[1]["goal_x"]) + np.ptp(r[1]["goal_y"]) > 1e-6 for r in runs):
+        goal_label = "goal's path, ● its end" if lone else "goal's path (the run's colour)"
+        ax.plot([], [], color=style.GOAL if lone else "0.3", lw=1.0, ls="--", label=goal_label)
+    ax.plot(
+        first["goal_x"][0],
+        first["goal_y"][0],
+        "*",
+        color=style.GOAL,
+        ms=14,
+        zorder=5,
+        label="goal's start",
+    )
+    ax.plot([], [], "o", color=mark, mfc="white", label="robot's start")
+    ax.plot([], [], "x", color=mark, ms=8, mew=2, label="robot's end")
+    if obstacles:
+        own = any(_obstacle_edges(obstacles, runs, "k") or ())
+        label = "obstacle (outlined: one run's alone)" if own else "obstacle"
+        proxy = mpatches.Circle((np.nan, np.nan), 1.0, fc=obstacles[0].color, ec="0.3")
+        proxy.set_label(label)
+        ax.add_patch(proxy)
 
 
 @styled

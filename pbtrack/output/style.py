@@ -16,13 +16,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.colors import to_rgb
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 ROBOT = "#1f77b4"
 GOAL = "#d62750"
 ESTIMATE = "#2ca02c"  # what vision estimates: σ̂, r̂, the detection
 TRUTH = "#303030"  # σ, r: the truth beside an estimate
 OBSTACLE = "#8c8c8c"
-FITTED = "#9467bd"  # obstacle circles fitted to lidar returns
+FITTED = "#17becf"  # obstacle circles fitted to lidar returns
 FIELD_OF_VIEW = "#ffd34d"
 WINDOW = "#ffd34d"  # the predicted detection window in the onboard view
 
@@ -30,9 +31,12 @@ MODE_COLORS = {
     "navigate": ROBOT,
     "avoid": "#ff7f0e",
     "regulate": "#7f7f7f",
-    "search": "#d62728",
+    "search": "#9467bd",  # not red: the goal is
 }
 """A colour per guidance mode, in figures and in the videos alike."""
+
+PERCEPTION_COLORS = {"oracle": TRUTH, "vision": ESTIMATE}
+"""A suite's lines under the oracle and under vision, in every plot as in the videos."""
 
 DPI = 110
 RC = {
@@ -79,6 +83,26 @@ def mode_rgb(mode: str, light: bool = False) -> tuple[int, int, int]:
     if light:
         return tuple(round(c + 0.45 * (255 - c)) for c in (r, g, b))  # type: ignore[return-value]
     return r, g, b
+
+
+def series(label: str) -> dict[str, Any]:
+    """Colour and line style for a plotted line named by its cell (``"vision, dynamic"``):
+    the colour by perception, dashed under the kinematic base."""
+    words = set(label.replace(",", " ").split())
+    kwargs: dict[str, Any] = {"ls": "--" if "kinematic" in words else "-"}
+    for name, color in PERCEPTION_COLORS.items():
+        if name in words:
+            kwargs["color"] = color
+    return kwargs
+
+
+def log_y(ax: Any) -> None:
+    """A logarithmic y axis labelled in plain numbers at 1, 2 and 5 × 10^k (0.01, 0.02,
+    0.05, …), readable however few decades the data span."""
+    ax.set_yscale("log")
+    ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
 
 
 def legend_outside(ax: Any, **kwargs: Any) -> None:

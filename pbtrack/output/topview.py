@@ -81,6 +81,7 @@ class TopDown:
         self._goal_radius = scenario.goal.radius
         self._goal_color = style.rgb(tuple(scenario.goal.color))
         self._fits = scenario.perception.mode == "vision" and bool(self._obstacles)
+        self._believes = scenario.robot.odometry_noise is not None  # a believed pose apart
         points = [(scenario.robot.x, scenario.robot.y), (scenario.goal.x, scenario.goal.y)]
         lo = np.min(points, axis=0) - MARGIN
         hi = np.max(points, axis=0) + MARGIN
@@ -100,6 +101,7 @@ class TopDown:
         self._lo = (lo + hi) / 2.0 - span / 2.0
         self._span = span
         self.scale = self.side / span  # [px/m]
+        self._shapes = self._obstacle_shapes()
         self._background = self._draw_background()
 
     def _keep_in(self, x: float, y: float, margin: float) -> None:
@@ -146,12 +148,20 @@ class TopDown:
         t: float,
         mode: str,
         circles: Sequence[Circle] = (),
+        believed: BaseState | None = None,
     ) -> np.ndarray:
         """The view now, with the paths recorded so far; ``estimate`` is where the tracker
-        believes the goal is (world, m; see :func:`estimated_goal`)."""
+        believes the goal is (world, m; see :func:`estimated_goal`), ``believed`` where the
+        robot believes itself to be (dead-reckoned odometry: drawn as an outline)."""
+        if estimate is not None:  # what is drawn stays in the picture: the estimate too
+            self._keep_in(*estimate, 0.5)
+        for c in circles:
+            self._keep_in(c.x, c.y, c.radius + 0.3)
         image = self._background.copy()
         world = image[HEADER : HEADER + self.side]  # a view: drawing is clipped to the map
         self._draw_field_of_view(world, state, pan)
+        for pixels, color in self._shapes:  # over the field of view: in their own colours
+            cv2.fillPoly(world, [pixels], color, cv2.LINE_AA)
         self._draw_paths(world)
         for c in circles:
             radius = max(1, round(c.radius * self.scale))
@@ -166,6 +176,9 @@ class TopDown:
         cv2.circle(world, target, radius, self._goal_color, -1, cv2.LINE_AA)
         cv2.circle(world, target, radius, TRUTH, 1, cv2.LINE_AA)
         self._draw_robot(world, state)
+        if believed is not None and self._believes:
+            self._keep_in(believed.x, believed.y, MARGIN)
+            self._draw_robot(world, believed, outline=True)
         self._draw_header(image, t, mode, math.hypot(goal.x - state.x, goal.y - state.y))
         return image
 
@@ -197,11 +210,14 @@ class TopDown:
         for (start, mode), end in zip(self._modes, ends, strict=True):
             polylines_finite(world, pixels[start : end + 1], style.mode_rgb(mode), 2)
 
-    def _draw_robot(self, world: np.ndarray, state: BaseState) -> None:
+    def _draw_robot(self, world: np.ndarray, state: BaseState, outline: bool = False) -> None:
         grow = max(1.0, 14.0 / (footprint.LENGTH * self.scale))  # at least 14 px long
         size = (grow * footprint.LENGTH, grow * footprint.WIDTH)
         body = ((state.x, state.y), size, math.degrees(state.yaw))
         corners = np.array([self._px(*c) for c in cv2.boxPoints(body)], np.int32)
+        if outline:
+            cv2.polylines(world, [corners], True, ROBOT, 2, cv2.LINE_AA)
+            return
         cv2.fillPoly(world, [corners], ROBOT, cv2.LINE_AA)
         cv2.polylines(world, [corners], True, TRUTH, 1, cv2.LINE_AA)
         reach = 0.8 * grow
@@ -225,17 +241,26 @@ class TopDown:
         world = image[HEADER : HEADER + self.side]
         world[:] = PAPER
         self._draw_grid(world)
-        for o in self._obstacles:
-            if isinstance(o, CylinderObstacle):
-                radius = max(1, round(o.radius * self.scale))
-                cv2.circle(world, self._px(o.x, o.y), radius, OBSTACLE, -1, cv2.LINE_AA)
-            elif isinstance(o, BoxObstacle):
-                box = ((o.x, o.y), (o.size[0], o.size[1]), math.degrees(o.yaw))
-                corners = np.array([self._px(*c) for c in cv2.boxPoints(box)], np.int32)
-                cv2.fillPoly(world, [corners], OBSTACLE, cv2.LINE_AA)
         self._draw_scale_bar(world)
         self._draw_legend(image[HEADER + self.side :])
         return image
+
+    def _obstacle_shapes(self) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
+        """Each obstacle's outline in the map's pixels, with its own colour."""
+        shapes = []
+        for o in self._obstacles:
+            if isinstance(o, CylinderObstacle):
+                angles = np.linspace(0.0, 2 * math.pi, 24, endpoint=False)
+                ring = np.column_stack(
+                    (o.x + o.radius * np.cos(angles), o.y + o.radius * np.sin(angles))
+                )
+            elif isinstance(o, BoxObstacle):
+                ring = cv2.boxPoints(((o.x, o.y), (o.size[0], o.size[1]), math.degrees(o.yaw)))
+            else:
+                continue
+            pixels = np.round(np.clip(self.to_pixels(ring), -1e5, 1e5)).astype(np.int32)
+            shapes.append((pixels, style.rgb(tuple(o.color))))
+        return shapes
 
     def _draw_grid(self, world: np.ndarray) -> None:
         step = nice_step(self._span)
@@ -245,7 +270,9 @@ class TopDown:
                 if axis == 0:
                     u = self._px(value, 0.0)[0]
                     cv2.line(world, (u, 0), (u, self.side), GRID, 1)
-                    text(world, f"{value:g}", (u + 2, self.side - 4), 0.33, LABEL)
+                    words = f"{value:g}"
+                    left = min(u + 2, self.side - 2 - text_width(words, 0.33))
+                    text(world, words, (left, self.side - 4), 0.33, LABEL)
                 else:
                     v = self._px(0.0, value)[1]
                     cv2.line(world, (0, v), (self.side, v), GRID, 1)
@@ -280,11 +307,15 @@ class TopDown:
         x = 8
         cv2.rectangle(band, (x, rows[1] - 7), (x + 12, rows[1] + 1), FOV, -1)
         x = text(band, "camera view", (x + 16, rows[1]), scale) + 12
-        cv2.circle(band, (x + 5, rows[1] - 3), 5, OBSTACLE, -1, cv2.LINE_AA)
+        swatch = self._shapes[0][1] if self._obstacles else OBSTACLE
+        cv2.circle(band, (x + 5, rows[1] - 3), 5, swatch, -1, cv2.LINE_AA)
         x = text(band, "obstacle", (x + 14, rows[1]), scale) + 12
         if self._fits:
             cv2.circle(band, (x + 5, rows[1] - 3), 5, FITTED, 1, cv2.LINE_AA)
             x = text(band, "lidar fit", (x + 14, rows[1]), scale) + 12
+        if self._believes:
+            cv2.rectangle(band, (x, rows[1] - 8), (x + 12, rows[1] + 1), ROBOT, 2)
+            x = text(band, "believed pose", (x + 16, rows[1]), scale) + 12
         pieces = [("robot's path by mode:", WHITE)]
         pieces += [(f"  {mode}", style.mode_rgb(mode, light=True)) for mode in style.MODE_COLORS]
         spans(band, pieces, (8, rows[2]), scale)

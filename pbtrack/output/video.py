@@ -141,22 +141,22 @@ def annotate_camera(
         return round((u + 0.5) * kx - 0.5), round((v + 0.5) * ky - 0.5)
 
     k = image.shape[1] / 320.0  # sizes are set for a 320-px-wide view
+    detection = vision.last_detection
+    if image.shape[1] >= 240:  # narrower, the text could not be read (the replay has it)
+        _camera_band(image, estimate, t, mode, truth, detection is not None, k)
     arm = max(4, round(8 * k))
     cx, cy = px(vision.intrinsics.cx, vision.intrinsics.cy)
     cv2.line(image, (cx - arm, cy), (cx + arm, cy), WHITE, 1)
     cv2.line(image, (cx, cy - arm), (cx, cy + arm), WHITE, 1)
-    if vision.last_window is not None:
+    if vision.last_window is not None and vision.last_window != (0, h, 0, w):
         top, bottom, left, right = vision.last_window
         dashed_rectangle(image, (*px(left, top), *px(right - 1, bottom - 1)), WINDOW, 4 * k)
-    detection = vision.last_detection
     if detection is not None:
         x, y, bw, bh = detection.bbox
         cv2.rectangle(image, px(x - 2, y - 2), px(x + bw + 1, y + bh + 1), ESTIMATE, 1)
         cv2.drawMarker(image, px(detection.u, detection.v), ESTIMATE, cv2.MARKER_CROSS, arm, 1)
     if truth is not None and math.isfinite(truth[2]) and math.isfinite(truth[3]):
         cv2.circle(image, px(truth[2], truth[3]), max(3, round(4 * k)), WHITE, 1, cv2.LINE_AA)
-    if image.shape[1] >= 160:  # narrower, no text could be read
-        _camera_band(image, estimate, t, mode, truth, detection is not None, k)
     return image
 
 
@@ -197,20 +197,24 @@ def _camera_band(
 
 
 class Strip:
-    """σ̂ against σ and r̂ against r up to the current time, as two small plots side by side."""
+    """σ̂ against σ and r̂ against r up to the current time, as two small plots side by side,
+    the time axis out to at most ``duration`` [s], the stretches of search shaded."""
 
-    def __init__(self, width: int, height: int) -> None:
+    def __init__(self, width: int, height: int, duration: float = math.inf) -> None:
         self.size = (width, height)
-        self._rows = np.empty((256, 5))  # t, σ, σ̂ [deg] (σ unwrapped, σ̂ beside it), r, r̂
+        self._rows = np.empty((256, 6))  # t, σ, σ̂ [deg] (σ unwrapped, σ̂ beside it), r, r̂, search
         self._count = 0
         half = width // 2
         self._panels = (
-            _Panel(half, height, "LOS [deg]:"),
-            _Panel(width - half, height, "range [m]:"),
+            _Panel(half, height, "LOS [deg]:", duration),
+            _Panel(width - half, height, "range [m]:", duration, floor=0.0),
         )
 
-    def add(self, t: float, los: float, los_hat: float, r: float, r_hat: float) -> None:
-        """Add an instant (angles in rad; σ̂ and r̂ nan while there is no estimate)."""
+    def add(
+        self, t: float, los: float, los_hat: float, r: float, r_hat: float, search: bool = False
+    ) -> None:
+        """Add an instant (angles in rad; σ̂ and r̂ nan while there is no estimate;
+        ``search``: the tracker is searching)."""
         if self._count == len(self._rows):
             self._rows = np.concatenate((self._rows, np.empty_like(self._rows)))
         sigma = math.degrees(los)
@@ -218,13 +222,17 @@ class Strip:
             previous = self._rows[self._count - 1, 1]
             sigma += 360.0 * round((previous - sigma) / 360.0)
         sigma_hat = sigma + math.degrees(wrap_to_pi(los_hat - los))
-        self._rows[self._count] = (t, sigma, sigma_hat, r, r_hat)
+        self._rows[self._count] = (t, sigma, sigma_hat, r, r_hat, float(search))
         self._count += 1
 
     def draw(self) -> np.ndarray:
-        t, sigma, sigma_hat, r, r_hat = self._rows[: self._count].T
+        t, sigma, sigma_hat, r, r_hat, search = self._rows[: self._count].T
+        searching = search > 0.5
         return np.hstack(
-            (self._panels[0].draw(t, (sigma, sigma_hat)), self._panels[1].draw(t, (r, r_hat)))
+            (
+                self._panels[0].draw(t, (sigma, sigma_hat), searching),
+                self._panels[1].draw(t, (r, r_hat), searching),
+            )
         )
 
 
@@ -233,16 +241,22 @@ class _Panel:
     only in whole grid steps; between changes only the newest stretch of line is drawn."""
 
     GRID, LABEL = (226, 226, 226), (110, 110, 110)
+    SHADE = tuple(round(c + 0.8 * (250 - c)) for c in style.mode_rgb("search"))
 
-    def __init__(self, width: int, height: int, title: str) -> None:
+    def __init__(
+        self, width: int, height: int, title: str, duration: float, floor: float | None = None
+    ) -> None:
         self.image = np.empty((height, width, 3), np.uint8)
         self._title = title
+        self._duration, self._floor = duration, floor
         self._box = (46, width - 12, 20, height - 22)  # left, right, top, bottom [px]
         self._axes: tuple[float, float, float] | None = None  # time span, lo, hi
         self._low, self._high = math.inf, -math.inf
         self._drawn = 0
 
-    def draw(self, t: np.ndarray, series: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    def draw(
+        self, t: np.ndarray, series: tuple[np.ndarray, np.ndarray], searching: np.ndarray
+    ) -> np.ndarray:
         count = len(t)
         for values in series:
             new = values[self._drawn : count]
@@ -259,6 +273,9 @@ class _Panel:
         left, right, top, bottom = self._box
         span, lo, hi = axes
         u = left + t[start:count] / span * (right - left)
+        columns = np.round(u).astype(int)
+        for j in np.flatnonzero(searching[start:count]):  # shaded under the lines
+            self.image[top + 1 : bottom, columns[max(j - 1, 0)] + 1 : columns[j] + 1] = self.SHADE
         for values, color, width in zip(series[::-1], (ESTIMATE, TRUTH), (3, 1), strict=True):
             v = bottom - (values[start:count] - lo) / (hi - lo) * (bottom - top)
             polylines_finite(self.image, np.column_stack((u, v)), color, width)
@@ -268,9 +285,12 @@ class _Panel:
     def _axes_now(self, end: float) -> tuple[float, float, float]:
         span = max(5.0, end)
         span = math.ceil(span / nice_step(span, 5)) * nice_step(span, 5)
+        span = max(end, min(span, self._duration))  # not past the run's longest
         low, high = (self._low, self._high) if self._low <= self._high else (0.0, 1.0)
         step = nice_step(max(high - low, 1.0), 4)
         lo, hi = math.floor(low / step - 0.1) * step, math.ceil(high / step + 0.1) * step
+        if self._floor is not None:
+            lo = max(lo, self._floor)  # a range is never negative
         return span, lo, hi
 
     def _background(self) -> None:
@@ -326,7 +346,7 @@ class Recording:
             self._topdown = top = TopDown(scenario)
             height, top_width = top.shape[:2]
             self._onboard = (_even(size[0] * height / size[1]), height)  # the replay's
-            self._strip = Strip(self._onboard[0] + top_width, self.STRIP)
+            self._strip = Strip(self._onboard[0] + top_width, self.STRIP, scenario.world.duration)
             self._writers = [
                 Mp4Writer(out_dir / "camera.mp4", size, fps),
                 Mp4Writer(out_dir / "topdown.mp4", (top_width, height), fps),
@@ -349,7 +369,7 @@ class Recording:
             self._topdown.record(state, goal, frame.mode)
             guess = estimated_goal(estimate, frame.odometry, state)
             top = self._topdown.draw(
-                state, goal, vision.pan, guess, frame.t, frame.mode, frame.circles
+                state, goal, vision.pan, guess, frame.t, frame.mode, frame.circles, frame.odometry
             )
             topdown.write(top)
             self._strip.add(
@@ -358,6 +378,7 @@ class Recording:
                 math.nan if estimate is None else estimate.los,
                 distance,
                 math.nan if estimate is None else estimate.range,
+                frame.mode == "search",
             )
             onboard = annotate_camera(vision, estimate, frame.t, frame.mode, truth, self._onboard)
             replay.write(np.vstack((np.hstack((onboard, top)), self._strip.draw())))
