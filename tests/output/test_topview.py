@@ -19,6 +19,7 @@ from pbtrack.output.topview import (
     estimated_goal,
 )
 from pbtrack.perception.estimate import LosEstimate
+from pbtrack.perception.obstacles import Circle
 
 
 def _state(x, y, yaw=0.0):
@@ -54,6 +55,19 @@ def test_every_drawn_position_of_robot_and_goal_stays_inside_the_frame():
             near = image[HEADER + v - 3 : HEADER + v + 4, u - 3 : u + 4].reshape(-1, 3)
             assert np.any(np.all(near == ROBOT, axis=1))  # the body, filled in its colour
     assert view.scale < 0.5 * start_scale  # it widened to keep them in
+
+
+def test_an_estimate_and_a_fitted_circle_far_outside_widen_the_frame_too():
+    """A wrong estimate 70 m off and a fitted circle at the edge are drawn in the picture."""
+    view = TopDown(load_scenario("chase_vision"))
+    robot, goal = _state(0.0, 0.0), _goal(14.0, 8.0)
+    view.record(robot, goal)
+    guess = (10.0, 70.0)
+    ring = Circle(-20.0, -5.0, 2.0)
+    view.draw(robot, goal, 0.0, guess, 0.0, "search", [ring])
+    assert _inside(view, np.array([guess]))
+    corners = np.array([[ring.x - ring.radius, ring.y - ring.radius], [ring.x + 2, ring.y + 2]])
+    assert _inside(view, corners)
 
 
 def test_the_field_of_view_reaches_as_far_as_the_camera_finds_the_goal():
