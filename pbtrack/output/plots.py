@@ -176,7 +176,7 @@ def _path_legend(
     lone, first = len(runs) == 1, runs[0][1]
     mark = style.ROBOT if lone else "0.3"
     if any(np.ptp(r[1]["goal_x"]) + np.ptp(r[1]["goal_y"]) > 1e-6 for r in runs):
-        goal_label = "goal's path, ● its end" if lone else "goal's path (the run's colour)"
+        goal_label = "goal's path, ● its end" + ("" if lone else " (the run's colour)")
         ax.plot([], [], color=style.GOAL if lone else "0.3", lw=1.0, ls="--", label=goal_label)
     ax.plot(
         first["goal_x"][0],

@@ -52,8 +52,6 @@ RC = {
     "axes.grid": True,
     "grid.alpha": 0.3,
     "lines.linewidth": 1.4,
-    "savefig.bbox": "tight",
-    "savefig.pad_inches": 0.08,
 }
 
 P = ParamSpec("P")
@@ -106,5 +104,6 @@ def log_y(ax: Any) -> None:
 
 
 def legend_outside(ax: Any, **kwargs: Any) -> None:
-    """A legend that sits beside the axes, not over the data."""
+    """A legend that sits beside the axes, not over the data (save the figure with
+    ``bbox_inches="tight"``, or it is cut off)."""
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
