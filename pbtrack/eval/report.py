@@ -322,9 +322,11 @@ def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -
     centres = np.array([0.5 * (a + b) for a, b in itertools.pairwise(RANGE_EDGES)])
     halves = np.diff(RANGE_EDGES) / 2.0
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    last = 0
     for label, episodes in sorted(groups.items()):
         values = np.array([[np.nan if v is None else v for v in e] for e in episodes])
         has = ~np.all(np.isnan(values), axis=0)
+        last = max(last, int(np.flatnonzero(has).max()) if has.any() else 0)
         low, median, high = np.nanpercentile(values[:, has], [25, 50, 75], axis=0)
         ax.errorbar(
             centres[has],
@@ -336,7 +338,7 @@ def plot_error_vs_range(path: Path, _: Any, records: Sequence[dict[str, Any]]) -
             label=f"{label or 'vision'} ({len(episodes)} episodes)",
             **style.series(f"vision {label}"),
         )
-    ax.set_xlim(0.0, RANGE_EDGES[-1])
+    ax.set_xlim(0.0, RANGE_EDGES[last + 1])  # out to the farthest bin with data
     log_y(ax)
     key = "median over episodes; bars: the range bin\nand the interquartile range"
     ax.plot([], [], " ", label=key)

@@ -191,7 +191,7 @@ def _path_legend(
     ax.plot([], [], "x", color=mark, ms=8, mew=2, label="robot's end")
     if obstacles:
         own = any(_obstacle_edges(obstacles, runs, "k") or ())
-        label = "obstacle (outlined: one run's alone)" if own else "obstacle"
+        label = "obstacle (outlined: in the first of its runs' colour)" if own else "obstacle"
         proxy = mpatches.Circle((np.nan, np.nan), 1.0, fc=obstacles[0].color, ec="0.3")
         proxy.set_label(label)
         ax.add_patch(proxy)

@@ -98,7 +98,11 @@ def log_y(ax: Any) -> None:
     """A logarithmic y axis labelled in plain numbers at 1, 2 and 5 × 10^k (0.01, 0.02,
     0.05, …), readable however few decades the data span."""
     ax.set_yscale("log")
-    ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    ax.autoscale_view()
+    low, high = ax.get_ylim()
+    few = high / max(low, 1e-300) < 4.0  # within a factor 4, 1-2-5 would label one or none
+    subs = tuple(float(k) for k in range(1, 10)) if few else (1.0, 2.0, 5.0)
+    ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=subs))
     ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
     ax.yaxis.set_minor_formatter(NullFormatter())
 

@@ -276,7 +276,8 @@ class TopDown:
                 else:
                     v = self._px(0.0, value)[1]
                     cv2.line(world, (0, v), (self.side, v), GRID, 1)
-                    text(world, f"{value:g}", (2, v - 3), 0.33, LABEL)
+                    if v < self.side - 16:  # not on the x axis' labels
+                        text(world, f"{value:g}", (2, v - 3), 0.33, LABEL)
                 value += step
 
     def _draw_scale_bar(self, world: np.ndarray) -> None:

@@ -45,6 +45,7 @@ if TYPE_CHECKING:
 
 ESTIMATE, TRUTH = style.rgb(style.ESTIMATE), style.rgb(style.TRUTH)
 WINDOW, LIGHT = style.rgb(style.WINDOW), (235, 235, 235)
+ON_BAND = tuple(round(c + 0.5 * (255 - c)) for c in ESTIMATE)  # the estimate's green, as text
 
 
 class Mp4Writer:
@@ -142,18 +143,19 @@ def annotate_camera(
 
     k = image.shape[1] / 320.0  # sizes are set for a 320-px-wide view
     detection = vision.last_detection
-    if image.shape[1] >= 240:  # narrower, the text could not be read (the replay has it)
-        _camera_band(image, estimate, t, mode, truth, detection is not None, k)
     arm = max(4, round(8 * k))
-    cx, cy = px(vision.intrinsics.cx, vision.intrinsics.cy)
-    cv2.line(image, (cx - arm, cy), (cx + arm, cy), WHITE, 1)
-    cv2.line(image, (cx, cy - arm), (cx, cy + arm), WHITE, 1)
     if vision.last_window is not None and vision.last_window != (0, h, 0, w):
         top, bottom, left, right = vision.last_window
         dashed_rectangle(image, (*px(left, top), *px(right - 1, bottom - 1)), WINDOW, 4 * k)
     if detection is not None:
         x, y, bw, bh = detection.bbox
         cv2.rectangle(image, px(x - 2, y - 2), px(x + bw + 1, y + bh + 1), ESTIMATE, 1)
+    if image.shape[1] >= 240:  # narrower, the text could not be read (the replay has it)
+        _camera_band(image, estimate, t, mode, truth, detection is not None, k)  # over boxes
+    cx, cy = px(vision.intrinsics.cx, vision.intrinsics.cy)  # the points over the band
+    cv2.line(image, (cx - arm, cy), (cx + arm, cy), WHITE, 1)
+    cv2.line(image, (cx, cy - arm), (cx, cy + arm), WHITE, 1)
+    if detection is not None:
         cv2.drawMarker(image, px(detection.u, detection.v), ESTIMATE, cv2.MARKER_CROSS, arm, 1)
     if truth is not None and math.isfinite(truth[2]) and math.isfinite(truth[3]):
         cv2.circle(image, px(truth[2], truth[3]), max(3, round(4 * k)), WHITE, 1, cv2.LINE_AA)
@@ -178,18 +180,18 @@ def _camera_band(
     first = [(f"t {t:6.2f} s  ", WHITE)]
     if mode:
         first.append((mode.upper(), style.mode_rgb(mode, light=True)))
-    first.append(("  blob" if detected else "  no blob", ESTIMATE if detected else LIGHT))
+    first.append(("  blob" if detected else "  no blob", ON_BAND if detected else LIGHT))
     spans(image, first, (pad, h - line - pad), scale)
-    key = [("vision", ESTIMATE), (" / true", LIGHT)]
+    key = [("vision", ON_BAND), (" / true", LIGHT)]
     spans(image, key, (w - pad - text_width("vision / true", scale), h - line - pad), scale)
     second: list[tuple[str, tuple[int, int, int]]] = []
     if estimate is None:
         second.append(("no estimate: searching", LIGHT))
     else:
-        second += [("LOS ", WHITE), (f"{math.degrees(estimate.los):.2f}", ESTIMATE)]
+        second += [("LOS ", WHITE), (f"{math.degrees(estimate.los):.2f}", ON_BAND)]
         if truth is not None:
             second.append((f" / {math.degrees(truth[0]):.2f}", LIGHT))
-        second += [(" deg   r ", WHITE), (f"{estimate.range:.2f}", ESTIMATE)]
+        second += [(" deg   r ", WHITE), (f"{estimate.range:.2f}", ON_BAND)]
         if truth is not None:
             second.append((f" / {truth[1]:.2f}", LIGHT))
         second.append((" m", WHITE))
