@@ -40,8 +40,7 @@ from pbtrack.gym.rewards import (
 )
 from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.sensors.lidar import Lidar
-from pbtrack.sim.evaluation import in_true_world
-from pbtrack.sim.runner import RunObserver, RunResult
+from pbtrack.sim.runner import RunObserver, RunResult, fitted_circles
 from pbtrack.sim.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Tracker
 from pbtrack.world import World
@@ -322,9 +321,11 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             return annotate_camera(tracker.vision, estimate, self._observation.t, mode)
         assert self._topdown is not None
         guess = estimated_goal(estimate, self._observation.odometry, truth.base)
-        circles = tracker.obstacles.circles if tracker.obstacles.last_scan is not None else ()
-        if episode.dead_reckoning is not None:
-            circles = in_true_world(circles, self._observation.odometry, truth.base)
+        circles = ()
+        if tracker.obstacles.last_scan is not None:  # fitted to the lidar (not the oracle's)
+            circles = fitted_circles(
+                tracker, self._observation.odometry, truth.base, episode.dead_reckoning is not None
+            )
         return self._topdown.draw(
             truth.base, truth.goal, episode.pan, guess, self._observation.t, mode, circles
         )

@@ -145,6 +145,15 @@ def run_scenario(
         return result
 
 
+def fitted_circles(
+    tracker: Tracker, odometry: BaseState, base: BaseState, dead_reckoned: bool
+) -> tuple[Circle, ...]:
+    """The tracker's obstacle circles where they lie in the true world: as it has them, or,
+    when it dead-reckons, moved from its odometry's world around the robot's true pose."""
+    circles = tracker.obstacles.circles
+    return tuple(in_true_world(circles, odometry, base) if dead_reckoned else circles)
+
+
 class RunObserver:
     """Watches a run from outside: one trajectory row per tick, frames against the truth,
     fitted circles against the true cylinders, and the frame sinks. ``after_act`` is called
@@ -170,9 +179,7 @@ class RunObserver:
         truth, vision = episode.truth(), tracker.vision
         state = truth.base
         if tracker.obstacles.fitted:
-            circles = tracker.obstacles.circles
-            if self._dead_reckoned:  # from the odometry's world into the true one
-                circles = in_true_world(circles, observation.odometry, state)
+            circles = fitted_circles(tracker, observation.odometry, state, self._dead_reckoned)
             self._fits.judge(circles, state.x, state.y)
             watch.lap("evaluation")
         frame = None
@@ -181,6 +188,11 @@ class RunObserver:
             watch.lap("evaluation")
             if vision.last_frame is not None and self._sinks:
                 watch.lap("perception")
+                circles = ()  # under the oracle the tracker's circles are the true geometry
+                if tracker.obstacles.last_scan is not None:
+                    circles = fitted_circles(
+                        tracker, observation.odometry, state, self._dead_reckoned
+                    )
                 context = FrameContext(
                     observation.t,
                     vision,
@@ -190,7 +202,7 @@ class RunObserver:
                     self._decision.mode.value,
                     frame,
                     observation.odometry,
-                    self._fitted_circles(observation),
+                    circles,
                 )
                 for sink in self._sinks:
                     sink.write(context)
@@ -201,17 +213,6 @@ class RunObserver:
             for logger in self._loggers:
                 logger.tick(observation, command, frame)
             watch.lap("log")
-
-    def _fitted_circles(self, observation: Observation) -> tuple[Circle, ...]:
-        """The tracker's obstacle circles as fitted to its last lidar scan, in the true world
-        (none under the oracle, whose circles are the true geometry)."""
-        model = self._tracker.obstacles
-        if model.last_scan is None:
-            return ()
-        if self._dead_reckoned:
-            base = self._episode.truth().base
-            return tuple(in_true_world(model.circles, observation.odometry, base))
-        return tuple(model.circles)
 
     @property
     def _decision(self) -> Decision:
