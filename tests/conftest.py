@@ -1,11 +1,22 @@
-"""Shared helpers for the tests."""
+"""Shared helpers for the tests, and the environment they run in: nothing they start
+writes into the user's home (matplotlib's cache goes to a temporary folder of this
+process's), and a Ray they start listens on 127.0.0.1 only."""
 
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
+
+if "MPLCONFIGDIR" not in os.environ:  # before anything imports matplotlib; children inherit it
+    os.environ["MPLCONFIGDIR"] = tempfile.mkdtemp(prefix="pbtrack-tests-mpl-")
+    atexit.register(shutil.rmtree, os.environ["MPLCONFIGDIR"], ignore_errors=True)
+os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # before Ray is imported
 
 import pytest
 

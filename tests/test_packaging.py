@@ -1,5 +1,6 @@
 """A non-editable install carries the models and scenarios; one module resolves their paths."""
 
+import os
 import subprocess
 import sys
 import zipfile
@@ -32,6 +33,7 @@ def test_the_wheel_carries_urdf_and_scenarios(tmp_path):
         ],
         check=True,
         capture_output=True,
+        env={**os.environ, "HOME": str(tmp_path)},  # pip asks rustc its version: rustup writes home
     )
     (wheel,) = tmp_path.glob("pbtrack-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())

@@ -25,6 +25,7 @@ from typing import Any
 
 from pbtrack import plugins
 from pbtrack.errors import MissingExtraError, ScenarioError
+from pbtrack.eval import ray_auth
 from pbtrack.eval.episode import run_episode
 from pbtrack.world.bullet import silenced
 
@@ -160,16 +161,30 @@ def check_reachable(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
 @contextlib.contextmanager
 def ray_session(workers: int, address: str | None) -> Iterator[None]:
     """Ray, connected for the duration: to the cluster at ``address`` (which must have
-    pbtrack installed on its nodes), or a local Ray with ``workers`` CPUs. Entered before a
+    pbtrack installed on its nodes, and whose token this machine must hold: see
+    :mod:`pbtrack.eval.ray_auth`), or a local Ray with ``workers`` CPUs. Entered before a
     suite's folder is touched, so that a Ray that cannot be had leaves nothing behind."""
-    try:
-        import ray
-    except ImportError:
-        raise MissingExtraError(
-            "--executor ray needs Ray, an optional extra: pip install 'pbtrack[ray]'"
-        ) from None
-    if address:
-        check_reachable(address)
+    local = contextlib.nullcontext() if address else ray_auth.local_ray_environment()
+    with local:
+        try:
+            import ray
+        except ImportError:
+            raise MissingExtraError(
+                "--executor ray needs Ray, an optional extra: pip install 'pbtrack[ray]'"
+            ) from None
+        source = None
+        if address:
+            check_reachable(address)
+            source = ray_auth.check_token(address)
+        _ray_init(ray, workers, address, source)
+        try:
+            yield
+        finally:
+            ray.shutdown()
+
+
+def _ray_init(ray: Any, workers: int, address: str | None, token_source: str | None) -> None:
+    """``ray.init``, its failures in one line."""
     # A running cluster takes its resources as they are, and is sent the users' plug-ins;
     # a local Ray gets ``workers`` CPUs, and its workers import plug-ins as this process does.
     sources = plugins.user_sources()
@@ -179,6 +194,7 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
         else {"num_cpus": workers, "include_dashboard": False}
     )
     ours = signal.getsignal(signal.SIGTERM)  # Ray puts its own in; a SIGTERM stays ours
+    refused = getattr(ray.exceptions, "AuthenticationError", ())  # Ray 2.52 and newer
     try:
         with silenced():  # Ray's C++ client logs each retry; a failure is said in one line
             ray.init(
@@ -188,6 +204,10 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
                 ignore_reinit_error=True,
                 **options,
             )
+    except refused:
+        if not address:
+            raise
+        raise ray_auth.refused(address, token_source) from None
     except ConnectionError as exc:
         if not address:
             raise
@@ -196,10 +216,6 @@ def ray_session(workers: int, address: str | None) -> Iterator[None]:
         ) from None
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, ours)
-    try:
-        yield
-    finally:
-        ray.shutdown()
 
 
 def run_ray(specs: Sequence[dict[str, Any]], workers: int, on_record: OnRecord) -> None:

@@ -88,7 +88,7 @@ def _layout(rr: Any) -> Any:
             ),
             column_shares=[3, 2],
         ),
-        rrb.TimePanel(timeline=TIMELINE, play_state="following"),
+        rrb.TimePanel(timeline=TIMELINE),
         collapse_panels=True,
     )
 
