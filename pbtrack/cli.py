@@ -25,7 +25,9 @@ class _Parser(argparse.ArgumentParser):
     """argparse, with a wrong argument said in one line (and exit 2), like any bad input."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"pbtrack: {self.prog}: {message} (see {self.prog} --help)\n")
+        command = self.prog.partition(" ")[2]  # "run" of "pbtrack run"; "" for pbtrack itself
+        where = f"{command}: " if command else ""
+        self.exit(EXIT_BAD_INPUT, f"pbtrack: {where}{message} (see {self.prog} --help)\n")
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -560,6 +562,10 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from pbtrack.eval.report import write_reports
     from pbtrack.eval.results import ResultsLog, read_manifest
 
+    if not args.folder.is_dir():
+        raise ScenarioError(
+            str(args.folder), None, "does not exist (name a folder that `pbtrack eval` wrote)"
+        )
     results = ResultsLog(args.folder / "results.jsonl")
     if not results.path.exists():
         raise ScenarioError(

@@ -100,3 +100,49 @@ def test_a_signal_during_a_run_stops_it_and_leaves_no_folder(tmp_path, signum, w
     assert process.returncode == 130, err
     assert err.count("\n") == 1 and "interrupted" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_at_twenty_points_of_a_video_run_exits_130_within_10_s(tmp_path):
+    """From the moment the run's folder is begun (the scenario read, the encoders about to
+    start) to its last frame: each Ctrl-C stops the run in under 10 s with exit 130 and
+    nothing left behind (the encoders' threads and ffmpeg are stopped with a deadline)."""
+    command = [
+        sys.executable, "-m", "pbtrack", "run", "chase_vision", "--video", "--out", "o",
+        "--set", "world.duration=3", "--set", "camera.width=160", "--set", "camera.height=120",
+    ]  # fmt: skip
+
+    def start(folder):
+        """The run, once its staging folder is there: (process, when it appeared)."""
+        folder.mkdir()
+        process = subprocess.Popen(
+            command, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            preexec_fn=default_sigint,
+        )  # fmt: skip
+        deadline = time.monotonic() + 60
+        while not list(folder.glob(".o.partial-*")) and time.monotonic() < deadline:
+            assert process.poll() is None, process.stderr.read()
+            time.sleep(0.005)
+        return process, time.monotonic()
+
+    whole, began = start(tmp_path / "whole")
+    assert whole.wait(120) == 0, whole.stderr.read()
+    length = time.monotonic() - began  # from the folder begun to the run's end [s]
+    landed = 0
+    for i in range(20):
+        folder = tmp_path / f"stop{i}"
+        process, _ = start(folder)
+        time.sleep(length * 0.9 * i / 19)
+        process.send_signal(signal.SIGINT)
+        stopped = time.monotonic()
+        _, err = process.communicate(timeout=30)
+        if (folder / "o").exists():  # it ended first (Ctrl-C then stops Python's exit)
+            assert process.returncode in (0, -signal.SIGINT), (i, err)
+            assert sorted(p.name for p in folder.iterdir()) == ["o"]
+            assert (folder / "o" / "replay.mp4").stat().st_size > 0
+            continue
+        landed += 1
+        assert time.monotonic() - stopped < 10, f"point {i}"
+        assert process.returncode == 130, (i, err)
+        assert err.count("\n") == 1 and "interrupted" in err, (i, err)
+        assert list(folder.iterdir()) == [], (i, err)
+    assert landed >= 18

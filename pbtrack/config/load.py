@@ -400,9 +400,20 @@ def describe_problem(error: Mapping[str, Any]) -> str:
         return f"must be {symbol} {ctx.get(name)} (got {_shown(got)})"
     message = str(error["msg"]).removeprefix("Value error, ")
     message = message[0].lower() + message[1:] if message else kind
-    if isinstance(got, str) and re.fullmatch(r"[-+]?\d+(\.\d*)?[eE][-+]?\d+", got.strip()):
-        message += " (YAML reads 1e-9 as text: write 1.0e-9)"
+    if isinstance(got, str) and (number := _yaml_float(got)) is not None:
+        message += f" (YAML reads {got.strip()} as text: write {number})"
     return f"{message} (got {_shown(got)})" if not isinstance(got, dict | list) else message
+
+
+def _yaml_float(text: str) -> str | None:
+    """``text`` written so that YAML reads it as a number, when it is a number in scientific
+    notation that YAML reads as text (YAML 1.1 wants a point and a signed exponent:
+    ``1e9`` → ``1.0e+9``, ``1e-9`` → ``1.0e-9``); None otherwise."""
+    match = re.fullmatch(r"([-+]?\d+)(\.\d*)?[eE]([-+]?)(\d+)", text.strip())
+    if match is None:
+        return None
+    whole, fraction, sign, exponent = match.groups()
+    return f"{whole}{fraction or '.0'}e{sign or '+'}{exponent}"
 
 
 def _shown(value: object, limit: int = 60) -> str:

@@ -17,7 +17,7 @@ from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import Suite, bundled_suites, load_suite, resolve_suite_path
 from pbtrack.output.files import atomic_open, write_json
-from pbtrack.output.folders import check_not_inside_results
+from pbtrack.output.folders import check_not_inside_results, make_folder
 
 log = logging.getLogger(__name__)
 
@@ -56,9 +56,13 @@ def evaluate(
     if out.exists() and not out.is_dir():
         raise ScenarioError(str(out), None, "is a file, not a folder; choose another --out")
     check_not_inside_results(out)
+    if resume and not out.is_dir():
+        raise ScenarioError(
+            str(out), None, "does not exist: there is nothing to resume (leave --resume out)"
+        )
     connected = ray_session(workers, address) if executor == "ray" else contextlib.nullcontext()
     with connected:
-        out.mkdir(parents=True, exist_ok=True)
+        make_folder(out)
         with FolderLock(out):
             return _evaluate(
                 suite,

@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import statistics
 import sys
 import time
 import traceback
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,11 +30,12 @@ from tqdm import tqdm
 from pbtrack.errors import ScenarioError
 from pbtrack.eval.episode import record_metrics
 from pbtrack.eval.report import write_reports
+from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import load_suite
 from pbtrack.gym.env import REWARDS, TrackEnv
 from pbtrack.gym.policies import Policy, RandomPolicy, TrackerPolicy
 from pbtrack.output.files import write_json, write_text
-from pbtrack.output.folders import StagedFolder
+from pbtrack.output.folders import check_not_inside_results, make_folder
 
 PolicyFactory = Callable[[TrackEnv, int], Policy]
 """Makes a policy for an environment and the episode's seed."""
@@ -80,11 +82,14 @@ def evaluate_policy(
     suite: str,
     env_kwargs: dict[str, Any] | None = None,
     progress: bool | None = None,
+    done: Collection[str] = (),
+    on_record: Callable[[dict[str, Any]], None] | None = None,
 ) -> list[dict[str, Any]]:
-    """Run ``policy`` on every episode of ``suite``; one record per episode, shaped as
-    ``pbtrack eval``'s (``status``, ``metrics`` or ``error``) with ``returns`` added."""
+    """Run ``policy`` on every episode of ``suite`` whose id is not in ``done``; one record
+    per episode, shaped as ``pbtrack eval``'s (``status``, ``metrics`` or ``error``) with
+    ``returns`` added, each handed to ``on_record`` as soon as it is made."""
     make = policy_factory(policy)
-    episodes = load_suite(suite).episodes
+    episodes = [e for e in load_suite(suite).episodes if e.id not in done]
     records: list[dict[str, Any]] = []
     envs: dict[str, TrackEnv] = {}
     try:
@@ -109,6 +114,8 @@ def evaluate_policy(
                     traceback=traceback.format_exc(limit=8)[-4000:],
                 )
             records.append(record)
+            if on_record is not None:
+                on_record(record)
     finally:
         for env in envs.values():
             env.close()
@@ -143,10 +150,13 @@ def returns_table(records: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m pbtrack.gym.evaluate", description=__doc__.split("\n\n")[0]
-    )
+PROG = "python -m pbtrack.gym.evaluate"
+MANIFEST = "policy.json"
+"""The folder's own record of what it holds: the policy, the suite and its digest, --image."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     parser.add_argument("policy", help="tracker, random or module:attribute")
     parser.add_argument("suite", help="a bundled suite's name or a suite file")
     parser.add_argument("--out", type=Path, required=True, help="a new folder for the results")
@@ -156,30 +166,111 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="put the camera image in the observation (needed by image policies; "
         "the built-in policies do without it, and run faster)",
     )
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--resume", action="store_true", help="finish an interrupted evaluation that --out holds"
+    )
+    return parser
+
+
+def _check(args: argparse.Namespace) -> dict[str, Any]:
+    """Everything that can be wrong with the arguments, before anything is written; the
+    manifest the folder is to hold."""
     try:
         policy_factory(args.policy)
-        load_suite(args.suite)
-        staged = StagedFolder(args.out)
-    except (ScenarioError, ValueError, ImportError, AttributeError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # the folder cannot be made: permissions, a file in the way
-        print(f"error: {args.out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+    except (ValueError, ImportError, AttributeError) as exc:
+        raise ScenarioError("policy", None, f"{args.policy!r}: {exc}") from None
+    suite = load_suite(args.suite)
+    check_not_inside_results(args.out)
+    if args.out.exists() and not args.out.is_dir():
+        raise ScenarioError(str(args.out), None, "is a file, not a folder; choose another --out")
+    if args.resume and not args.out.is_dir():
+        raise ScenarioError(str(args.out), None, "does not exist: there is nothing to resume")
+    return {"policy": args.policy, "suite": suite.name, "digest": suite.digest, "image": args.image}
+
+
+def _held(args: argparse.Namespace, manifest: dict[str, Any]) -> list[dict[str, Any]]:
+    """The records ``--out`` already holds: none in a new folder; with ``--resume``, those of
+    the evaluation its manifest says it began, which must be this one."""
+    held = [p.name for p in args.out.iterdir() if p.name != LOCK_NAME]
+    if not held:
+        return []
+    if not args.resume:
+        raise ScenarioError(
+            str(args.out),
+            None,
+            "already exists and is not empty: add --resume to finish the evaluation it holds, "
+            "or choose another --out",
+        )
+    if not (args.out / MANIFEST).is_file():
+        raise ScenarioError(
+            str(args.out),
+            None,
+            f"holds no {MANIFEST}: it is not this script's; choose another --out",
+        )
+    if read_manifest(args.out / MANIFEST) != manifest:
+        raise ScenarioError(
+            str(args.out), None, f"holds another evaluation ({MANIFEST}); choose another --out"
+        )
+    results = ResultsLog(args.out / "results.jsonl")
+    results.repair()  # a last line cut short by a kill goes before appending
+    return results.read()
+
+
+def _run(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The evaluation into ``--out``: each episode appended to results.jsonl as it ends,
+    then the reports; every record."""
+    manifest = _check(args)
+    make_folder(args.out)
+    with FolderLock(args.out):
+        held = _held(args, manifest)
+        write_json(args.out / MANIFEST, manifest)
+        with ResultsLog(args.out / "results.jsonl") as results:
+            evaluate_policy(
+                args.policy,
+                args.suite,
+                {"image": args.image},
+                progress=sys.stderr.isatty(),
+                done={r["id"] for r in held},
+                on_record=results.append,
+            )
+            records = results.read()
+        write_text(args.out / "returns.md", returns_table(records))
+        write_reports(args.out, records, title=f"{args.policy} on {args.suite}")
+    return records
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # a scheduler's stop, as Ctrl-C
     started = time.perf_counter()
-    with staged:
-        records = evaluate_policy(args.policy, args.suite, {"image": args.image})
-        table = returns_table(records)
-        write_text(staged.staging / "returns.md", table)
-        write_json(staged.staging / "records.json", {"records": records})
-        write_reports(staged.staging, records, title=f"{args.policy} on {args.suite}")
-    print(table, end="")
+    try:
+        records = _run(args)
+    except ScenarioError as exc:
+        print(f"{PROG}: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # the environment failed: a full disk, an I/O error
+        print(f"{PROG}: {exc.filename or args.out}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        again = f"{PROG} {args.policy} {args.suite} --out {args.out}" + " --image" * args.image
+        print(
+            f"{PROG}: interrupted; every finished episode is in {args.out / 'results.jsonl'}; "
+            f"`{again} --resume` finishes the evaluation",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    print((args.out / "returns.md").read_text(), end="")
     failures = Counter(r["error"] for r in records if r["status"] == "failed")
     for error, count in failures.most_common():
         print(f"failed ({count} episode{'s' * (count > 1)}): {error}", file=sys.stderr)
-    print(f"{len(records)} episodes in {time.perf_counter() - started:.1f} s: {staged.path}")
+    print(f"{len(records)} episodes in {time.perf_counter() - started:.1f} s: {args.out}")
     return 0
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 if __name__ == "__main__":

@@ -26,6 +26,12 @@ from pbtrack.errors import ScenarioError
 from pbtrack.output.files import umask
 
 _TAKEN = (errno.EEXIST, errno.ENOTEMPTY)
+_NOT_HERE = (
+    errno.ENOENT, errno.ENOTDIR, errno.EACCES, errno.EPERM, errno.EROFS, errno.EEXIST,
+    errno.ENAMETOOLONG, errno.EINVAL,
+)  # fmt: skip
+"""Why a folder cannot be made where it was asked for: the place, not the machine (a full
+disk or an I/O error stays the environment's failure)."""
 MAX_NAME = 80
 """Longest folder name made from a scenario's name [characters]."""
 
@@ -51,6 +57,28 @@ def check_free(path: Path) -> None:
 
 RESULT_MARKERS = ("metrics.json", "suite.json", "results.jsonl", "paper.json", "annotations.json")
 """Files that make a folder a run's, a suite's or a paper reproduction's results."""
+
+
+def make_folder(path: Path, asked: Path | None = None) -> None:
+    """``mkdir -p path``; a place where no folder can be made (under a file, in /proc, on a
+    read-only disk, without permission) is a :class:`ScenarioError` naming the folder
+    ``asked`` for (``path`` itself, or the output folder that ``path`` is to hold)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise folder_error(exc, path if asked is None else asked) from None
+
+
+def folder_error(exc: OSError, path: Path) -> OSError | ScenarioError:
+    """The error to raise for an output folder that could not be made at ``path``."""
+    if exc.errno in _NOT_HERE:
+        why = (
+            "a file stands in its way"
+            if exc.errno in (errno.EEXIST, errno.ENOTDIR)
+            else exc.strerror or str(exc)
+        )
+        return ScenarioError(str(path), None, f"cannot be made there ({why}); choose another --out")
+    return OSError(exc.errno, exc.strerror, str(path))  # named by the folder asked for
 
 
 def check_not_inside_results(path: Path) -> None:
@@ -95,15 +123,15 @@ class StagedFolder:
         self._where = final.absolute()  # where it goes, even if a plug-in changes the folder
         self.numbered = numbered
         self.path: Path | None = None
+        make_folder(self._where.parent, final)
         try:
-            self._where.parent.mkdir(parents=True, exist_ok=True)
             self.staging = Path(
                 tempfile.mkdtemp(
                     prefix=f".{final.name[:MAX_NAME]}.partial-", dir=self._where.parent
                 )
             )
         except OSError as exc:  # named by the folder asked for, not the temporary one
-            raise OSError(exc.errno, exc.strerror, str(final)) from None
+            raise folder_error(exc, final) from None
         os.chmod(self.staging, 0o777 & ~umask())
 
     def __enter__(self) -> StagedFolder:

@@ -9,6 +9,7 @@ when complete.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import math
 import os
@@ -52,8 +53,16 @@ class Mp4Writer:
     """Frames in, an H.264 MP4 out; the file appears under its name only when closed.
 
     Frames go to ffmpeg from a thread of the writer's own, so that the run goes on while the
-    pipe drains; a frame once written must not be changed.
+    pipe drains; a frame once written must not be changed. Nothing here waits without a
+    bound when the run is stopped: Ctrl-C can land anywhere in the main thread, inside a
+    queue's own locking too, so the thread polls its queue, and :meth:`close` with
+    ``keep=False`` gives it a deadline and kills ffmpeg.
     """
+
+    POLL = 0.1
+    """How often the thread looks whether the writer was abandoned [s]."""
+    ABANDON_WAIT = 2.0
+    """How long an abandoned writer waits for its thread [s]."""
 
     def __init__(self, path: Path, size: tuple[int, int], fps: float) -> None:
         self.path = path
@@ -72,18 +81,25 @@ class Mp4Writer:
             output_params=["-f", "mp4", "-preset", "veryfast"],  # 40 % less time, same size
             ffmpeg_log_level="error",
         )
-        self._writer.send(None)
+        self._writer.send(None)  # ffmpeg starts, in a process group of its own (no Ctrl-C)
         self._queue: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=4)
         self._error: OSError | None = None
+        self._abandoned = threading.Event()
         self._thread = threading.Thread(target=self._drain, name=path.name, daemon=True)
         self._thread.start()
 
     def _drain(self) -> None:
-        while (frame := self._queue.get()) is not None:
+        while not self._abandoned.is_set():
+            try:
+                frame = self._queue.get(timeout=self.POLL)
+            except queue.Empty:
+                continue
+            if frame is None:
+                return
             if self._error is None:
                 try:
                     self._writer.send(frame)
-                except OSError as exc:  # ffmpeg stopped (a full disk): not a closed pipe of ours
+                except Exception as exc:  # ffmpeg stopped (a full disk): the run is told
                     self._error = OSError(errno.EIO, f"the encoder stopped ({exc})", str(self.path))
 
     def write(self, rgb: np.ndarray) -> None:
@@ -91,28 +107,52 @@ class Mp4Writer:
         this one and shift every later one)."""
         if rgb.shape != (self.size[1], self.size[0], 3):
             raise ValueError(f"{self.path.name}: a {rgb.shape} frame in a {self.size} video")
-        if self._error is not None:
-            raise self._error
-        self._queue.put(np.ascontiguousarray(rgb))
+        self._put(np.ascontiguousarray(rgb))
         self.frames += 1
 
+    def _put(self, item: np.ndarray | None) -> None:
+        """Into the queue, waiting while it is full, as long as the thread lives."""
+        while True:
+            if self._error is not None:
+                raise self._error
+            try:
+                self._queue.put(item, timeout=self.POLL)
+                return
+            except queue.Full:
+                if not self._thread.is_alive():
+                    raise OSError(errno.EIO, "the encoder's thread ended", str(self.path)) from None
+
     def close(self, keep: bool = True) -> None:
-        self._queue.put(None)
-        self._thread.join()
+        """Finish the file (``keep``) or abandon it: a run that failed or was stopped leaves
+        no file, and takes at most :attr:`ABANDON_WAIT` seconds here."""
+        if not keep:
+            self._abandon()
+            return
         try:
+            self._put(None)
+            self._thread.join()
             self._writer.close()
         except OSError as exc:
-            self._partial.unlink(missing_ok=True)
-            if keep:
-                raise OSError(errno.EIO, f"the encoder failed ({exc})", str(self.path)) from None
-            return
-        if keep and self._error is not None:
+            self._abandon()
+            if exc is self._error:
+                raise
+            raise OSError(errno.EIO, f"the encoder failed ({exc})", str(self.path)) from None
+        if self._error is not None:
             self._partial.unlink(missing_ok=True)
             raise self._error
-        if keep and self.frames:
+        if self.frames:
             os.replace(self._partial, self.path)
         else:
             self._partial.unlink(missing_ok=True)
+
+    def _abandon(self) -> None:
+        """Stop the thread, kill ffmpeg and remove the partial file, within a deadline."""
+        self._abandoned.set()
+        self._thread.join(self.ABANDON_WAIT)
+        if not self._thread.is_alive():  # the generator is free: tell it to kill ffmpeg
+            with contextlib.suppress(BaseException):
+                self._writer.throw(KeyboardInterrupt)
+        self._partial.unlink(missing_ok=True)
 
 
 def annotate_camera(
@@ -349,13 +389,17 @@ class Recording:
             height, top_width = top.shape[:2]
             self._onboard = (_even(size[0] * height / size[1]), height)  # the replay's
             self._strip = Strip(self._onboard[0] + top_width, self.STRIP, scenario.world.duration)
-            self._writers = [
-                Mp4Writer(out_dir / "camera.mp4", size, fps),
-                Mp4Writer(out_dir / "topdown.mp4", (top_width, height), fps),
-                Mp4Writer(
-                    out_dir / "replay.mp4", (self._onboard[0] + top_width, height + self.STRIP), fps
-                ),
-            ]
+            sizes = {
+                "camera.mp4": size,
+                "topdown.mp4": (top_width, height),
+                "replay.mp4": (self._onboard[0] + top_width, height + self.STRIP),
+            }
+            try:  # each writer as it is made: a Ctrl-C among them leaves none running
+                for name, frame_size in sizes.items():
+                    self._writers.append(Mp4Writer(out_dir / name, frame_size, fps))
+            except BaseException:
+                self._close(keep=False)
+                raise
         if self._frames_dir is not None:
             self._frames_dir.mkdir(parents=True, exist_ok=True)
 
@@ -403,5 +447,15 @@ class Recording:
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
+        self._close(keep=exc_type is None)
+
+    def _close(self, keep: bool) -> None:
+        """Close every writer; once one fails (or the run did), the others are abandoned."""
+        failure: BaseException | None = None
         for writer in self._writers:
-            writer.close(keep=exc_type is None)
+            try:
+                writer.close(keep=keep and failure is None)
+            except BaseException as exc:  # a full disk, or Ctrl-C while the files are finished
+                failure = failure or exc
+        if failure is not None:
+            raise failure

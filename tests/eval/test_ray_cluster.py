@@ -73,9 +73,10 @@ def cluster(tmp_path_factory):
     yield f"127.0.0.1:{port}", token
     os.killpg(head.pid, signal.SIGTERM)  # its own session: the head and what it started
     try:
-        head.wait(60)
-    except subprocess.TimeoutExpired:
+        head.wait(5)
+    except subprocess.TimeoutExpired:  # Ray takes half a minute to wind down on its own
         os.killpg(head.pid, signal.SIGKILL)
+        head.wait(10)
     assert list(home.iterdir()) == []
 
 

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
+from conftest import default_sigint
 
 pytest.importorskip("gymnasium", reason="the gym extra is not installed")
 
@@ -56,20 +61,60 @@ def test_a_random_policy_is_seeded_by_the_episode(tmp_path):
 def test_the_script_writes_a_new_folder_and_refuses_a_used_one(suite, tmp_path, capsys):
     out = tmp_path / "tracker"
     assert main(["tracker", suite, "--out", str(out)]) == 0
-    table = capsys.readouterr().out
-    assert "| tracker | near, perception.mode=vision | 2 | 2 |" in table
-    assert {p.name for p in out.iterdir()} >= {"returns.md", "records.json", "summary.md"}
-    assert len(json.loads((out / "records.json").read_text())["records"]) == 4
+    captured = capsys.readouterr()
+    assert "| tracker | near, perception.mode=vision | 2 | 2 |" in captured.out
+    assert "episode/s" not in captured.err  # no progress bar where stderr is no terminal
+    assert {p.name for p in out.iterdir()} >= {"returns.md", "results.jsonl", "summary.md"}
+    assert len((out / "results.jsonl").read_text().splitlines()) == 4
     assert main(["tracker", suite, "--out", str(out)]) == 2
     assert "already exists" in capsys.readouterr().err
+    assert main(["random", suite, "--out", str(out), "--resume"]) == 2  # another evaluation
+    assert "holds another evaluation" in capsys.readouterr().err
     # a factory that is no factory: every episode fails, each with the reason, and the suite ends
     assert main(["math:pi", suite, "--out", str(tmp_path / "pi")]) == 0
     captured = capsys.readouterr()
     assert "failed (4 episodes): TypeError: 'float' object is not callable" in captured.err
     (tmp_path / "file").write_text("")
-    assert main(["tracker", suite, "--out", str(tmp_path / "file" / "sub")]) == 1
+    assert main(["tracker", suite, "--out", str(tmp_path / "file" / "sub")]) == 2
+    assert "file stands in its way" in capsys.readouterr().err
     assert main(["nobody", suite, "--out", str(tmp_path / "x")]) == 2
     assert main(["tracker", "no_such_suite", "--out", str(tmp_path / "y")]) == 2
-    assert not (tmp_path / "y").exists()
+    assert main(["tracker", suite, "--out", str(tmp_path / "z"), "--resume"]) == 2
+    assert "nothing to resume" in capsys.readouterr().err
+    assert not any((tmp_path / name).exists() for name in "xyz")
     with pytest.raises(ModuleNotFoundError):
         policy_factory("no_such_module:make")
+
+
+def test_a_module_that_is_not_there_is_named_as_the_policy(suite, tmp_path, capsys):
+    assert main(["nomod:make", suite, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["python -m pbtrack.gym.evaluate: policy: 'nomod:make': No module named 'nomod'"]
+
+
+def test_ctrl_c_keeps_the_finished_episodes_and_resume_finishes(suite, tmp_path):
+    """Ctrl-C after the first episode: one line, exit 130, the finished episodes kept; then
+    --resume runs the rest, and the records are those of an uninterrupted evaluation."""
+    out = tmp_path / "stopped"
+    command = [sys.executable, "-m", "pbtrack.gym.evaluate", "tracker", suite, "--out", str(out)]
+    child = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
+    results = out / "results.jsonl"
+    deadline = time.monotonic() + 120
+    while not (results.is_file() and results.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert "--resume` finishes" in err
+    kept = len(results.read_text().splitlines())
+    assert 1 <= kept < 4
+    assert main(["tracker", suite, "--out", str(out), "--resume"]) == 0
+    whole = tmp_path / "whole"
+    assert main(["tracker", suite, "--out", str(whole)]) == 0
+
+    def metrics(folder):
+        lines = (folder / "results.jsonl").read_text().splitlines()
+        return {r["id"]: (r["metrics"], r["returns"]) for r in map(json.loads, lines)}
+
+    assert metrics(out) == metrics(whole)
