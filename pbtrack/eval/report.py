@@ -366,9 +366,19 @@ def sweeps(rows: Sequence[CellRow]) -> dict[str, list[CellRow]]:
 def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
     """One row of panels per one-factor block: capture rate (with its 95 % interval), LOS
     RMSE over frames and over every tick, and median capture time, against the levels."""
+    fig = factor_sweeps_figure(rows)
+    if fig is None:
+        return False
+    save_figure(path, fig)
+    plt.close(fig)
+    return True
+
+
+def factor_sweeps_figure(rows: Sequence[CellRow]) -> Any:
+    """The figure of :func:`plot_factor_sweeps`, or None when no block sweeps one factor."""
     blocks = sweeps(rows)
     if not blocks:
-        return False
+        return None
     fig, axes = plt.subplots(len(blocks), 3, figsize=(12.0, 2.3 * len(blocks)), squeeze=False)
     for i, (block, members) in enumerate(blocks.items()):
         levels = [next(iter(r.cell.values())) for r in members]
@@ -379,32 +389,53 @@ def plot_factor_sweeps(path: Path, rows: Sequence[CellRow], _: Any) -> bool:
         axes[i, 0].errorbar(x, rate, yerr=[rate - low, high - rate], marker="o", capsize=3)
         axes[i, 0].set_ylim(-0.05, 1.05)
         axes[i, 0].set_ylabel(f"{block}\ncapture rate")
-        for values, label in (
-            ([r.los_rmse_deg for r in members], "frames"),
-            ([r.los_rmse_all_deg for r in members], "every tick"),
-        ):
-            axes[i, 1].plot(
-                x, [np.nan if v is None else v for v in values], marker="o", label=label
-            )
-        log_y(axes[i, 1])
-        axes[i, 1].set_ylabel("LOS RMSE [°]")
-        times = [
-            np.nan if r.capture_time_median is None else r.capture_time_median for r in members
-        ]
+        _los_panel(axes[i, 1], x, members)
+        times = np.array(
+            [np.nan if r.capture_time_median is None else r.capture_time_median for r in members]
+        )
         axes[i, 2].plot(x, times, marker="o")
         axes[i, 2].set_ylim(0.0, 1.1 * np.nanmax([*times, 1.0]))
         axes[i, 2].set_ylabel("capture time [s]")
+        if np.all(np.isnan(times)):
+            axes[i, 2].text(
+                0.5, 0.5, "no captures", transform=axes[i, 2].transAxes, ha="center",
+                va="center", color="0.4",
+            )  # fmt: skip
         for ax in axes[i]:
             ax.set_xticks(x, levels, fontsize=7, rotation=15)
+            ax.set_xlim(x[0] - 0.3, x[-1] + 0.3)
         axes[i, 1].set_xlabel(next(iter(members[0].cell)))  # the factor swept
-    axes[0, 1].legend()
+    axes[0, 1].legend(fontsize=7)
     axes[0, 0].set_title("capture rate (95 % interval)")
     axes[0, 1].set_title("LOS RMSE, median over episodes")
     axes[0, 2].set_title("median capture time")
     fig.tight_layout()
-    save_figure(path, fig)
-    plt.close(fig)
-    return True
+    return fig
+
+
+def _los_panel(ax: Any, x: np.ndarray, members: Sequence[CellRow]) -> None:
+    """LOS RMSE over frames and over every tick on a log axis; an exact 0 (the oracle's)
+    is drawn as ▼ on the axis' floor, and no line runs down to it."""
+    series = {
+        "frames": np.array([np.nan if r.los_rmse_deg is None else r.los_rmse_deg for r in members]),
+        "every tick": np.array(
+            [np.nan if r.los_rmse_all_deg is None else r.los_rmse_all_deg for r in members]
+        ),
+    }
+    positive = np.concatenate([v[v > 0] for v in series.values()])
+    floor = positive.min() / 3.0 if positive.size else 1e-3
+    zeros = False
+    for (label, values), color in zip(series.items(), ("C0", "C1"), strict=True):
+        ax.plot(x, np.where(values > 0, values, np.nan), marker="o", color=color, label=label)
+        at_zero = values == 0
+        if at_zero.any():
+            zeros = True
+            ax.plot(x[at_zero], np.full(at_zero.sum(), floor), "v", color=color, ms=7)
+    log_y(ax)
+    ax.set_ylim(bottom=floor / 1.5)
+    if zeros:
+        ax.plot([], [], "v", color="0.4", label="0 (exact)")
+    ax.set_ylabel("LOS RMSE [°]")
 
 
 def _finish(path: Path, fig: Any, ax: Any) -> bool:

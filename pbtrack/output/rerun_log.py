@@ -25,6 +25,7 @@ import numpy as np
 from pbtrack import footprint
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle
 from pbtrack.errors import MissingExtraError
+from pbtrack.output import style
 from pbtrack.output.poses import OPTICAL_IN_HEAD, camera_head, histogram_outline
 
 if TYPE_CHECKING:
@@ -74,16 +75,27 @@ def _layout(rr: Any) -> Any:
     """The recording's default layout: the world in 3-D, the camera, σ̂ against σ and r̂
     against r."""
     rrb = rr.blueprint
+    ends = {"start": rrb.TimeRangeBoundary.infinite(), "end": rrb.TimeRangeBoundary.infinite()}
+    whole_run = rrb.VisibleTimeRange(TIMELINE, **ends)  # every tick, not the last seconds
+    whole_axis = rrb.TimeAxis(view_range=rrb.TimeRange(**ends))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(origin="world", name="world"),
             rrb.Vertical(
                 rrb.Spatial2DView(origin="world/base/head/camera", name="camera"),
                 rrb.TimeSeriesView(
-                    origin="/", contents=["tracker/los_est", "truth/los"], name="σ̂ and σ [rad]"
+                    origin="/",
+                    contents=["tracker/los_est", "truth/los"],
+                    name="σ̂ and σ [rad]",
+                    time_ranges=whole_run,
+                    axis_x=whole_axis,
                 ),
                 rrb.TimeSeriesView(
-                    origin="/", contents=["tracker/range_est", "truth/range"], name="r̂ and r [m]"
+                    origin="/",
+                    contents=["tracker/range_est", "truth/range"],
+                    name="r̂ and r [m]",
+                    time_ranges=whole_run,
+                    axis_x=whole_axis,
                 ),
             ),
             column_shares=[3, 2],
@@ -97,6 +109,22 @@ def _rgb(color: Any) -> list[int]:
     return [round(255 * c) for c in color]
 
 
+SERIES = {
+    "tracker/los_est": ("σ̂ (vision)", style.rgb(style.ESTIMATE), 1.5),
+    "tracker/range_est": ("r̂ (vision)", style.rgb(style.ESTIMATE), 1.5),
+    "truth/los": ("σ (truth)", (200, 200, 200), 4.0),
+    "truth/range": ("r (truth)", (200, 200, 200), 4.0),
+}
+"""Each plotted series' name, colour and width [px]: the truth broad and light grey (the
+viewer's background is dark), the estimate thin and green over it, so both show where they
+agree."""
+
+
+def _series_styles(rec: Any, rr: Any) -> None:
+    for entity, (name, color, width) in SERIES.items():
+        rec.log(entity, rr.SeriesLines(colors=[color], widths=[width], names=[name]), static=True)
+
+
 class RerunLog:
     """Writes one run into ``path`` as it goes (a :class:`~pbtrack.sim.runner.RunLogger`)."""
 
@@ -108,6 +136,7 @@ class RerunLog:
         self._rec.save(path, default_blueprint=_layout(rr))
         rec = self._rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        _series_styles(rec, rr)
         centres, sizes, box_colors, c_centres, c_radii, c_lengths, c_colors = ([] for _ in range(7))
         for o in episode.obstacles:
             if isinstance(o, CylinderObstacle):

@@ -99,3 +99,31 @@ def test_a_suite_of_one_factor_per_block_gets_a_sweep_plot_and_a_level_column(tm
     assert "| block | level |" in summary_markdown(rows, records, "t", "", "")
     written = write_reports(tmp_path, records)
     assert tmp_path / "factor_sweeps.png" in written
+
+
+def test_a_sweep_where_nothing_is_caught_keeps_the_oracles_zero_and_says_no_captures():
+    """The oracle's LOS RMSE of exactly 0 is drawn (▼ on the log axis' floor) and no line
+    runs down to it; the capture-time panel says that nothing was caught."""
+    from pbtrack.eval.report import factor_sweeps_figure
+
+    records = [
+        _record(s, False, cell={"perception.mode": mode})
+        | {"block": "chase", "id": f"chase/{mode}/seed={s}"}
+        for mode in ("oracle", "vision")
+        for s in range(2)
+    ]
+    for r in records:
+        rmse = 0.0 if r["cell"]["perception.mode"] == "oracle" else 0.05
+        r["metrics"].update(los_rmse_deg=rmse, los_rmse_all_deg=rmse)
+    figure = factor_sweeps_figure(summarise(records))
+    _, los, times = figure.axes
+    floor = los.get_ylim()[0]
+    drawn = [line for line in los.get_lines() if len(line.get_xdata())]
+    zeros = [line for line in drawn if line.get_marker() == "v"]
+    assert [list(line.get_xdata()) for line in zeros] == [[0], [0]]  # oracle, both series
+    assert all(line.get_ydata()[0] > 0 for line in zeros)
+    for line in drawn:
+        ys = [y for y in line.get_ydata() if y == y]  # drawn points only (not NaN)
+        assert all(y > floor for y in ys), line.get_label()
+    assert {line.get_label() for line in los.get_lines()} >= {"frames", "every tick", "0 (exact)"}
+    assert [t.get_text() for t in times.texts] == ["no captures"]

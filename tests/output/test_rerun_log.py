@@ -11,7 +11,7 @@ pytest.importorskip("rerun", reason="the rerun extra is not installed")
 from rerun.chunk import RrdReader
 
 from pbtrack.config.load import load_scenario
-from pbtrack.output.rerun_log import ENTITIES, SCALARS, RerunLog
+from pbtrack.output.rerun_log import ENTITIES, SCALARS, SERIES, TIMELINE, RerunLog
 from pbtrack.sim.runner import run_scenario
 
 CLUTTER = {
@@ -37,7 +37,7 @@ def recorded(tmp_path_factory, world):
     translations = []
     for chunk in RrdReader(path).stream():
         entity = chunk.entity_path.lstrip("/")
-        rows[entity] += chunk.num_rows
+        rows[entity] += chunk.num_rows if not chunk.is_static or entity not in SERIES else 0
         if entity == "world/base" and not chunk.is_static:
             batch = chunk.to_record_batch()
             sim = batch.column("sim").cast("int64").to_pylist()  # [ns]
@@ -45,16 +45,16 @@ def recorded(tmp_path_factory, world):
                 sim, batch.column("Transform3D:translation").to_pylist(), strict=True
             ):
                 translations.append((t, value[0]))
-    return result, rows, sorted(translations, key=lambda tv: tv[0])
+    return result, rows, sorted(translations, key=lambda tv: tv[0]), path
 
 
 def test_every_entity_is_there(recorded):
-    _, rows, _ = recorded
+    _, rows, _, _ = recorded
     assert set(ENTITIES) <= set(rows)
 
 
 def test_counts_match_the_runs_own_outputs(recorded):
-    result, rows, translations = recorded
+    result, rows, translations, _ = recorded
     ticks = len(result.trajectory["t"])
     for entity in (
         "world/base",
@@ -74,6 +74,56 @@ def test_counts_match_the_runs_own_outputs(recorded):
     assert rows["world/lidar"] == result.metrics["scans"]
     xs = [value[0] for _, value in translations]
     assert np.allclose(xs, result.trajectory["robot_x"], atol=1e-6)  # float32 in Rerun
+
+
+def test_estimate_and_truth_are_drawn_apart(recorded):
+    """σ̂ and σ, r̂ and r: each pair in two colours, the truth broader than the estimate
+    drawn over it (so that both show where they agree)."""
+    styles = {}
+    for chunk in RrdReader(recorded[3]).stream():
+        if chunk.is_static and chunk.entity_path.lstrip("/") in (
+            "tracker/los_est",
+            "truth/los",
+            "tracker/range_est",
+            "truth/range",
+        ):
+            batch = chunk.to_record_batch()
+            color = batch.column("SeriesLines:colors").to_pylist()[0][0]
+            width = batch.column("SeriesLines:widths").to_pylist()[0][0]
+            styles[chunk.entity_path.lstrip("/")] = (color, width)
+    assert len(styles) == 4
+    for estimate, truth in (("tracker/los_est", "truth/los"), ("tracker/range_est", "truth/range")):
+        assert styles[estimate][0] != styles[truth][0]
+        assert styles[estimate][1] < styles[truth][1]
+
+
+def test_the_plots_show_the_whole_run(recorded):
+    """The layout's two time-series views span the whole timeline (both ends infinite), not
+    the viewer's default of the last few seconds."""
+    reader = RrdReader(recorded[3])
+    (blueprint,) = reader.blueprints()
+    ranges = []
+    for chunk in reader.stream(store=blueprint):
+        batch = chunk.to_record_batch()
+        if "VisibleTimeRanges:ranges" not in batch.schema.names:
+            continue
+        column = batch.column("VisibleTimeRanges:ranges").flatten()
+        for end in ("start", "end"):
+            boundary = column.field("range").field(end)
+            kinds = dict(
+                zip(boundary.type.type_codes, (f.name for f in boundary.type), strict=True)
+            )
+            ranges += [
+                (timeline, end, kinds[code])
+                for timeline, code in zip(
+                    column.field("timeline").to_pylist(),
+                    boundary.type_codes.to_pylist(),
+                    strict=True,
+                )
+            ]
+    assert sorted(ranges) == sorted(
+        (TIMELINE, end, "Infinite") for end in ("start", "end") for _ in range(2)
+    )
 
 
 def test_a_missing_extra_is_one_clear_line(monkeypatch):
