@@ -7,7 +7,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pbtrack.guidance.closed_form import stable_equilibrium_los
+from pbtrack.guidance.closed_form import los_at_capture_radius, stable_equilibrium_los
 
 
 def pn_phase(trajectory: dict[str, np.ndarray]) -> np.ndarray:
@@ -95,6 +95,21 @@ def predicted_final_los(trajectory: dict[str, np.ndarray]) -> float:
         float(trajectory["los_true"][first]),
         float(trajectory["N"][first]),
         float(trajectory["c"][first]),
+    )
+
+
+def predicted_los_at_capture(trajectory: dict[str, np.ndarray], radius: float) -> float:
+    """The LOS angle [rad] at which (31), from the start of the PN phase, reaches ``radius``."""
+    mask = pn_phase(trajectory)
+    if not mask.any():
+        raise ValueError("the run has no PN phase")
+    first = int(np.argmax(mask))
+    return los_at_capture_radius(
+        float(trajectory["los_true"][first]),
+        float(trajectory["range_true"][first]),
+        float(trajectory["N"][first]),
+        float(trajectory["c"][first]),
+        radius,
     )
 
 

@@ -344,6 +344,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         require_rerun()
         logs.append(lambda episode, tracker: RerunLog(staging / "run.rrd", episode, tracker))
+    if sys.stderr.isatty():  # progress on a terminal; nothing in a pipe, a log or CI
+        from pbtrack.output.progress import RunProgress
+
+        logs.append(lambda episode, tracker: RunProgress(episode, tracker, sys.stderr))
     out = args.out if args.out is not None else default_folder(scenario.name)
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:

@@ -14,6 +14,7 @@ from pbtrack.analysis import (
     distance_to_path,
     path_deviation,
     predicted_final_los,
+    predicted_los_at_capture,
 )
 from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import Scenario, StationaryMotion
@@ -58,6 +59,7 @@ class RunRow:
     capture_time: float | None  # [s]
     final_los: float  # [rad]
     predicted_final_los: float | None  # [rad]; stationary goal only
+    los_at_capture: float | None  # [rad] where (31) reaches the capture radius; N > 1 only
     closed_form_deviation: float | None  # max |r − r(σ)| / r0 of (31); stationary, N > 1
     kinematic: KinematicReference | None = None  # the same run on the ideal robot, if compared
     switches: tuple[Switch, ...] = ()  # avoidance-mode switches, with (42)'s c
@@ -85,13 +87,13 @@ def check_run(
     n = scenario.guidance.N
     c = float(trajectory["c"][-1])
     stationary = isinstance(scenario.goal.motion, StationaryMotion)
-    predicted = None
-    deviation = None
+    predicted = deviation = at_capture = None
     n = float(trajectory["N"][0])
     if stationary and not result.switches and (n > 1.0 or math.sin(c) == 0.0):
         predicted = predicted_final_los(trajectory)
         if n > 1.0:
             deviation = closed_form_deviation(trajectory)
+            at_capture = predicted_los_at_capture(trajectory, scenario.world.capture_radius)
     point = scenario.guidance.through_point
     miss = None if point is None else distance_to_path(trajectory, *point)
     return RunRow(
@@ -103,6 +105,7 @@ def check_run(
         metrics["capture_time"],
         float(metrics["final_los"]),
         predicted,
+        at_capture,
         deviation,
         None
         if kinematic is None
@@ -208,9 +211,9 @@ def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
     compared = any(r.kinematic is not None for r in rows)
     header = (
         "| run | N | c [°] | caught | capture time [s] | final LOS [°] | predicted [°] "
-        "| error [°] | max path deviation from (31) [% r0] |"
+        "| error [°] | (31) at the capture radius [°] | max path deviation from (31) [% r0] |"
     )
-    rule = "|---|---|---|---|---|---|---|---|---|"
+    rule = "|---|---|---|---|---|---|---|---|---|---|"
     if compared:
         header += (
             " kinematic: caught | capture time [s] | final LOS [°] "
@@ -231,7 +234,8 @@ def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
             f"| {r.label} | {r.nav_constant:g} | {math.degrees(r.c):.3f} | "
             f"{'yes' if r.captured else 'NO'} | {_fmt(r.capture_time, '.2f')} | "
             f"{math.degrees(r.final_los):.3f} | {_fmt(_deg(r.predicted_final_los), '.3f')} | "
-            f"{_fmt(_deg(r.final_los_error), '.3f')} | {_fmt(deviation, '.4f')} |"
+            f"{_fmt(_deg(r.final_los_error), '.3f')} | {_fmt(_deg(r.los_at_capture), '.3f')} | "
+            f"{_fmt(deviation, '.4f')} |"
         )
         if r.kinematic is not None:
             k = r.kinematic
@@ -276,7 +280,9 @@ def _report(sections: list[str], overrides: Mapping[str, Any]) -> str:
         + ". The predicted final LOS angle is the stable equilibrium Kσ + c = 2mπ reached from "
         "σ0 by (28); the deviation is the largest distance from the path to the closed-form "
         "path r(σ) of (31) (to its nearest point, in the plane), over r0. Both apply to "
-        "stationary goals only.",
+        "stationary goals only. The error is the final LOS less the equilibrium: a run caught "
+        "before its LOS has converged (a small K, as Ex. 3's run A with K = 0.38) ends where "
+        "(31) reaches the capture radius, the column after it, and there its error is expected.",
         "",
     ]
     return "\n".join(header) + "\n" + "\n\n".join(sections) + "\n"
@@ -292,6 +298,7 @@ def _row_json(row: RunRow) -> dict[str, Any]:
         "capture_time": row.capture_time,
         "final_los": row.final_los,
         "predicted_final_los": row.predicted_final_los,
+        "los_at_capture": row.los_at_capture,
         "closed_form_deviation": row.closed_form_deviation,
         "kinematic": None
         if row.kinematic is None

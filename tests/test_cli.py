@@ -1,6 +1,7 @@
 """The command line around the runs: validate, schema, help pages, -v, Ctrl-C, paper folders."""
 
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -170,3 +171,56 @@ def test_a_pursuit_law_set_on_the_command_line_takes_its_own_n_and_c(tmp_path):
     assert both.returncode == 2
     assert both.stderr.strip().splitlines()[-1].endswith("(set on the command line)")
     assert len(both.stderr.strip().splitlines()) == 1
+
+
+def _run_on_a_terminal(args, cwd):
+    """``pbtrack ARGS`` with stderr on a pseudo-terminal of 100 × 24: (exit status,
+    stdout, what the terminal showed)."""
+    import fcntl
+    import os
+    import pty
+    import select
+    import struct
+    import termios
+
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pbtrack", *args], cwd=cwd, stdout=subprocess.PIPE,
+        stderr=follower,
+    )  # fmt: skip
+    os.close(follower)
+    shown = b""
+    while select.select([leader], [], [], 120)[0]:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:  # the run closed its end
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(leader)
+    out = process.stdout.read().decode()
+    return process.wait(60), out, shown.decode(errors="replace")
+
+
+def test_run_shows_its_progress_on_a_terminal_and_nothing_in_a_pipe(tmp_path):
+    """On a terminal: simulated time against the duration, the mode and the range, up to
+    the end of the run (Ex. 1 ends at its capture, 36.98 s of 120); piped: stderr is empty.
+    The run is the same, byte for byte, either way."""
+    code, out, shown = _run_on_a_terminal(["run", "paper/ex1_stationary", "--out", "tty"], tmp_path)
+    assert code == 0, shown
+    lines = [line for line in shown.replace("\r", "\n").splitlines() if "%|" in line]
+    assert len(lines) >= 2
+    assert "t = 0.0 of 120 s" in lines[0]
+    assert "t = 37.0 of 120 s, navigate, r = 0.10 m" in lines[-1]  # the capture radius
+    piped = run_cli("run", "paper/ex1_stationary", "--out", "pipe", cwd=tmp_path)
+    assert piped.returncode == 0 and piped.stderr == ""
+
+    def steady(text):  # what a run prints, less its speed
+        return re.sub(r"[\d.]+× real time", "× real time", text)
+
+    assert steady(piped.stdout) == steady(out).replace("tty", "pipe")
+    assert piped.stdout.startswith("paper/ex1_stationary: caught the goal at t = 36.98 s")
+    bytes_ = [(tmp_path / f / "trajectory.csv").read_bytes() for f in ("tty", "pipe")]
+    assert bytes_[0] == bytes_[1]

@@ -85,3 +85,16 @@ def test_paper_writes_its_report_and_figures(paper):
     data = json.loads((out / "paper.json").read_text())
     assert len(data["runs"]) == len(rows) == 26
     assert (out / "ex1_stationary" / "N_5.5" / "trajectory.csv").is_file()
+
+
+def test_a_run_caught_before_its_los_converges_ends_where_31_reaches_the_radius(paper):
+    """Ex. 3's run A (N = 1.38, K = 0.38) ends 9.5° from its equilibrium: not an error, for
+    (31) puts the LOS there at the 0.5 m capture radius; the report says so beside it."""
+    out, rows = paper
+    (row,) = [r for key, r in rows.items() if key[0] == "ex3_obstacle_los" and r.nav_constant < 2]
+    assert math.degrees(row.final_los_error) == pytest.approx(9.5, abs=0.2)
+    assert math.degrees(row.final_los - row.los_at_capture) == pytest.approx(0.0, abs=0.2)
+    for key in (("ex1_stationary", "N = 2"), ("ex1_stationary", "N = 3")):
+        done = rows[key]
+        assert math.degrees(done.final_los - done.los_at_capture) == pytest.approx(0.0, abs=0.01)
+    assert "(31) at the capture radius [°]" in (out / "paper.md").read_text()

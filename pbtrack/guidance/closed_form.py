@@ -47,6 +47,24 @@ def stable_equilibrium_los(los0: float, nav_constant: float, c: float) -> float:
     return (target - c) / k
 
 
+def los_at_capture_radius(
+    los0: float, range0: float, nav_constant: float, c: float, radius: float
+) -> float:
+    """The LOS angle [rad] at which PN to a stationary goal reaches the range ``radius``, by
+    (31), for N > 1: where a run that is caught at that radius ends, short of the stable
+    equilibrium when the LOS converges slowly (small K).
+
+    Along the path ``sin φ`` keeps its sign and shrinks as ``r^K``, so with ``φ* = Kσ* + c``
+    the equilibrium, ``φ = φ* + asin(sin φ0 · (radius / r0)^K)``.
+    """
+    k = nav_constant - 1.0
+    if k <= 0.0:
+        raise ValueError("the closed form (31) needs N > 1")
+    phi_end = k * stable_equilibrium_los(los0, nav_constant, c) + c
+    shrunk = math.sin(k * los0 + c) * (radius / range0) ** k
+    return (phi_end + math.asin(shrunk) - c) / k
+
+
 def through_point_residual(
     nav_constant: float, range0: float, los0: float, range_a: float, los_a: float, c: float
 ) -> float:

@@ -1,4 +1,4 @@
-description: "Ex. 1: stationary goal at (20, 20), robot at the origin, c = 0, N = 2 … 7 (the paper's Fig. 6)"
+description: "Ex. 1: stationary goal at (20, 20), robot at the origin, c = 0; N = 3 (`pbtrack paper` flies each of N = 2 … 7, the paper's Fig. 6)"
 # The paper's robot is a point that reaches the goal as r → 0; a 10 cm capture radius keeps
 # the final LOS angle within a fraction of a degree of its limit. The robot starts aligned,
 # θR(t0) = Nσ(t0) + c, as the paper assumes, so no heading regulation is needed.

@@ -5,6 +5,7 @@ import pytest
 
 from pbtrack.guidance.closed_form import (
     closed_form_range,
+    los_at_capture_radius,
     solve_through_point,
     stable_equilibrium_los,
     through_point_residual,
@@ -79,3 +80,20 @@ def test_through_point_solver_recovers_the_n_that_made_the_point():
 def test_through_point_solver_rejects_a_point_farther_than_the_start():
     with pytest.raises(ValueError):
         solve_through_point(R0, SIGMA0, R0 + 1.0, 0.3, 0.0)
+
+
+@pytest.mark.parametrize(("n", "c"), [(2.0, 0.0), (1.38, 0.0), (6.0, 0.0), (3.0, math.pi / 3)])
+def test_the_los_at_the_capture_radius_is_where_31_reaches_it(n, c):
+    """(31) at that LOS gives the capture radius, and the LOS lies between σ0 and the
+    equilibrium; Ex. 1's N = 2 at 0.1 m: asin(0.1 · sin σ0 / r0) = 0.143°. (For N = 6 the
+    LOS is within 1e-14 rad of the equilibrium, where r ∝ sin(Kσ)^(1/5) turns the last bit
+    of σ into 2e-4 of r: hence 1e-3.)"""
+    for radius in (0.1, 0.5, 2.0):
+        los = los_at_capture_radius(SIGMA0, R0, n, c, radius)
+        assert closed_form_range(los, R0, SIGMA0, n, c) == pytest.approx(radius, rel=1e-3)
+        end = stable_equilibrium_los(SIGMA0, n, c)
+        assert min(SIGMA0, end) <= los <= max(SIGMA0, end)
+    if (n, c) == (2.0, 0.0):
+        expected = math.asin(0.1 * math.sin(SIGMA0) / R0)
+        assert los_at_capture_radius(SIGMA0, R0, n, c, 0.1) == pytest.approx(expected, rel=1e-12)
+        assert math.degrees(expected) == pytest.approx(0.143, abs=5e-4)
