@@ -79,8 +79,8 @@ def test_paper_shows_both_actuation_modes_side_by_side(tmp_path):
     assert len(rows) == 2
     for row in rows:
         cells = [c.strip() for c in row.strip("|").split("|")]
-        assert cells[3] == "yes" and cells[9] == "yes"  # caught in both modes
-        assert 0.9 < float(cells[12]) < 1.1
+        assert cells[3] == "yes" and cells[10] == "yes"  # caught in both modes
+        assert 0.9 < float(cells[13]) < 1.1
     assert (tmp_path / "ex4_line" / "N_3" / "kinematic" / "metrics.json").is_file()
 
 

@@ -892,6 +892,18 @@ HUNT_CASES: list[Case] = [
           "experiment.variants.0.set.guidance.N=0.5"], 2, ("variants.0", "guidance.N")),
     Case("suite levels whose ids collide", "suite", ["validate", "suite.yaml"], 2,
          ("two episodes",), {"suite.yaml": COLLIDING}),
+    Case("a number YAML reads as text", "overrides",
+         ["validate", "s.yaml", "--set", "world.duration=1e9"], 2,
+         ("world.duration", "YAML reads 1e9 as text: write 1.0e+9"), SHORT_GOOD),
+    Case("a small number YAML reads as text", "overrides",
+         ["validate", "s.yaml", "--set", "world.duration=-2e-3"], 2,
+         ("write -2.0e-3",), SHORT_GOOD),
+    Case("report on a folder that does not exist", "output", ["report", "nothere"], 2,
+         ("nothere", "does not exist")),
+    Case("a misspelt command", "files", ["rn", "s.yaml"], 2, ("invalid choice: 'rn'",),
+         SHORT_GOOD),
+    Case("a wrong argument of a command", "files", ["run", "s.yaml", "--seed", "x"], 2,
+         ("pbtrack: run: argument --seed",), SHORT_GOOD),
     Case("a 5000-character key", "overrides", ["validate", "s.yaml", "--set", "a" * 5000 + "=1"],
          2, ("unknown key",), SHORT_GOOD),
 ]  # fmt: skip
@@ -958,6 +970,12 @@ def problems(case: Case, code, stderr: str, changed: str) -> list[str]:
 def test_hostile_input_gets_one_line_and_the_right_exit_status(case, tmp_path, monkeypatch):
     code, stderr, changed = run_case(case, tmp_path, monkeypatch)
     assert not problems(case, code, stderr, changed), stderr[-2000:]
+
+
+def test_a_wrong_command_is_said_with_one_prefix(tmp_path, monkeypatch):
+    """``pbtrack rn`` once said ``pbtrack: pbtrack: …``."""
+    code, stderr, _ = run_case(Case("rn", "files", ["rn"], 2), tmp_path, monkeypatch)
+    assert code == 2 and stderr.startswith("pbtrack: argument COMMAND: invalid choice: 'rn'")
 
 
 def test_the_table_is_long_enough():
