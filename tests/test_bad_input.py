@@ -1,7 +1,12 @@
 """A user's mistake gets exit status 2 and one line naming the file, the key and the problem."""
 
+import io
+from contextlib import redirect_stderr, redirect_stdout
+
 import pytest
 from conftest import run_cli
+
+from pbtrack.cli import main
 
 GOOD = """\
 robot: {x: 0.0, y: 0.0, yaw: aligned}
@@ -159,8 +164,31 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("case", CASES)
-def test_bad_input_exits_2_with_one_line(case, tmp_path):
+def _run(argv, in_process):
+    """``pbtrack ARGV``: in this process through ``pbtrack.cli.main`` (quick), or as its own
+    process as a user would run it; (exit status, stdout, stderr)."""
+    if not in_process:
+        done = run_cli(*argv)
+        return done.returncode, done.stdout, done.stderr
+    err, out = io.StringIO(), io.StringIO()
+    with redirect_stderr(err), redirect_stdout(out):
+        try:
+            code = main(argv)
+        except SystemExit as exc:  # argparse's own usage errors
+            code = exc.code
+    return code, out.getvalue(), err.getvalue()
+
+
+IN_A_PROCESS = ("unknown key", "negative speed", "wrong type")
+"""Cases also run as a process of their own: the exit status a shell sees."""
+
+
+@pytest.mark.parametrize(
+    ("case", "in_process"),
+    [(case, True) for case in CASES] + [(case, False) for case in IN_A_PROCESS],
+    ids=[*CASES, *(f"{case} (process)" for case in IN_A_PROCESS)],
+)
+def test_bad_input_exits_2_with_one_line(case, in_process, tmp_path, monkeypatch):
     text, extra, words = CASES[case]
     if text is not None and text.startswith("BUNDLED:"):
         target = text.removeprefix("BUNDLED:")
@@ -169,11 +197,12 @@ def test_bad_input_exits_2_with_one_line(case, tmp_path):
         if text is not None:
             path.write_text(text)
         target = str(path)
-    done = run_cli("run", target, "--out", str(tmp_path / "out"), *extra)
-    assert done.returncode == 2, (done.stdout, done.stderr)
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1, done.stderr
-    assert "Traceback" not in done.stderr
+    monkeypatch.chdir(tmp_path)
+    code, stdout, stderr = _run(["run", target, "--out", str(tmp_path / "out"), *extra], in_process)
+    assert code == 2, (stdout, stderr)
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1, stderr
+    assert "Traceback" not in stderr
     message = lines[0]
     assert target in message or "--set" in message, message
     for word in words:
