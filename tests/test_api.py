@@ -10,6 +10,8 @@ import pytest
 
 import pbtrack
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 MAX_FUNCTION_LINES = 80
 
 

@@ -28,6 +28,8 @@ from pbtrack.config.load import load_scenario
 from pbtrack.output.files import write_columns_csv
 from pbtrack.sim.runner import RunResult, run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 REFERENCE_PATH = Path(__file__).parent / "data" / "bundled_6s_reference.json"
 DURATION = 6.0
 """How long each bundled scenario is run [s]."""

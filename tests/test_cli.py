@@ -12,6 +12,8 @@ from conftest import default_sigint, run_cli
 
 from pbtrack.cli import main
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 
 def test_validate_a_scenario_and_a_suite_without_running_them(tmp_path, capsys):
     assert main(["validate", "chase_vision", "--set", "guidance.N=4"]) == 0

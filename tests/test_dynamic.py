@@ -12,6 +12,8 @@ from pbtrack.config.load import load_scenario, validate_scenario
 from pbtrack.config.schema import RobotConfig
 from pbtrack.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 HEADINGS = (0.0, 30.0, 45.0, 90.0)
 
 

@@ -7,7 +7,10 @@ import subprocess
 import sys
 import time
 
+import pytest
 from conftest import default_sigint
+
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
 FRAMES = 31  # 2 s at the camera's 15 Hz, the first frame at t = 0
 COMMAND = [

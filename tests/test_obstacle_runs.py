@@ -13,6 +13,8 @@ from pbtrack.sim.runner import run_scenario
 from pbtrack.world.bullet import pb
 from pbtrack.world.world import CLEARANCE_HORIZON
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 OBSTACLE_SCENARIOS = [
     name
     for name in bundled_scenarios()

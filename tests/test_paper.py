@@ -7,6 +7,8 @@ import pytest
 
 from pbtrack.paper import run_paper
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 
 @pytest.fixture(scope="module")
 def paper(tmp_path_factory):

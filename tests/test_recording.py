@@ -6,6 +6,7 @@ import json
 import cv2
 import imageio_ffmpeg
 import numpy as np
+import pytest
 from conftest import run_cli
 
 from pbtrack.config.load import load_scenario
@@ -13,6 +14,8 @@ from pbtrack.env.episode import scenario_obstacles
 from pbtrack.output import style
 from pbtrack.output.topview import FOOTER, HEADER
 from pbtrack.output.video import Recording
+
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
 
 def _decoded(path):

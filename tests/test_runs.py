@@ -13,6 +13,8 @@ from pbtrack.config.load import load_scenario
 from pbtrack.guidance.closed_form import solve_through_point
 from pbtrack.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 REQUIRED_COLUMNS = [
     "t",
     "mode",

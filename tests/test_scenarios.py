@@ -13,6 +13,8 @@ from pbtrack.config.load import load_scenario
 from pbtrack.output.run_dir import write_run
 from pbtrack.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 NAMES = list(bundled_scenarios())
 VISION = [n for n in NAMES if load_scenario(n).perception.mode == "vision"]
 ORACLE = [n for n in NAMES if n not in VISION]

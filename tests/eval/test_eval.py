@@ -14,6 +14,8 @@ from conftest import default_sigint, run_cli
 from pbtrack.eval.run import evaluate
 from pbtrack.eval.suite import load_suite
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 TIMING_FREE = "metrics"  # what must agree between runs (wall time is kept apart)
 
 

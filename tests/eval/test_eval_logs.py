@@ -11,6 +11,8 @@ pytest.importorskip("foxglove", reason="the mcap extra is not installed")
 
 from conftest import run_cli  # noqa: E402
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 SUITE = """\
 description: two one-second episodes
 seeds: 1

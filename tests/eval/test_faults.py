@@ -20,6 +20,8 @@ from pbtrack.eval.executors import DIED, run_local
 from pbtrack.eval.results import FolderLock, ResultsLog
 from pbtrack.eval.run import evaluate
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 TINY_SUITE = """\
 description: one short oracle episode per seed
 seeds: 2

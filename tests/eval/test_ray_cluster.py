@@ -23,6 +23,8 @@ import pbtrack
 ray = pytest.importorskip("ray", reason="Ray cannot be installed on this platform")
 if not hasattr(ray.exceptions, "AuthenticationError"):
     pytest.skip("this Ray has no token authentication (before 2.52)", allow_module_level=True)
+
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 ROOT = Path(__file__).parents[2]
 LOOPBACK = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}  # Ray's switch for 127.0.0.1 only
 

@@ -13,6 +13,8 @@ import pytest
 import pbtrack
 from pbtrack.errors import ScenarioError
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 EXAMPLES = Path(__file__).parents[2] / "examples"
 TESTS = Path(__file__).parents[1]
 LINE = {"heading": 2.0, "speed": 0.5}  # Ex. 4's goal motion

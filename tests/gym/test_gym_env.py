@@ -31,6 +31,8 @@ from pbtrack.gym.rewards import (  # noqa: E402
 from pbtrack.output.topview import TopDown  # noqa: E402
 from pbtrack.sim.runner import run_scenario  # noqa: E402
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 NEAR = {
     "goal.x": 4.0,
     "goal.y": 2.0,

@@ -17,6 +17,8 @@ from pbtrack.eval.episode import run_episode
 from pbtrack.eval.suite import load_suite
 from pbtrack.gym.evaluate import evaluate_policy, main, policy_factory
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 SUITE = """\
 description: two seeds of a near goal, oracle and vision
 seeds: 2

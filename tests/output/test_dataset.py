@@ -15,6 +15,8 @@ from pbtrack.output.dataset import Coco, DatasetLog
 from pbtrack.sensors.camera import Intrinsics
 from pbtrack.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 NEAR = {"world.duration": 3.0, "goal.x": 4.0, "goal.y": 2.0, "goal.motion.speed": 0.25}
 SUITE = """\
 description: a tiny suite, oracle and vision

@@ -19,6 +19,8 @@ from pbtrack.output.folders import (
 )
 from pbtrack.paper import _slug
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 
 def _snapshot(root):
     return {p: p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}

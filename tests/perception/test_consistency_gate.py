@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
+
 import pbtrack
+
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
 PILLAR = {"type": "cylinder", "x": 17.5, "y": 13.0, "radius": 0.3, "height": 1.5}
 """Red like the goal, 1.5 m from the goal's line (x = 16), which passes in front of it."""

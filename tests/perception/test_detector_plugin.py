@@ -14,6 +14,8 @@ import pbtrack
 from pbtrack.perception.blob import HsvThresholds, detect_blobs
 from pbtrack.perception.detector import ScenarioDetector, _as_blob
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 EXAMPLES = Path(__file__).parents[2] / "examples"
 PLUGIN = ["--set", "perception.detector=red_threshold:make"]
 

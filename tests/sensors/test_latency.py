@@ -10,6 +10,8 @@ import pbtrack
 from pbtrack.perception.vision import VisionPerception
 from pbtrack.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 DT = 1.0 / 60.0
 
 

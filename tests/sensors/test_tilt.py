@@ -17,6 +17,8 @@ from pbtrack.errors import ScenarioError
 from pbtrack.sensors.camera import MOUNT_TILT, Camera
 from pbtrack.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
+
 
 def test_the_fixed_tilt_is_the_mount_of_the_robot_model():
     text = urdf_path("husky.urdf").read_text()
