@@ -92,6 +92,11 @@ def _register_with_gymnasium() -> None:
 _register_with_gymnasium()
 
 
+def __dir__() -> list[str]:
+    """The public API alone (not this module's own imports), for completion and ``dir``."""
+    return sorted(__all__)
+
+
 def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
     if module is None:

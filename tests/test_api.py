@@ -118,3 +118,11 @@ def test_the_readme_example_runs_and_its_loop_ends_as_run_does():
     exec(compile(code.group(1), "README.md", "exec"), names)
     assert names["result"].metrics["captured"]
     assert names["episode"].end_reason == names["result"].metrics["end_reason"] == "captured"
+
+
+def test_dir_lists_the_public_api_alone():
+    """Completion shows what ``__all__`` exports, not the module's own imports."""
+    names = dir(pbtrack)
+    assert names == sorted(pbtrack.__all__)
+    assert not {"Any", "TYPE_CHECKING", "annotations", "importlib"} & set(names)
+    assert all(getattr(pbtrack, name) is not None for name in names)
