@@ -509,6 +509,8 @@ def _cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         raise ScenarioError("--workers", None, f"must be ≤ {MAX_WORKERS} (got {args.workers})")
     if args.retry_failed and not args.resume:
         raise ScenarioError("--retry-failed", None, "needs --resume")
+    if args.address is not None and not args.address.strip():
+        raise ScenarioError("--address", None, "expected HOST:PORT (got '')")
     if args.address and args.executor != "ray":
         raise ScenarioError("--address", None, "joins a Ray cluster: it needs --executor ray")
     out = args.out or Path("runs") / "eval" / Path(args.suite).stem

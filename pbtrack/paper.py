@@ -169,9 +169,7 @@ def run_paper(
                 try:
                     scenario = load_scenario(name, {**variant, **overrides})
                 except ScenarioError as exc:
-                    raise ScenarioError(
-                        exc.source, exc.key, f"{exc.problem} (in variant {label!r})"
-                    ) from None
+                    raise _variant_error(exc, label, variant, overrides) from None
                 result = run_scenario(scenario, world)
                 folder = out_dir / Path(name).name / _slug(label, folders)
                 write_run(folder, result)
@@ -197,6 +195,23 @@ def run_paper(
     write_text(out_dir / "paper.md", _report(sections, overrides))
     write_json(out_dir / "paper.json", {"runs": [_row_json(r) for r in rows]})
     return rows
+
+
+def _variant_error(
+    exc: ScenarioError, label: str, variant: Mapping[str, Any], overrides: Mapping[str, Any]
+) -> ScenarioError:
+    """A variant that cannot be flown, said of the variant when the key is the variant's
+    own (an experiment that sweeps N cannot fly a law that fixes N)."""
+    if exc.key in variant and exc.key not in overrides:
+        problem = exc.problem.removesuffix(" (set on the command line)").replace(
+            "; leave it out", ""
+        )
+        return ScenarioError(
+            exc.source,
+            exc.key,
+            f"{problem}; variant {label!r} sets it: this experiment cannot fly that law",
+        )
+    return ScenarioError(exc.source, exc.key, f"{exc.problem} (in variant {label!r})")
 
 
 def _fmt(value: float | None, spec: str) -> str:

@@ -33,7 +33,8 @@ def export(commit: str, into: Path) -> Path:
         check=False,
     )
     if archive.returncode != 0:
-        sys.exit(f"same_bytes: {commit}: {archive.stderr.decode().strip()}")
+        print(f"same_bytes: {commit}: {archive.stderr.decode().strip()}", file=sys.stderr)
+        sys.exit(2)
     into.mkdir(parents=True)
     subprocess.run(["tar", "-x", "-C", str(into)], input=archive.stdout, check=True)
     return into
@@ -99,9 +100,13 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="same-bytes-") as folder:
         work = Path(folder)
         old_tree = export(args.commit, work / "old")
-        names = args.scenarios or sorted(set(scenarios(old_tree)) & set(scenarios(ROOT)))
-        if not names:
-            sys.exit("same_bytes: no bundled scenario common to both trees")
+        common = sorted(set(scenarios(old_tree)) & set(scenarios(ROOT)))
+        unknown = [name for name in args.scenarios or () if name not in common]
+        if unknown or not common:
+            what = f"{unknown[0]}: not a bundled scenario of both trees" if unknown else "none"
+            print(f"same_bytes: {what} (common to both: {len(common)})", file=sys.stderr)
+            return 2
+        names = args.scenarios or common
 
         def both(name: str) -> tuple[str, list[str]]:
             outs = {side: work / side / "out" / name.replace("/", "_") for side in ("o", "n")}

@@ -256,8 +256,9 @@ def build_scenario(
     data.setdefault("name", default_name)
     overridden = [key for key, _ in pairs] + ([] if seed is None else ["seed"])
     scenario = validate_scenario(data, source, overridden=overridden)
-    if taken and not isinstance(overrides, Mapping):  # said for --set, not for a suite's set
-        dropped = ", ".join(f"guidance.{key} = {value}" for key, value in taken.items())
+    changed = {k: v for k, v in taken.items() if not _same_number(v, getattr(scenario.guidance, k))}
+    if changed and not isinstance(overrides, Mapping):  # said for --set, not a suite's set
+        dropped = ", ".join(f"guidance.{key} = {value}" for key, value in changed.items())
         log.warning(
             "%s: guidance.law=%s on the command line: its N and c are the law's, in place "
             "of the file's %s",
@@ -269,6 +270,14 @@ def build_scenario(
         written.setdefault("name", default_name)
         _check_variants(written, source, overridden if written is data else [])
     return scenario
+
+
+def _same_number(written: Any, value: Any) -> bool:
+    """Whether a file's value (as written: 0.0, 1, "pi/4") is the number ``value``."""
+    try:
+        return float(written) == float(value)
+    except (TypeError, ValueError):
+        return False
 
 
 LAW_KEYS = ("N", "c")

@@ -141,6 +141,8 @@ def check_reachable(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
     host, sep, port_text = target.rpartition(":")
     if not sep or not port_text.isdigit() or not host:
         raise ScenarioError("--address", None, f"expected HOST:PORT (got {address!r})")
+    if not 1 <= int(port_text) <= 65535:
+        raise ScenarioError("--address", None, f"the port must be 1–65535 (got {port_text})")
     try:
         with socket.create_connection((host.strip("[]"), int(port_text)), timeout=timeout):
             pass

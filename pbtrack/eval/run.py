@@ -17,7 +17,7 @@ from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import Suite, bundled_suites, load_suite, resolve_suite_path
 from pbtrack.output.files import atomic_open, write_json
-from pbtrack.output.folders import check_not_inside_results, make_folder
+from pbtrack.output.folders import check_not_current, check_not_inside_results, make_folder
 
 log = logging.getLogger(__name__)
 
@@ -56,6 +56,7 @@ def evaluate(
     if out.exists() and not out.is_dir():
         raise ScenarioError(str(out), None, "is a file, not a folder; choose another --out")
     check_not_inside_results(out)
+    check_not_current(out)
     if resume and not out.is_dir():
         raise ScenarioError(
             str(out), None, "does not exist: there is nothing to resume (leave --resume out)"

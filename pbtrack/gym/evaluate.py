@@ -14,6 +14,7 @@ or ``module:attribute``, a factory called with the environment that returns a
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import signal
 import statistics
@@ -35,7 +36,7 @@ from pbtrack.eval.suite import load_suite
 from pbtrack.gym.env import REWARDS, TrackEnv
 from pbtrack.gym.policies import Policy, RandomPolicy, TrackerPolicy
 from pbtrack.output.files import write_json, write_text
-from pbtrack.output.folders import check_not_inside_results, make_folder
+from pbtrack.output.folders import check_not_current, check_not_inside_results, make_folder
 
 PolicyFactory = Callable[[TrackEnv, int], Policy]
 """Makes a policy for an environment and the episode's seed."""
@@ -51,6 +52,8 @@ def policy_factory(name: str) -> PolicyFactory:
     if not module or not attribute:
         raise ValueError(f"a policy is tracker, random or module:attribute, got {name!r}")
     factory = getattr(importlib.import_module(module), attribute)
+    if not callable(factory):
+        raise ValueError(f"{name} is a {type(factory).__name__}, not a factory to call")
     return lambda env, seed: factory(env)
 
 
@@ -180,11 +183,14 @@ def _check(args: argparse.Namespace) -> dict[str, Any]:
     except (ValueError, ImportError, AttributeError) as exc:
         raise ScenarioError("policy", None, f"{args.policy!r}: {exc}") from None
     suite = load_suite(args.suite)
+    check_not_current(args.out)
     check_not_inside_results(args.out)
     if args.out.exists() and not args.out.is_dir():
         raise ScenarioError(str(args.out), None, "is a file, not a folder; choose another --out")
     if args.resume and not args.out.is_dir():
-        raise ScenarioError(str(args.out), None, "does not exist: there is nothing to resume")
+        raise ScenarioError(
+            str(args.out), None, "does not exist: there is nothing to resume (leave --resume out)"
+        )
     return {"policy": args.policy, "suite": suite.name, "digest": suite.digest, "image": args.image}
 
 
@@ -216,9 +222,9 @@ def _held(args: argparse.Namespace, manifest: dict[str, Any]) -> list[dict[str, 
     return results.read()
 
 
-def _run(args: argparse.Namespace) -> list[dict[str, Any]]:
+def _run(args: argparse.Namespace) -> tuple[list[dict[str, Any]], int]:
     """The evaluation into ``--out``: each episode appended to results.jsonl as it ends,
-    then the reports; every record."""
+    then the reports; every record, and how many of them were already there."""
     manifest = _check(args)
     make_folder(args.out)
     with FolderLock(args.out):
@@ -236,7 +242,7 @@ def _run(args: argparse.Namespace) -> list[dict[str, Any]]:
             records = results.read()
         write_text(args.out / "returns.md", returns_table(records))
         write_reports(args.out, records, title=f"{args.policy} on {args.suite}")
-    return records
+    return records, len(held)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -244,13 +250,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _interrupt)  # a scheduler's stop, as Ctrl-C
     started = time.perf_counter()
     try:
-        records = _run(args)
+        records, held = _run(args)
     except ScenarioError as exc:
         print(f"{PROG}: {exc}", file=sys.stderr)
         return 2
-    except OSError as exc:  # the environment failed: a full disk, an I/O error
+    except OSError as exc:  # the environment failed (a full disk, an I/O error), or a name
         print(f"{PROG}: {exc.filename or args.out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+        return 2 if exc.errno == errno.ENAMETOOLONG else 1
     except KeyboardInterrupt:
         again = f"{PROG} {args.policy} {args.suite} --out {args.out}" + " --image" * args.image
         print(
@@ -265,7 +271,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     failures = Counter(r["error"] for r in records if r["status"] == "failed")
     for error, count in failures.most_common():
         print(f"failed ({count} episode{'s' * (count > 1)}): {error}", file=sys.stderr)
-    print(f"{len(records)} episodes in {time.perf_counter() - started:.1f} s: {args.out}")
+    failed = sum(r["status"] != "ok" for r in records)
+    print(
+        f"{len(records) - held} episodes run"
+        + (f", {held} already done" if held else "")
+        + f", {failed} failed of {len(records)}, in {time.perf_counter() - started:.1f} s: "
+        f"{args.out}"
+    )
     return 0
 
 

@@ -43,15 +43,21 @@ def check_free(path: Path) -> None:
         raise ScenarioError(str(path), None, "is a file, not a folder; choose another --out")
     if not path.exists():
         return
-    if path.resolve() == Path.cwd().resolve():
-        raise ScenarioError(
-            str(path) or ".", None, "is the current folder; name a new folder for --out"
-        )
+    check_not_current(path)
     if any(path.iterdir()):
         raise ScenarioError(
             str(path),
             None,
             "already exists and is not empty: a run never overwrites another; choose another --out",
+        )
+
+
+def check_not_current(path: Path) -> None:
+    """Raise a :class:`ScenarioError` when ``path`` is the current folder (``--out ''`` or
+    ``--out .``): results go into a folder of their own."""
+    if path.resolve() == Path.cwd().resolve():
+        raise ScenarioError(
+            str(path) or ".", None, "is the current folder; name a new folder for --out"
         )
 
 

@@ -72,10 +72,17 @@ def test_the_script_writes_a_new_folder_and_refuses_a_used_one(suite, tmp_path, 
     assert "already exists" in capsys.readouterr().err
     assert main(["random", suite, "--out", str(out), "--resume"]) == 2  # another evaluation
     assert "holds another evaluation" in capsys.readouterr().err
-    # a factory that is no factory: every episode fails, each with the reason, and the suite ends
-    assert main(["math:pi", suite, "--out", str(tmp_path / "pi")]) == 0
+    # a factory that raises: every episode fails, each with the reason, and the suite ends
+    assert main(["math:sqrt", suite, "--out", str(tmp_path / "sqrt")]) == 0
     captured = capsys.readouterr()
-    assert "failed (4 episodes): TypeError: 'float' object is not callable" in captured.err
+    assert "failed (4 episodes): TypeError: must be real number, not TrackEnv" in captured.err
+    assert "4 episodes run, 4 failed of 4" in captured.out
+    # what cannot be called at all is refused before anything runs
+    assert main(["math:pi", suite, "--out", str(tmp_path / "pi")]) == 2
+    assert "math:pi is a float, not a factory to call" in capsys.readouterr().err
+    assert main(["tracker", suite, "--out", ""]) == 2  # the current folder
+    assert "is the current folder" in capsys.readouterr().err
+    assert main(["tracker", suite, "--out", str(tmp_path / ("x" * 300))]) == 2
     (tmp_path / "file").write_text("")
     assert main(["tracker", suite, "--out", str(tmp_path / "file" / "sub")]) == 2
     assert "file stands in its way" in capsys.readouterr().err
@@ -94,7 +101,7 @@ def test_a_module_that_is_not_there_is_named_as_the_policy(suite, tmp_path, caps
     assert err == ["python -m pbtrack.gym.evaluate: policy: 'nomod:make': No module named 'nomod'"]
 
 
-def test_ctrl_c_keeps_the_finished_episodes_and_resume_finishes(suite, tmp_path):
+def test_ctrl_c_keeps_the_finished_episodes_and_resume_finishes(suite, tmp_path, capsys):
     """Ctrl-C after the first episode: one line, exit 130, the finished episodes kept; then
     --resume runs the rest, and the records are those of an uninterrupted evaluation."""
     out = tmp_path / "stopped"
@@ -112,6 +119,7 @@ def test_ctrl_c_keeps_the_finished_episodes_and_resume_finishes(suite, tmp_path)
     kept = len(results.read_text().splitlines())
     assert 1 <= kept < 4
     assert main(["tracker", suite, "--out", str(out), "--resume"]) == 0
+    assert f"{4 - kept} episodes run, {kept} already done, 0 failed of 4" in capsys.readouterr().out
     whole = tmp_path / "whole"
     assert main(["tracker", suite, "--out", str(whole)]) == 0
 
