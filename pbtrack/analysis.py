@@ -85,32 +85,25 @@ def distance_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray
     return best
 
 
-def predicted_final_los(trajectory: dict[str, np.ndarray]) -> float:
-    """The stable equilibrium LOS angle [rad] predicted from the start of the PN phase."""
+def pn_start(trajectory: dict[str, np.ndarray]) -> tuple[float, float, float, float]:
+    """(σ0 [rad], r0 [m], N, c) at the first tick of the PN phase."""
     mask = pn_phase(trajectory)
     if not mask.any():
         raise ValueError("the run has no PN phase")
     first = int(np.argmax(mask))
-    return stable_equilibrium_los(
-        float(trajectory["los_true"][first]),
-        float(trajectory["N"][first]),
-        float(trajectory["c"][first]),
-    )
+    return tuple(float(trajectory[k][first]) for k in ("los_true", "range_true", "N", "c"))
+
+
+def predicted_final_los(trajectory: dict[str, np.ndarray]) -> float:
+    """The stable equilibrium LOS angle [rad] predicted from the start of the PN phase."""
+    los0, _, nav_constant, c = pn_start(trajectory)
+    return stable_equilibrium_los(los0, nav_constant, c)
 
 
 def predicted_los_at_capture(trajectory: dict[str, np.ndarray], radius: float) -> float:
     """The LOS angle [rad] at which (31), from the start of the PN phase, reaches ``radius``."""
-    mask = pn_phase(trajectory)
-    if not mask.any():
-        raise ValueError("the run has no PN phase")
-    first = int(np.argmax(mask))
-    return los_at_capture_radius(
-        float(trajectory["los_true"][first]),
-        float(trajectory["range_true"][first]),
-        float(trajectory["N"][first]),
-        float(trajectory["c"][first]),
-        radius,
-    )
+    los0, range0, nav_constant, c = pn_start(trajectory)
+    return los_at_capture_radius(los0, range0, nav_constant, c, radius)
 
 
 def distance_to_path(trajectory: dict[str, np.ndarray], px: float, py: float) -> float:

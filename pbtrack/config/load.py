@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import difflib
-import logging
 import re
 import types
 import typing
@@ -16,11 +15,11 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from pbtrack.assets import bundled_scenarios, scenarios_dir
+from pbtrack.config.law_keys import say_law_keys, take_law_keys
 from pbtrack.config.schema import (
     MOTION_TYPES,
     NAME_LENGTH,
     PLUGIN_TAG,
-    PURSUIT_LAWS,
     BoxObstacle,
     CylinderObstacle,
     KeyedError,
@@ -30,8 +29,6 @@ from pbtrack.config.schema import (
 )
 from pbtrack.config.yaml_text import MAX_BYTES, YamlLimitError, parse_yaml
 from pbtrack.errors import ScenarioError
-
-log = logging.getLogger(__name__)
 
 MAX_VARIANTS_CHECKED = 200
 """Most experiment variants validated with a scenario (each one is a full validation)."""
@@ -250,54 +247,18 @@ def build_scenario(
     )
     for key, value in pairs:
         apply_override(data, key, value, source)
-    taken = _take_law_keys(data, [key for key, _ in pairs])
+    taken = take_law_keys(data, [key for key, _ in pairs])
     if seed is not None:
         data["seed"] = seed
     data.setdefault("name", default_name)
     overridden = [key for key, _ in pairs] + ([] if seed is None else ["seed"])
     scenario = validate_scenario(data, source, overridden=overridden)
-    changed = {k: v for k, v in taken.items() if not _same_number(v, getattr(scenario.guidance, k))}
-    if changed and not isinstance(overrides, Mapping):  # said for --set, not a suite's set
-        dropped = ", ".join(f"guidance.{key} = {value}" for key, value in changed.items())
-        log.warning(
-            "%s: guidance.law=%s on the command line: its N and c are the law's, in place "
-            "of the file's %s",
-            source,
-            scenario.guidance.law,
-            dropped,
-        )
+    if not isinstance(overrides, Mapping):  # said for --set, not for a suite's set
+        say_law_keys(taken, scenario, source)
     if scenario.experiment is not None:
         written.setdefault("name", default_name)
         _check_variants(written, source, overridden if written is data else [])
     return scenario
-
-
-def _same_number(written: Any, value: Any) -> bool:
-    """Whether a file's value (as written: 0.0, 1, "pi/4") is the number ``value``."""
-    try:
-        return float(written) == float(value)
-    except (TypeError, ValueError):
-        return False
-
-
-LAW_KEYS = ("N", "c")
-"""The guidance keys that a pursuit law sets itself (N = 1; c = 0, or the lead)."""
-
-
-def _take_law_keys(data: dict[str, Any], overridden: list[str]) -> dict[str, Any]:
-    """A pursuit law chosen by an override takes ``N`` and ``c`` from the law, in place of
-    the file's (which were written for another law); keys that are overridden too are kept,
-    and checked against the law as usual. Returns the file's values that were left out."""
-    guidance = data.get("guidance")
-    if "guidance.law" not in overridden or not isinstance(guidance, dict):
-        return {}
-    if guidance.get("law") not in PURSUIT_LAWS:
-        return {}
-    return {
-        key: guidance.pop(key)
-        for key in LAW_KEYS
-        if key in guidance and f"guidance.{key}" not in overridden
-    }
 
 
 def _check_variants(data: Mapping[str, Any], source: str, overridden: list[str]) -> None:
