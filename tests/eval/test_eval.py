@@ -11,6 +11,7 @@ import time
 import pytest
 from conftest import default_sigint, run_cli
 
+from pbtrack.eval.episode import run_episode
 from pbtrack.eval.run import evaluate
 from pbtrack.eval.suite import load_suite
 
@@ -51,13 +52,20 @@ def test_smoke_on_two_local_workers(local_run):
     assert all(r["metrics"]["los_rmse_deg"] < 0.1 for r in vision)  # the vision issue's bound
 
 
-def test_ray_gives_the_same_metrics_per_episode(local_run, tmp_path):
+def test_a_local_ray_in_this_process_gives_each_episodes_own_metrics(tmp_path):
+    """The Python API with ``executor="ray"``, Ray already imported here (so a Ray of the
+    process's own, with its token in the environment): each episode's metrics are those of
+    the episode run alone."""
     pytest.importorskip("ray", reason="Ray cannot be installed on this platform")
-    out, _ = local_run
-    evaluate("smoke", tmp_path, workers=2, executor="ray")
-    local = {r["id"]: r[TIMING_FREE] for r in lines(out / "results.jsonl")}
-    ray = {r["id"]: r[TIMING_FREE] for r in lines(tmp_path / "results.jsonl")}
-    assert ray == local
+    suite = tmp_path / "two.yaml"
+    suite.write_text(
+        "seeds: 2\nset: {world.duration: 3.0, camera.width: 80, camera.height: 60}\n"
+        "blocks:\n  - {name: near, base: chase_vision}\n"
+    )
+    evaluate(str(suite), tmp_path / "out", workers=2, executor="ray")
+    on_ray = {r["id"]: r[TIMING_FREE] for r in lines(tmp_path / "out" / "results.jsonl")}
+    alone = {e.id: run_episode(e.spec())[TIMING_FREE] for e in load_suite(str(suite)).episodes}
+    assert len(alone) == 2 and on_ray == alone
 
 
 def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_path):

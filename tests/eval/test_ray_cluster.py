@@ -75,7 +75,7 @@ def cluster(tmp_path_factory):
     yield f"127.0.0.1:{port}", token
     os.killpg(head.pid, signal.SIGTERM)  # its own session: the head and what it started
     try:
-        head.wait(5)
+        head.wait(2)
     except subprocess.TimeoutExpired:  # Ray takes half a minute to wind down on its own
         os.killpg(head.pid, signal.SIGKILL)
         head.wait(10)
@@ -111,6 +111,8 @@ def _records(out):
 
 
 def test_a_token_cluster_gives_the_local_pools_metrics(cluster, tmp_path):
+    """Ray's executor (the same tasks as a local Ray's) gives the process pool's metrics,
+    episode for episode."""
     address, token = cluster
     done = _eval(tmp_path, "smoke", "--address", address, token=token)
     assert done.returncode == 0, done.stderr
