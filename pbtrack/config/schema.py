@@ -891,7 +891,6 @@ class BoxObstacle(Section):
 
 
 Obstacle = Annotated[CylinderObstacle | BoxObstacle, Field(discriminator="type")]
-OBSTACLE_TYPES = ("cylinder", "box")
 
 
 class Variant(Section):

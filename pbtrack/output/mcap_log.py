@@ -119,7 +119,6 @@ class McapLog:
         self._scene = c.SceneUpdateChannel("/scene", context=ctx)
         self._tracker_channel = self._json_channel("/tracker", _TRACKER_SCHEMA)
         self._truth = self._json_channel("/truth", _TRUTH_SCHEMA)
-        self._frames_logged = 0
         self.scans = 0
         self._scene_at_start(0)
 
@@ -386,7 +385,6 @@ class McapLog:
                 )
             )
         self._detections.log(m.ImageAnnotations(circles=circles), log_time=ns)
-        self._frames_logged += 1
 
     def _scan(self, t: float, ns: int) -> None:
         m, model = self._m, self._tracker.obstacles

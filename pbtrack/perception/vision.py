@@ -116,8 +116,6 @@ class VisionPerception:
         self.tilt = MOUNT_TILT
         """The tilt head's angle, pitch down [rad] (it moves with ``camera.tilt_rate``)."""
         self.last_detection_time: float | None = None
-        self.last_seen: tuple[float, float] | None = None
-        """Where the goal was last measured [m]."""
         self.cue: tuple[float, float] | None = None
         """Where the goal is said to start [m], searched for until it is first seen."""
         self._sightings: deque[tuple[float, float, float]] = deque()
@@ -256,7 +254,6 @@ class VisionPerception:
                 detection, accepted = candidate, True
                 los_measured, range_depth, range_size = measured
                 self.last_detection_time = t
-                self.last_seen = self._measured_centre
                 self._remember(t, *self._measured_centre)
                 break
         self.frames.append(

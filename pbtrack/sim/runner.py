@@ -115,9 +115,10 @@ def run_scenario(
         tracker = Tracker(scenario, watch)
         if tracker.vision is not None:
             tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
+        loggers: list[RunLogger] = []
         try:
             observation = episode.reset()
-            loggers = [make(episode, tracker) for make in logs]
+            loggers += [make(episode, tracker) for make in logs]
             observer = RunObserver(episode, tracker, sinks, loggers)
             log.info(
                 "%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles)
@@ -130,7 +131,7 @@ def run_scenario(
             exc.source = scenario.name
             raise
         finally:
-            for logger in locals().get("loggers", ()):
+            for logger in loggers:
                 logger.close()
         result = observer.result(wall_start)
         m = result.metrics
