@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 import errno
+import functools
 import logging
 import signal
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -333,28 +334,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
         scenario_obstacles(scenario)
     except ScenarioError as exc:
         raise ScenarioError(args.scenario, exc.key, exc.problem) from None
-    logs = []
-    if args.log == "mcap":
-        from pbtrack.output.mcap_log import McapLog, require_foxglove
-
-        require_foxglove()  # before the run: a missing extra is said at once
-        logs.append(lambda episode, tracker: McapLog(staging / "run.mcap", episode, tracker))
-    elif args.log == "rerun":
-        from pbtrack.output.rerun_log import RerunLog, require_rerun
-
-        require_rerun()
-        logs.append(lambda episode, tracker: RerunLog(staging / "run.rrd", episode, tracker))
-    if sys.stderr.isatty():  # progress on a terminal; nothing in a pipe, a log or CI
-        from pbtrack.output.progress import RunProgress
-
-        logs.append(lambda episode, tracker: RunProgress(episode, tracker, sys.stderr))
+    makers = _run_loggers(args.log)
     out = args.out if args.out is not None else default_folder(scenario.name)
     log.info("running %s (seed %d) into %s", scenario.name, scenario.seed, out)
     with StagedFolder(out, numbered=args.out is None) as folder:
         staging = folder.staging
         with Recording(staging, scenario, args.video, args.frames) as recording:
             result = run_scenario(
-                scenario, sinks=[recording] if args.video or args.frames else (), logs=logs
+                scenario,
+                sinks=[recording] if args.video or args.frames else (),
+                logs=[functools.partial(make, staging) for make in makers],
             )
         write_run(staging, result)
     m = result.metrics
@@ -371,6 +360,32 @@ def _cmd_run(args: argparse.Namespace) -> int:
         f"outputs in {folder.path}"
     )
     return EXIT_OK
+
+
+def _run_loggers(log_format: str | None) -> list[Callable[..., Any]]:
+    """Makers of a run's loggers, each called with the staging folder, the episode and the
+    tracker: the log asked for (its extra checked now, before the run) and, on a terminal,
+    the progress line (nothing in a pipe, a log or CI)."""
+    makers: list[Callable[..., Any]] = []
+    if log_format == "mcap":
+        from pbtrack.output.mcap_log import McapLog, require_foxglove
+
+        require_foxglove()
+        makers.append(
+            lambda staging, episode, tracker: McapLog(staging / "run.mcap", episode, tracker)
+        )
+    elif log_format == "rerun":
+        from pbtrack.output.rerun_log import RerunLog, require_rerun
+
+        require_rerun()
+        makers.append(
+            lambda staging, episode, tracker: RerunLog(staging / "run.rrd", episode, tracker)
+        )
+    if sys.stderr.isatty():
+        from pbtrack.output.progress import RunProgress
+
+        makers.append(lambda staging, episode, tracker: RunProgress(episode, tracker, sys.stderr))
+    return makers
 
 
 def _cmd_dataset(args: argparse.Namespace) -> int:
