@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from pbtrack.config.load import load_scenario
 from pbtrack.env.episode import Episode
 from pbtrack.output.files import write_json
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

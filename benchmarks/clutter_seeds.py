@@ -13,8 +13,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.files import atomic_open
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.runner import run_scenario
 

@@ -12,8 +12,8 @@ import statistics
 
 from pbtrack.actuation.response import step_response
 from pbtrack.analysis import path_deviation
-from pbtrack.config.load import load_scenario
 from pbtrack.paper import experiment_runs
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

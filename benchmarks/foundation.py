@@ -13,7 +13,7 @@ import sys
 import tempfile
 import time
 
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

@@ -30,9 +30,9 @@ import gymnasium as gym
 import numpy as np
 
 import pbtrack  # noqa: F401  (registers pbtrack/Track-v0)
-from pbtrack.config.load import load_scenario
 from pbtrack.gym import ENV_ID, TrackerPolicy
 from pbtrack.output.files import write_json
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

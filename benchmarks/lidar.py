@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from pbtrack.config.load import load_scenario
 from pbtrack.perception.obstacles import circles_from_points
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.lidar import Lidar, set_ray_threads
 from pbtrack.world import World
 

@@ -12,8 +12,8 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.mcap_log import McapLog
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

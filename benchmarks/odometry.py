@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from concurrent.futures import ProcessPoolExecutor
 
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 TYPICAL = {"speed": 0.02, "speed_scale": 0.01, "yaw_rate": 0.0005, "yaw_rate_bias": 0.001}

@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from pbtrack.config.load import load_scenario, parse_override
+from pbtrack.config.load import parse_override
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

@@ -28,8 +28,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.files import write_json
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 from pbtrack.world.bullet import pb

@@ -12,7 +12,7 @@ import argparse
 import statistics
 from typing import Any
 
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

@@ -13,8 +13,8 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.video import Recording
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

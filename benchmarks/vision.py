@@ -15,7 +15,7 @@ import tempfile
 import time
 
 from pbtrack.assets import bundled_scenarios
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
 

@@ -5,11 +5,13 @@ The Python API (its names load on first use, so that ``import pbtrack`` stays qu
     import pbtrack
     scenario = pbtrack.load_scenario("chase_vision", overrides={"guidance.N": 4}, seed=3)
     result = pbtrack.run(scenario)            # RunResult: .metrics, .trajectory (columns)
+    result = pbtrack.run(scenario, tracker=my_policy)  # any object with act(observation)
     with pbtrack.Episode(scenario) as episode:
         tracker = pbtrack.Tracker(scenario)
-        observation = episode.reset()
+        observation = episode.reset(seed=4)
         while not episode.done:
             observation = episode.step(tracker.act(observation))
+    pbtrack.register("detector", "my_blob", MyDetector)  # perception.detector: my_blob
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "load_scenario": "pbtrack.config.load",
+    "load_scenario": "pbtrack.resolve",
     "Scenario": "pbtrack.config.schema",
     "ScenarioError": "pbtrack.errors",
     "run": "pbtrack.sim.runner",
@@ -38,6 +40,8 @@ _EXPORTS = {
     "LawInput": "pbtrack.guidance.controller",
     "GoalState": "pbtrack.goal.motion",
     "PluginError": "pbtrack.errors",
+    "Policy": "pbtrack.sim.runner",
+    "register": "pbtrack.plugins",
 }
 """Each public name and the module it lives in."""
 
@@ -52,6 +56,7 @@ __all__ = [
     "Observation",
     "OracleView",
     "PluginError",
+    "Policy",
     "RunResult",
     "Scenario",
     "ScenarioError",
@@ -59,11 +64,11 @@ __all__ = [
     "Truth",
     "__version__",
     "load_scenario",
+    "register",
     "run",
 ]
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time the names load lazily
-    from pbtrack.config.load import load_scenario
     from pbtrack.config.schema import Scenario
     from pbtrack.env.episode import Episode
     from pbtrack.env.types import Command, Observation, OracleView, Truth
@@ -72,7 +77,9 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
     from pbtrack.guidance.controller import LawInput
     from pbtrack.perception.detector import Detection
     from pbtrack.perception.estimate import LosEstimate
-    from pbtrack.sim.runner import RunResult, run
+    from pbtrack.plugins import register
+    from pbtrack.resolve import load_scenario
+    from pbtrack.sim.runner import Policy, RunResult, run
     from pbtrack.tracker.tracker import Decision, Tracker
 
 

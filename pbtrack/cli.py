@@ -307,12 +307,12 @@ def _stop_on_signals() -> dict[int, Any]:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from pbtrack.config.load import load_scenario
     from pbtrack.env.episode import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.output.run_dir import write_run
     from pbtrack.output.video import Recording
+    from pbtrack.resolve import load_scenario
     from pbtrack.sim.runner import run_scenario
 
     scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
@@ -391,12 +391,13 @@ def _run_loggers(log_format: str | None) -> list[Callable[..., Any]]:
 def _cmd_dataset(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from pbtrack.config.load import load_scenario, read_scenario_mapping, resolve_scenario_path
+    from pbtrack.config.load import read_scenario_mapping, resolve_scenario_path
     from pbtrack.env.episode import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.eval.suite import bundled_suites, load_suite
     from pbtrack.output.dataset import Coco, DatasetLog
     from pbtrack.output.folders import StagedFolder
+    from pbtrack.resolve import load_scenario
     from pbtrack.sim.runner import run_scenario
     from pbtrack.world import World
 
@@ -462,7 +463,7 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
     from pbtrack.assets import bundled_scenarios
-    from pbtrack.config.load import load_scenario
+    from pbtrack.resolve import load_scenario
 
     names = bundled_scenarios()
     width = max(map(len, names), default=0)
@@ -475,9 +476,10 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 def _cmd_paper(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from pbtrack.config.load import load_scenario, parse_override
+    from pbtrack.config.load import parse_override
     from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.paper import EXPERIMENTS, experiment_runs, run_paper
+    from pbtrack.resolve import load_scenario
 
     overrides = dict(parse_override(text) for text in args.overrides)
     names = list(

@@ -1,4 +1,5 @@
-"""The unicycle model (1), integrated exactly over a step of constant inputs."""
+"""The unicycle model (1), integrated exactly over a step of constant inputs, and the
+relative kinematics of a goal seen from the robot (20)."""
 
 from __future__ import annotations
 
@@ -26,3 +27,26 @@ def unicycle_step(
         y - radius * (math.cos(new_heading) - math.cos(heading)),
         new_heading,
     )
+
+
+def relative_rates(
+    range_: float,
+    los: float,
+    goal_speed: float,
+    goal_heading: float,
+    robot_speed: float,
+    robot_heading: float,
+) -> tuple[float, float]:
+    """Range rate [m/s] and LOS rate [rad/s] of the goal seen from the robot. (20)
+
+    ``ṙ = vG cos(θG − σ) − vR cos(θR − σ)`` and ``r σ̇ = vG sin(θG − σ) − vR sin(θR − σ)``.
+    """
+    if range_ <= 0.0:
+        raise ValueError("the LOS rate is undefined at zero range")
+    range_rate = goal_speed * math.cos(goal_heading - los) - robot_speed * math.cos(
+        robot_heading - los
+    )
+    los_rate = (
+        goal_speed * math.sin(goal_heading - los) - robot_speed * math.sin(robot_heading - los)
+    ) / range_
+    return range_rate, los_rate

@@ -16,13 +16,13 @@ from pbtrack.analysis import (
     predicted_final_los,
     predicted_los_at_capture,
 )
-from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import Scenario, StationaryMotion
 from pbtrack.errors import ScenarioError
 from pbtrack.guidance.avoidance import Switch
 from pbtrack.output.files import write_json, write_text
 from pbtrack.output.plots import plot_paths
 from pbtrack.output.run_dir import write_run
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import RunResult, run_scenario
 from pbtrack.world import World
 

@@ -1,34 +1,156 @@
-"""Plug-ins chosen by name in a scenario: pbtrack's own, registered here, or a user's
-factory named ``"module:attribute"``, imported in every process that runs the scenario
-(``pbtrack eval`` workers included, which import it afresh) from ``PYTHONPATH`` or, after
-it, the current folder."""
+"""The plug-in registry: every detector, guidance law and goal motion is chosen by name.
+
+A name resolves, in this order, to:
+
+1. a factory registered in this process, ``pbtrack.register(kind, name, factory)``;
+2. one of pbtrack's own, registered here by ``module:attribute`` (imported on first use);
+3. an installed package's entry point in the group ``pbtrack.detectors``,
+   ``pbtrack.laws`` or ``pbtrack.motions``;
+4. ``"module:attribute"``, a user's factory imported in every process that runs the
+   scenario (``pbtrack eval`` workers included, which import it afresh) from
+   ``PYTHONPATH`` or, after it, the current folder.
+
+The kinds are ``detector``, ``law`` and ``motion``; their contracts are in
+docs/user-guide.md. This module imports nothing of pbtrack's but its errors: every layer
+may use it.
+"""
 
 from __future__ import annotations
 
 import importlib
-import math
+import importlib.metadata
 import numbers
 import os
 import re
 import sys
 import sysconfig
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from pbtrack.errors import PluginError
-from pbtrack.goal.motion import GoalState
-
 Factory = Callable[..., Any]
 
-_BUILT_IN: dict[str, dict[str, Factory]] = {"detector": {}, "guidance law": {}, "goal motion": {}}
-"""Each kind of plug-in: its built-ins by name."""
+KINDS = ("detector", "law", "motion")
+"""The kinds of plug-in."""
+LABEL = {"detector": "detector", "law": "guidance law", "motion": "goal motion"}
+"""How messages name each kind."""
+ENTRY_POINT_GROUP = {kind: f"pbtrack.{kind}s" for kind in KINDS}
+"""Where an installed package declares its plug-ins: ``pbtrack.detectors``, ``pbtrack.laws``,
+``pbtrack.motions`` (``[project.entry-points."pbtrack.detectors"]`` in its pyproject.toml)."""
 
+_BUILT_IN: dict[str, dict[str, str]] = {
+    "detector": {"hsv_blob": "pbtrack.perception.detector:HsvBlobDetector"},
+    "law": {
+        name: f"pbtrack.guidance.laws:{cls}"
+        for name, cls in {
+            "pn": "PnLaw",
+            "pn_rate": "PnRateLaw",
+            "apn": "ApnLaw",
+            "pure_pursuit": "PnLaw",
+            "deviated_pursuit": "PnLaw",
+        }.items()
+    },
+    "motion": {
+        name: f"pbtrack.goal.factory:{function}"
+        for name, function in {
+            "stationary": "stationary",
+            "line": "line",
+            "circle": "circle",
+            "sinusoid": "sinusoid",
+            "zigzag": "zigzag",
+            "random": "random_manoeuvres",
+            "waypoints": "waypoints",
+        }.items()
+    },
+}
+"""pbtrack's own plug-ins of each kind, by name: where their factories live."""
+
+_REGISTERED: dict[str, dict[str, Factory]] = {kind: {} for kind in KINDS}
+"""The factories registered in this process, by kind and name."""
 
 _USER_MODULES: set[str] = set()
 """The top-level modules of the users' plug-ins imported so far."""
+
+
+def _kind(kind: str) -> str:
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind of plug-in {kind!r}: one of {', '.join(KINDS)}")
+    return kind
+
+
+def register(kind: str, name: str, factory: Factory) -> Factory:
+    """Register ``factory`` as the ``kind`` plug-in called ``name`` in this process; a
+    scenario then names it like a built-in (``perception.detector: name``). ``pbtrack eval``
+    hands the registration to its worker processes, which import the factory by its module
+    and name, so it must be defined at the top level of a module.
+
+    Raises:
+        ValueError: an unknown kind, a name that is not a plain identifier, a built-in's
+            name, or a factory that is not callable.
+    """
+    _kind(kind)
+    if not re.fullmatch(r"[A-Za-z_][\w.]*", name):
+        raise ValueError(f"{name!r} is not a plug-in name (letters, digits, _ and .)")
+    if name in _BUILT_IN[kind]:
+        raise ValueError(f"{name!r} is pbtrack's own {LABEL[kind]}; choose another name")
+    if not callable(factory):
+        raise ValueError(f"the factory registered as {name!r} is not callable")
+    _REGISTERED[kind][name] = factory
+    return factory
+
+
+def unregister(kind: str, name: str) -> None:
+    """Undo :func:`register` (nothing happens where ``name`` is not registered)."""
+    _REGISTERED[_kind(kind)].pop(name, None)
+
+
+def registrations() -> list[tuple[str, str, str]]:
+    """The in-process registrations as ``(kind, name, "module:qualified name")``, to hand
+    to another process (:func:`restore`)."""
+    return [
+        (kind, name, f"{factory.__module__}:{factory.__qualname__}")
+        for kind in KINDS
+        for name, factory in sorted(_REGISTERED[kind].items())
+    ]
+
+
+def restore(entries: Sequence[tuple[str, str, str]]) -> None:
+    """Register again, in this process, what :func:`registrations` gave in another.
+
+    Raises:
+        ValueError: a factory that cannot be imported by its name (defined inside a
+            function, or a lambda).
+    """
+    for kind, name, where in entries:
+        module_name, _, qualname = where.partition(":")
+        try:
+            target: Any = importlib.import_module(module_name)
+            for part in qualname.split("."):
+                target = getattr(target, part)
+        except Exception as exc:
+            raise ValueError(
+                f"the {LABEL[kind]} registered as {name!r} ({where}) cannot be imported in a "
+                f"worker process ({type(exc).__name__}: {exc}); define its factory at the "
+                "top level of a module"
+            ) from None
+        _REGISTERED[kind][name] = target
+
+
+def names(kind: str) -> list[str]:
+    """Every name of ``kind`` that resolves without a colon: pbtrack's own, those
+    registered here and those of installed packages."""
+    return sorted(
+        {*_BUILT_IN[_kind(kind)], *_REGISTERED[kind], *(e.name for e in _entry_points(kind))}
+    )
+
+
+def is_built_in(kind: str, spec: str) -> bool:
+    """Whether ``spec`` names one of pbtrack's own plug-ins of ``kind``."""
+    return spec in _BUILT_IN[_kind(kind)] and spec not in _REGISTERED[kind]
+
+
+def _entry_points(kind: str) -> list[importlib.metadata.EntryPoint]:
+    return list(importlib.metadata.entry_points(group=ENTRY_POINT_GROUP[kind]))
 
 
 def user_sources() -> list[str]:
@@ -61,34 +183,23 @@ def call(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
             os.chdir(folder)
 
 
-def register(kind: str, name: str) -> Callable[[Factory], Factory]:
-    """Register a built-in factory of ``kind`` under ``name`` (as a decorator)."""
-
-    def add(factory: Factory) -> Factory:
-        _BUILT_IN[kind][name] = factory
-        return factory
-
-    return add
-
-
-def built_in(kind: str) -> list[str]:
-    """The names of the built-ins of ``kind``."""
-    _load_built_ins()
-    return sorted(_BUILT_IN[kind])
-
-
 def resolve(kind: str, spec: str) -> Factory:
-    """The factory that ``spec`` names: a built-in's name or ``"module:attribute"``.
+    """The factory that ``spec`` names (see the module's docstring for the order).
 
     Raises:
         ValueError: a one-line reason (the caller names the scenario key).
     """
-    _load_built_ins()
+    label = LABEL[_kind(kind)]
     if ":" not in spec:
+        if spec in _REGISTERED[kind]:
+            return _REGISTERED[kind][spec]
         if spec in _BUILT_IN[kind]:
-            return _BUILT_IN[kind][spec]
+            return _import(_BUILT_IN[kind][spec])
+        for entry in _entry_points(kind):
+            if entry.name == spec:
+                return _loaded(entry, label)
         raise ValueError(
-            f"unknown {kind} {spec!r}: a built-in ({', '.join(built_in(kind))}) or "
+            f"unknown {label} {spec!r}: one of {', '.join(names(kind))}, or "
             "'module:attribute' naming your factory"
         )
     if not re.fullmatch(r"[\w.]+:[\w.]+", spec):
@@ -107,6 +218,27 @@ def resolve(kind: str, spec: str) -> Factory:
     return factory
 
 
+def _import(where: str) -> Any:
+    module_name, _, attribute = where.partition(":")
+    module = importlib.import_module(module_name)
+    for part in attribute.split("."):
+        module = getattr(module, part)
+    return module
+
+
+def _loaded(entry: importlib.metadata.EntryPoint, label: str) -> Factory:
+    try:
+        factory = call(entry.load)
+    except Exception as exc:
+        raise ValueError(
+            f"the installed {label} {entry.name!r} ({entry.value}) cannot be imported "
+            f"({type(exc).__name__}: {exc})"
+        ) from None
+    if not callable(factory):
+        raise ValueError(f"the installed {label} {entry.name!r} ({entry.value}) is not callable")
+    return factory
+
+
 def build(kind: str, spec: str, options: Mapping[str, Any], contract: str) -> Any:
     """Call the factory ``spec`` names with ``options`` and check that what it made has the
     callable method ``contract``.
@@ -120,46 +252,14 @@ def build(kind: str, spec: str, options: Mapping[str, Any], contract: str) -> An
     except Exception as exc:
         raise ValueError(f"{spec!r}(**options) failed ({type(exc).__name__}: {exc})") from None
     if not callable(getattr(made, contract, None)):
-        raise ValueError(f"{spec!r} made {_a(type(made).__name__)} without a {contract}() method")
+        raise ValueError(
+            f"{spec!r} made {article(type(made).__name__)} without a {contract}() method"
+        )
     return made
 
 
-def build_motion(
-    spec: str,
-    start: tuple[float, float],
-    options: Mapping[str, Any],
-    rng: np.random.Generator | None = None,
-) -> PluggedMotion:
-    """A user's goal motion: ``factory(start=start, rng=rng, **options)``, checked to give a
-    finite state at t = 0 (``rng`` seeded 0 when none is given, as at loading).
-
-    Raises:
-        ValueError: a one-line reason.
-    """
-    factory = resolve("goal motion", spec)
-    rng = np.random.default_rng(0) if rng is None else rng
-    try:
-        made = call(factory, start=start, rng=rng, **options)
-    except Exception as exc:
-        raise ValueError(
-            f"{spec!r}(start=…, rng=…, **options) failed ({type(exc).__name__}: {exc})"
-        ) from None
-    if not callable(getattr(made, "state", None)):
-        raise ValueError(f"{spec!r} made {_a(type(made).__name__)} without a state() method")
-    motion = PluggedMotion(made, spec)
-    try:
-        motion.state(0.0)
-    except PluginError as exc:
-        raise ValueError(f"{spec!r}: {exc.problem}") from None
-    return motion
-
-
-def _load_built_ins() -> None:
-    if not _BUILT_IN["detector"]:
-        importlib.import_module("pbtrack.perception.detector")  # registers hsv_blob
-
-
-def _a(noun: str) -> str:
+def article(noun: str) -> str:
+    """``noun`` with its indefinite article: "a Blob", "an Estimate"."""
     return f"{'an' if noun[:1].lower() in 'aeiou' else 'a'} {noun}"
 
 
@@ -172,34 +272,3 @@ def real(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{value!r} is not a number")
     return float(value)
-
-
-class PluggedMotion:
-    """A user's goal motion, whose ``state(t)`` is checked to be four finite numbers."""
-
-    def __init__(self, motion: Any, spec: str) -> None:
-        from pbtrack.config.schema import MAX_COORDINATE, MAX_SPEED  # the scenario's bounds
-
-        self._motion, self._spec = motion, spec
-        self._bounds = (MAX_COORDINATE, MAX_SPEED)
-
-    def state(self, t: float) -> GoalState:
-        try:
-            x, y, heading, speed = (real(v) for v in call(self._motion.state, t))
-        except Exception as exc:
-            raise PluginError(
-                "goal.motion.type",
-                self._spec,
-                f"state({t:g}) did not give (x, y, heading, speed) ({type(exc).__name__}: {exc})",
-            ) from exc
-        if not all(math.isfinite(v) for v in (x, y, heading, speed)):
-            raise PluginError("goal.motion.type", self._spec, f"state({t:g}) is not finite")
-        reach, fastest = self._bounds
-        if max(abs(x), abs(y)) > reach or not 0.0 <= speed <= fastest:
-            raise PluginError(
-                "goal.motion.type",
-                self._spec,
-                f"state({t:g}) = ({x:g}, {y:g}, {heading:g}, {speed:g}) is out of bounds: "
-                f"|x|, |y| ≤ {reach:g} m and 0 ≤ speed ≤ {fastest:g} m/s",
-            )
-        return GoalState(x, y, heading, speed)

@@ -24,8 +24,8 @@ import numpy as np
 import pytest
 
 from pbtrack.assets import bundled_scenarios
-from pbtrack.config.load import load_scenario
 from pbtrack.output.files import write_columns_csv
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import RunResult, run_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them

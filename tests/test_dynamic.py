@@ -8,8 +8,9 @@ from conftest import run_cli
 from pbtrack.actuation.response import step_response
 from pbtrack.actuation.skid_steer import identify_effective_track
 from pbtrack.analysis import path_deviation
-from pbtrack.config.load import load_scenario, validate_scenario
+from pbtrack.config.load import validate_scenario
 from pbtrack.config.schema import RobotConfig
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them

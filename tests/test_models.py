@@ -105,7 +105,7 @@ def test_the_footprint_is_the_models(world):
     import numpy as np
 
     from pbtrack import footprint
-    from pbtrack.config.load import load_scenario
+    from pbtrack.resolve import load_scenario
     from pbtrack.world.bullet import pb
 
     world.build(load_scenario("paper/ex1_stationary"))

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from pbtrack.assets import bundled_scenarios
-from pbtrack.config.load import load_scenario
 from pbtrack.paper import experiment_runs
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world.bullet import pb
 from pbtrack.world.world import CLEARANCE_HORIZON

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from pbtrack.config.load import load_scenario
 from pbtrack.env.episode import scenario_obstacles
 from pbtrack.output import style
 from pbtrack.output.topview import FOOTER, HEADER
 from pbtrack.output.video import Recording
+from pbtrack.resolve import load_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 

@@ -9,8 +9,8 @@ import yaml
 from conftest import run_cli
 
 from pbtrack.analysis import distance_to_path
-from pbtrack.config.load import load_scenario
 from pbtrack.guidance.closed_form import solve_through_point
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from pbtrack.assets import bundled_scenarios
-from pbtrack.config.load import load_scenario
 from pbtrack.output.run_dir import write_run
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them

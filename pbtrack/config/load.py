@@ -6,7 +6,7 @@ import difflib
 import re
 import types
 import typing
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from copy import deepcopy
 from pathlib import Path
 from typing import Any
@@ -197,25 +197,9 @@ def _list_index(items: list[Any], part: str, key: str, source: str) -> int:
     return int(part)
 
 
-def load_scenario(
-    name_or_path: str | Path,
-    overrides: Iterable[str] | Mapping[str, Any] = (),
-    seed: int | None = None,
-) -> Scenario:
-    """Read, override and validate a scenario.
-
-    Args:
-        name_or_path: a file path or a bundled scenario name.
-        overrides: ``KEY=VALUE`` strings (as given to ``--set``) or a mapping of dotted keys.
-        seed: replaces the scenario's seed when given.
-
-    Raises:
-        ScenarioError: naming the file, the dotted key and the problem.
-    """
-    path = resolve_scenario_path(str(name_or_path))
-    source = source_name(str(name_or_path), path)
-    data = read_scenario_mapping(path, source)
-    return build_scenario(data, source, overrides, seed, default_name=_default_name(path))
+Validate = Callable[[Mapping[str, Any], str, Iterable[str]], Scenario]
+"""Validates a raw mapping read from a source, with the keys overridden: validation alone
+(:func:`validate_scenario`) or with the resolve step after it (:mod:`pbtrack.resolve`)."""
 
 
 def build_scenario(
@@ -224,8 +208,11 @@ def build_scenario(
     overrides: Iterable[str] | Mapping[str, Any] = (),
     seed: int | None = None,
     default_name: str = "",
+    *,
+    validate: Validate,
 ) -> Scenario:
-    """Override (in place) and validate a scenario's raw mapping, as read from ``source``."""
+    """Override (in place) and ``validate`` a scenario's raw mapping, as read from
+    ``source``; the experiment's variants are validated too."""
     if "blocks" in data and "robot" not in data:
         raise ScenarioError(
             source,
@@ -252,16 +239,18 @@ def build_scenario(
         data["seed"] = seed
     data.setdefault("name", default_name)
     overridden = [key for key, _ in pairs] + ([] if seed is None else ["seed"])
-    scenario = validate_scenario(data, source, overridden=overridden)
+    scenario = validate(data, source, overridden)
     if not isinstance(overrides, Mapping):  # said for --set, not for a suite's set
         say_law_keys(taken, scenario, source)
     if scenario.experiment is not None:
         written.setdefault("name", default_name)
-        _check_variants(written, source, overridden if written is data else [])
+        _check_variants(written, source, overridden if written is data else [], validate)
     return scenario
 
 
-def _check_variants(data: Mapping[str, Any], source: str, overridden: list[str]) -> None:
+def _check_variants(
+    data: Mapping[str, Any], source: str, overridden: list[str], validate: Validate
+) -> None:
     """Validate every experiment variant on top of the scenario, so that a mistake in one is
     found when the scenario is loaded, not when ``pbtrack paper`` reaches it."""
     base = {k: v for k, v in data.items() if k != "experiment"}
@@ -276,7 +265,7 @@ def _check_variants(data: Mapping[str, Any], source: str, overridden: list[str])
         try:
             for key, value in variant["set"].items():
                 apply_override(copy, key, value, source)
-            validate_scenario(copy, source, overridden)
+            validate(copy, source, overridden)
         except ScenarioError as exc:
             inner = f": {exc.key}" if exc.key else ""
             problem = exc.problem.removesuffix(_CLI)
@@ -298,13 +287,18 @@ def validate_scenario(
         overridden = list(overridden)
         if error["type"] == "extra_forbidden":
             problem += _replaced_type_hint(data, key, overridden)
-        if any(
-            key == o or f"{key}.".startswith(f"{o}.") or o.startswith(f"{key}.") for o in overridden
-        ):
-            problem += _CLI
-        raise ScenarioError(source, key or None, problem) from None
+        raise scenario_error(source, key, problem, overridden) from None
     except RecursionError:
         raise ScenarioError(source, None, "nested too deeply") from None
+
+
+def scenario_error(source: str, key: str, problem: str, overridden: Iterable[str]) -> ScenarioError:
+    """The error for ``problem`` at ``key``, saying so where the key came from ``--set``."""
+    if any(
+        key == o or f"{key}.".startswith(f"{o}.") or o.startswith(f"{key}.") for o in overridden
+    ):
+        problem += _CLI
+    return ScenarioError(source, key or None, problem)
 
 
 def _replaced_type_hint(data: Mapping[str, Any], key: str, overridden: list[str]) -> str:
@@ -336,7 +330,7 @@ def _model_of_type(tag: object) -> type[BaseModel] | None:
     return None
 
 
-def _default_name(path: Path) -> str:
+def default_name(path: Path) -> str:
     for name, bundled in bundled_scenarios().items():
         if bundled.resolve() == path.resolve():
             return name

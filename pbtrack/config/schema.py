@@ -10,8 +10,6 @@ below): a value outside is a mistake found when the scenario is loaded, not mid-
 
 from __future__ import annotations
 
-import functools
-import inspect
 import itertools
 import math
 import re
@@ -32,8 +30,6 @@ from pydantic import (
     field_validator,
     model_validator,
 )
-
-from pbtrack import plugins
 
 MAX_DURATION = 86_400.0
 """Longest duration of anything in a scenario [s] (a day)."""
@@ -135,25 +131,6 @@ TurnRate = _real(gt=0.0, le=MAX_TURN_RATE)
 """A positive angular rate [rad/s] or angular acceleration [rad/s²]."""
 Point = tuple[Coordinate, Coordinate]
 Color = tuple[UnitFloat, UnitFloat, UnitFloat]
-
-
-@functools.lru_cache(maxsize=256)
-def _through_point_problem(
-    robot: tuple[float, float], goal: tuple[float, float], point: tuple[float, float], c: float
-) -> str | None:
-    """Why PN from ``robot`` cannot be steered through ``point`` on its way to a stationary
-    goal at ``goal`` by (33), or None when it can (the same inputs as the run's solver)."""
-    from pbtrack.angles import los_angle
-    from pbtrack.guidance.closed_form import solve_through_point
-
-    range0, los0 = math.dist(robot, goal), los_angle(*robot, *goal)
-    range_a = math.dist(point, goal)
-    los_a = math.atan2(goal[1] - point[1], goal[0] - point[0])
-    if range_a >= range0:
-        return "must be nearer the goal than the robot's start"
-    if not solve_through_point(range0, los0, range_a, los_a, c):
-        return "no N ≥ 1 takes PN through that point (33)"
-    return None
 
 
 class Section(BaseModel):
@@ -410,18 +387,30 @@ class WaypointsMotion(Section):
     """After the last point, go back to the start and round again."""
 
 
-PLUGIN = Annotated[str, Field(pattern=r"^[\w.]+:[\w.]+$", max_length=200)]
-"""A user's plug-in: ``module:attribute``."""
+PLUGIN = Annotated[str, Field(pattern=r"^[A-Za-z_][\w.]*(:[\w.]+)?$", max_length=200)]
+"""A plug-in: a name registered with ``pbtrack.register`` or by an installed package, or
+``module:attribute`` naming a factory (checked when the scenario is resolved)."""
 PLUGIN_TAG = "module:attribute"
 """The tag of a user's section in a tagged union."""
+
+
+_USER_MOTION_JSON = {
+    "type": "string",
+    "maxLength": 200,
+    "pattern": r"^(?!(stationary|line|circle|sinusoid|zigzag|random|waypoints)$)"
+    r"[A-Za-z_][\w.]*(:[\w.]+)?$",
+}
+"""A user's motion type for the JSON Schema: any plug-in name but pbtrack's own motions'."""
 
 
 class UserMotion(Section):
     """A user's goal motion; its other keys are the factory's keyword arguments."""
 
     model_config = ConfigDict(extra="allow")
-    type: PLUGIN
-    """``module:attribute`` naming a factory, called as ``factory(start=(x, y), rng=rng,
+    type: Annotated[PLUGIN, WithJsonSchema(_USER_MOTION_JSON)]
+    """A motion registered by name (``pbtrack.register("motion", name, factory)`` or an
+    installed package's ``pbtrack.motions`` entry point) or ``module:attribute`` naming a
+    factory, called as ``factory(start=(x, y), rng=rng,
     **other_keys)`` with the goal's start [m] and the episode's seeded
     ``numpy.random.Generator``; what it returns has ``state(t) -> (x, y, heading, speed)``
     (SI units; see docs/user-guide.md)."""
@@ -439,7 +428,7 @@ def _motion_tag(value: object) -> str | None:
         return None
     if not isinstance(kind, str):
         return repr(kind)  # an unknown type
-    if ":" in kind:
+    if ":" in kind or kind not in MOTION_TYPES:  # a user's, or unknown: resolving says which
         return PLUGIN_TAG
     return "sinusoid" if kind == "zigzag" else kind
 
@@ -473,12 +462,7 @@ class GoalConfig(Section):
     def _motion_fits_start(self) -> GoalConfig:
         motion = self.motion
         start = (self.x, self.y)
-        if isinstance(motion, UserMotion):
-            try:
-                plugins.build_motion(motion.type, start, motion.options)
-            except ValueError as exc:
-                raise KeyedError("goal.motion.type", str(exc)) from None
-        elif isinstance(motion, CircleMotion):
+        if isinstance(motion, CircleMotion):
             if math.dist(start, motion.center) < 1e-6:
                 raise KeyedError(
                     "goal.motion.center",
@@ -515,8 +499,9 @@ class GuidanceConfig(Section):
     """``pn``: integrated form θR = Nσ + c (24) with a heading loop; ``pn_rate``: ωR = Nσ̇
     (21); ``apn``: augmented PN, ωR = Nσ̇ + (N/2) a⊥/vR with a⊥ the goal's estimated
     acceleration across the LOS; ``pure_pursuit``: θR = σ (N = 1, c = 0);
-    ``deviated_pursuit``: θR = σ + δ (N = 1, c = ``lead``), both with the heading loop; or
-    ``module:attribute``, a user's law (see ``law_options`` and docs/user-guide.md)."""
+    ``deviated_pursuit``: θR = σ + δ (N = 1, c = ``lead``), both with the heading loop; or a
+    user's law: a registered name (``pbtrack.register("law", ...)``, a ``pbtrack.laws``
+    entry point) or ``module:attribute`` (see ``law_options`` and docs/user-guide.md)."""
     law_options: dict[str, Any] = {}
     """Keyword arguments of a user's law factory."""
     N: _real(ge=1.0, le=100.0) = 3.0
@@ -575,12 +560,7 @@ class GuidanceConfig(Section):
             raise KeyedError(
                 "guidance.lead", f"is for law 'deviated_pursuit' (law is {self.law!r})"
             )
-        if ":" in self.law:
-            try:
-                plugins.build("guidance law", self.law, self.law_options, "yaw_rate")
-            except ValueError as exc:
-                raise KeyedError("guidance.law", str(exc)) from None
-        elif self.law_options:
+        if self.law in LAWS and self.law_options:
             raise KeyedError("guidance.law_options", f"are for a user's law, not {self.law!r}")
         return self
 
@@ -732,28 +712,13 @@ class PerceptionConfig(Section):
     mode: Literal["oracle", "vision"] = "oracle"
     """``oracle``: σ, σ̇ and range from ground truth (assumption A4); ``vision``: the camera."""
     detector: Annotated[str, Field(min_length=1, max_length=200)] = "hsv_blob"
-    """The goal detector of ``vision``: ``hsv_blob`` (pbtrack's own), or ``module:attribute``
-    naming a factory that ``detector_options`` are passed to; see docs/user-guide.md."""
+    """The goal detector of ``vision``: ``hsv_blob`` (pbtrack's own), a registered name
+    (``pbtrack.register("detector", ...)``, a ``pbtrack.detectors`` entry point), or
+    ``module:attribute`` naming a factory that ``detector_options`` are passed to; see
+    docs/user-guide.md."""
     detector_options: dict[str, Any] = {}
     """Keyword arguments of the detector's factory (``hsv_blob`` takes its own from this
     section and the goal's colour)."""
-
-    @model_validator(mode="after")
-    def _detector_builds(self) -> PerceptionConfig:
-        if self.detector == "hsv_blob" and self.detector_options:
-            known = inspect.signature(plugins.resolve("detector", "hsv_blob")).parameters
-            for key in self.detector_options:
-                if key not in known:
-                    raise KeyedError(
-                        f"perception.detector_options.{key}",
-                        f"unknown option of 'hsv_blob' (it takes {', '.join(known)})",
-                    )
-        if self.detector != "hsv_blob" or self.detector_options:
-            try:
-                plugins.build("detector", self.detector, self.detector_options, "detect")
-            except ValueError as exc:
-                raise KeyedError("perception.detector", str(exc)) from None
-        return self
 
     hue_tolerance: _real(gt=0.0, le=90.0) = 10.0
     """Half-width of the accepted hue band around the goal's hue [OpenCV hue units, 0–180]."""
@@ -947,18 +912,6 @@ class Scenario(Section):
         """Its episodes hold obstacles: listed ones or drawn ones."""
         return bool(self.obstacles) or self.draws_obstacles
 
-    @model_validator(mode="wrap")
-    @classmethod
-    def _appearance_drawn(cls, data: object, handler: ValidatorFunctionWrapHandler) -> Scenario:
-        """Under ``world.appearance: randomize``, the appearance keys not written are drawn
-        from the seed and the scenario is validated again with them written in."""
-        scenario = handler(data)
-        if scenario.world.appearance != "randomize":
-            return scenario
-        from pbtrack.config.appearance import randomized
-
-        return handler(randomized(scenario))
-
     @model_validator(mode="after")
     def _camera_rate_divides(self) -> Scenario:
         if self.world.control_hz % self.lidar.rate_hz:
@@ -987,7 +940,6 @@ class Scenario(Section):
                 f"must be ≤ the image's {pixels} pixels (camera.width × camera.height) "
                 f"(got {self.perception.min_area})",
             )
-        self._through_point_reachable()
         self._starts_clear()
         return self
 
@@ -1001,17 +953,6 @@ class Scenario(Section):
                         f"obstacles.{index}",
                         f"contains the {who}'s start ({x}, {y}); move one of them",
                     )
-
-    def _through_point_reachable(self) -> None:
-        """(33) must have a root, from the robot's and goal's starts; otherwise the run would
-        fail at its first tick."""
-        point = self.guidance.through_point
-        if point is None:
-            return
-        robot, goal = (self.robot.x, self.robot.y), (self.goal.x, self.goal.y)
-        problem = _through_point_problem(robot, goal, point, self.guidance.c or 0.0)
-        if problem:
-            raise KeyedError("guidance.through_point", f"{problem} (got {list(point)})")
 
     name: Annotated[str, Field(max_length=NAME_LENGTH, pattern=NAME_PATTERN)] = ""
     """Names the run and its default output folder: letters, digits, ``_ . + / -`` and

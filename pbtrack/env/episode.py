@@ -18,6 +18,7 @@ from pbtrack.config.appearance import APPEARANCE_STREAM, FIELD_COLOR_STREAM, obs
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.types import Command, Observation, OracleView, Truth
 from pbtrack.errors import ScenarioError
+from pbtrack.goal.factory import make_goal_motion
 from pbtrack.goal.motion import GoalMotion, GoalState
 from pbtrack.guidance.controller import navigation_config, starts_navigating
 from pbtrack.guidance.laws import pn_heading
@@ -33,8 +34,7 @@ from pbtrack.sensors.camera import (
 )
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sensors.odometry import DeadReckoning
-from pbtrack.sim.goal_factory import make_goal_motion
-from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.stopwatch import Stopwatch
 from pbtrack.world import World
 from pbtrack.world.distractors import DISTRACTOR_STREAM, draw_distractors
 from pbtrack.world.obstacle_field import draw_obstacle_field
@@ -168,8 +168,19 @@ class Episode:
         self.close()
 
     # -- the episode ---------------------------------------------------------------------
-    def reset(self) -> Observation:
-        """Build the world for the scenario, place robot and goal, and observe tick 0."""
+    def reset(self, seed: int | None = None) -> Observation:
+        """Build the world for the scenario, place robot and goal, and observe tick 0.
+
+        Args:
+            seed: the scenario's seed for this episode and those after it (every draw made
+                in the episode: the goal's manoeuvres, a random field, the noise); an
+                appearance drawn when the scenario was loaded stays as drawn (load it with
+                the seed to draw that again). None: the scenario's.
+        """
+        if seed is not None and seed != self.scenario.seed:
+            self.scenario = type(self.scenario).model_validate(
+                {**self.scenario.model_dump(), "seed": seed}
+            )
         scenario, world = self.scenario, self.world
         rng = np.random.default_rng(scenario.seed)
         self.goal_motion: GoalMotion = make_goal_motion(

@@ -17,8 +17,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.folders import safe_name
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.lidar import set_ray_threads
 from pbtrack.sim.metrics import los_error_by_range
 from pbtrack.sim.runner import LogFactory, RunResult, run_scenario

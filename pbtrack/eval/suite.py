@@ -33,9 +33,7 @@ from tqdm import tqdm
 
 from pbtrack.assets import bundled_scenarios, scenarios_dir
 from pbtrack.config.load import (
-    build_scenario,
     describe_problem,
-    load_scenario,
     parse_override,
     path_exists,
     read_scenario_mapping,
@@ -45,6 +43,7 @@ from pbtrack.config.load import (
 )
 from pbtrack.config.schema import Scenario
 from pbtrack.errors import ScenarioError
+from pbtrack.resolve import build_scenario, load_scenario
 
 MAX_EPISODES = 100_000
 """Most episodes in one suite."""

@@ -17,12 +17,14 @@ from pbtrack.config.schema import GuidanceConfig, Scenario
 from pbtrack.errors import PluginError, ScenarioError
 from pbtrack.guidance.closed_form import solve_through_point
 from pbtrack.guidance.laws import (
-    apn_term,
+    LawInput,
     c_from_initial_state,
     heading_loop,
     pn_heading,
     pn_yaw_rate,
 )
+
+__all__ = ["Command", "LawInput", "Mode", "PNGuidance"]
 
 
 class Mode(StrEnum):
@@ -32,6 +34,7 @@ class Mode(StrEnum):
     NAVIGATE = "navigate"  # PN
     SEARCH = "search"  # the goal is not in sight: stop, sweep the camera, then turn
     AVOID = "avoid"  # detouring around an obstacle (40)–(43)
+    POLICY = "policy"  # a tracker of the user's own steers (pbtrack.run(..., tracker=...))
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,20 +47,6 @@ class Command:
     mode: Mode
     nav_constant: float  # N in force
     c: float  # c in force [rad]
-
-
-@dataclass(frozen=True, slots=True)
-class LawInput:
-    """What a user's guidance law is given each tick (``law.yaw_rate(law_input)`` gives the
-    yaw rate [rad/s]; the speed is the cruise speed)."""
-
-    t: float  # [s]
-    los: float  # σ̂ [rad], unwrapped
-    los_rate: float  # σ̂̇ [rad/s]
-    range: float  # r̂ [m]
-    heading: float  # θR, measured [rad]
-    speed: float  # vR, the cruise speed [m/s]
-    nav_constant: float  # guidance.N
 
 
 SETTLED_TIME = 0.5
@@ -77,11 +66,10 @@ class PNGuidance:
     def __init__(self, config: GuidanceConfig, cruise_speed: float) -> None:
         self._config = config
         self._cruise_speed = cruise_speed
-        self._user_law = (
-            plugins.build("guidance law", config.law, config.law_options, "yaw_rate")
-            if ":" in config.law
-            else None
-        )
+        built_in = plugins.is_built_in("law", config.law)
+        options = {"heading_gain": config.heading_gain} if built_in else config.law_options
+        self._law = plugins.build("law", config.law, options, "yaw_rate")
+        self._user_law = None if built_in else self._law  # a user's steers from the start
         self.nav_constant = config.N
         self.c = 0.0 if config.c is None else config.c
         self.mode = Mode.NAVIGATE
@@ -159,7 +147,9 @@ class PNGuidance:
         the goal's acceleration across the LOS [m/s²] and (for a user's law) the range [m]."""
         n, c = self.nav_constant, self.c
         if self._user_law is not None:
-            law_input = LawInput(t, los, los_rate, range_, heading, self._cruise_speed, n)
+            law_input = LawInput(
+                t, los, los_rate, range_, heading, self._cruise_speed, n, c, accel_across
+            )
             try:
                 yaw_rate = plugins.real(plugins.call(self._user_law.yaw_rate, law_input))
             except Exception as exc:
@@ -168,24 +158,20 @@ class PNGuidance:
                 raise PluginError("guidance.law", self._config.law, f"yaw_rate() gave {yaw_rate}")
             return Command(self._cruise_speed, yaw_rate, math.nan, Mode.NAVIGATE, n, c)
         heading_cmd = pn_heading(n, los, c)  # (24)
-        error = wrap_to_pi(heading_cmd - heading)
-        feedforward = pn_yaw_rate(n, los_rate)  # (21)
-        loop = heading_loop(self._config.heading_gain, heading_cmd, heading)
         if self.mode is Mode.REGULATE:
+            error = wrap_to_pi(heading_cmd - heading)
             if abs(error) <= self._config.regulation_tolerance or self._settled(t, error):
                 self._begin_pn(t, los, heading)
             else:
                 # Turn in place toward Nσ + c; v = 0 keeps σ still for a stationary goal.
-                yaw_rate = feedforward + heading_loop(
+                yaw_rate = pn_yaw_rate(n, los_rate) + heading_loop(  # (21) and the loop
                     self._config.heading_gain, heading_cmd, heading
                 )
                 return Command(0.0, yaw_rate, heading_cmd, Mode.REGULATE, n, c)
-        if self._config.law == "pn_rate":
-            yaw_rate = feedforward
-        elif self._config.law == "apn":
-            yaw_rate = feedforward + apn_term(n, accel_across, self._cruise_speed)
-        else:
-            yaw_rate = feedforward + loop
+        law_input = LawInput(
+            t, los, los_rate, range_, heading, self._cruise_speed, n, c, accel_across
+        )
+        yaw_rate = self._law.yaw_rate(law_input)
         return Command(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
 
 

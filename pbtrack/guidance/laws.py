@@ -5,32 +5,10 @@ Equation numbers are those of Belkhouche, Rastgoufard and Belkhouche.
 
 from __future__ import annotations
 
-import math
+from dataclasses import dataclass
 
 from pbtrack.angles import wrap_to_pi
-
-
-def relative_rates(
-    range_: float,
-    los: float,
-    goal_speed: float,
-    goal_heading: float,
-    robot_speed: float,
-    robot_heading: float,
-) -> tuple[float, float]:
-    """Range rate [m/s] and LOS rate [rad/s] of the goal seen from the robot. (20)
-
-    ``ṙ = vG cos(θG − σ) − vR cos(θR − σ)`` and ``r σ̇ = vG sin(θG − σ) − vR sin(θR − σ)``.
-    """
-    if range_ <= 0.0:
-        raise ValueError("the LOS rate is undefined at zero range")
-    range_rate = goal_speed * math.cos(goal_heading - los) - robot_speed * math.cos(
-        robot_heading - los
-    )
-    los_rate = (
-        goal_speed * math.sin(goal_heading - los) - robot_speed * math.sin(robot_heading - los)
-    ) / range_
-    return range_rate, los_rate
+from pbtrack.kinematics import relative_rates as relative_rates  # (20), where the laws act
 
 
 def pn_heading(nav_constant: float, los: float, c: float) -> float:
@@ -66,3 +44,53 @@ def smooth_switch_c(n_old: float, c_old: float, n_new: float, los: float) -> flo
     ``N1 σ + c1 = N2 σ + c2``, so ``c2 = c1 + (N1 − N2) σ``.
     """
     return c_old + (n_old - n_new) * los
+
+
+@dataclass(frozen=True, slots=True)
+class LawInput:
+    """What a guidance law is given each tick (``law.yaw_rate(law_input)`` gives the yaw
+    rate [rad/s]; the speed is the cruise speed)."""
+
+    t: float  # [s]
+    los: float  # σ̂ [rad], unwrapped
+    los_rate: float  # σ̂̇ [rad/s]
+    range: float  # r̂ [m]
+    heading: float  # θR, measured [rad]
+    speed: float  # vR, the cruise speed [m/s]
+    nav_constant: float  # N in force (guidance.N, or a detour's)
+    c: float = 0.0  # c in force [rad]
+    accel_across: float = 0.0  # the goal's estimated acceleration across the LOS [m/s²] (apn)
+
+
+# pbtrack's own laws, registered in pbtrack.plugins by name; each is made with the guidance
+# section's heading_gain. After heading regulation (32) they steer as follows.
+
+
+class PnLaw:
+    """``pn`` (and the pursuit laws, whose N and c are fixed): the rate form (21) plus the
+    heading loop that holds θR = Nσ + c (24)."""
+
+    def __init__(self, heading_gain: float = 5.0) -> None:
+        self.heading_gain = heading_gain
+
+    def yaw_rate(self, x: LawInput) -> float:
+        wanted = pn_heading(x.nav_constant, x.los, x.c)
+        return pn_yaw_rate(x.nav_constant, x.los_rate) + heading_loop(
+            self.heading_gain, wanted, x.heading
+        )
+
+
+class PnRateLaw(PnLaw):
+    """``pn_rate``: the rate form alone, ωR = Nσ̇ (21)."""
+
+    def yaw_rate(self, x: LawInput) -> float:
+        return pn_yaw_rate(x.nav_constant, x.los_rate)
+
+
+class ApnLaw(PnLaw):
+    """``apn``: augmented PN, ωR = Nσ̇ + (N/2) a⊥/vR."""
+
+    def yaw_rate(self, x: LawInput) -> float:
+        return pn_yaw_rate(x.nav_constant, x.los_rate) + apn_term(
+            x.nav_constant, x.accel_across, x.speed
+        )

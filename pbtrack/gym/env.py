@@ -27,7 +27,6 @@ import numpy as np
 from gymnasium import spaces
 
 from pbtrack.angles import wrap_to_pi
-from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import Scenario
 from pbtrack.env.episode import Episode
 from pbtrack.env.types import Command, Observation
@@ -39,9 +38,10 @@ from pbtrack.gym.rewards import (
     follow_terms,
 )
 from pbtrack.output.topview import TopDown, estimated_goal
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sim.runner import RunObserver, RunResult, fitted_circles
-from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Tracker
 from pbtrack.world import World
 

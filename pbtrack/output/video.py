@@ -39,7 +39,7 @@ from pbtrack.output.draw import (
 from pbtrack.output.files import atomic_open
 from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.perception.estimate import LosEstimate
-from pbtrack.perception.vision import VisionPerception
+from pbtrack.tracker.vision import VisionPerception
 
 if TYPE_CHECKING:
     from pbtrack.sim.runner import FrameContext

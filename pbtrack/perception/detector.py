@@ -21,7 +21,7 @@ import numpy as np
 from pbtrack.config.schema import Scenario
 from pbtrack.errors import PluginError
 from pbtrack.perception.blob import Blob, HsvThresholds, detect_blobs
-from pbtrack.plugins import build, call, real, register
+from pbtrack.plugins import build, call, real
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,7 +34,6 @@ class Detection:
     score: float  # higher is better
 
 
-@register("detector", "hsv_blob")
 class HsvBlobDetector:
     """Colour threshold in HSV, connected components, scored by shape, hue, size against
     depth and nearness to the prior (:func:`~pbtrack.perception.blob.detect_blobs`)."""

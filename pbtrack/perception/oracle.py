@@ -6,7 +6,7 @@ import math
 
 from pbtrack.angles import los_angle, unwrap_next
 from pbtrack.goal.motion import GoalState
-from pbtrack.guidance.laws import relative_rates
+from pbtrack.kinematics import relative_rates
 from pbtrack.perception.estimate import LosEstimate
 
 

@@ -8,6 +8,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any, Protocol
 
 import numpy as np
@@ -17,11 +18,12 @@ from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.episode import Episode
 from pbtrack.env.types import Command, Observation
 from pbtrack.errors import PluginError
+from pbtrack.goal.factory import make_goal_motion
 from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
+from pbtrack.guidance.controller import Mode
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.obstacles import Circle
-from pbtrack.perception.vision import VisionPerception
 from pbtrack.sim.evaluation import (
     FitJudge,
     FrameJudge,
@@ -29,11 +31,11 @@ from pbtrack.sim.evaluation import (
     frame_columns,
     in_true_world,
 )
-from pbtrack.sim.goal_factory import make_goal_motion
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder
-from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Decision, Tracker
+from pbtrack.tracker.vision import VisionPerception
 from pbtrack.world import World
 
 log = logging.getLogger(__name__)
@@ -76,6 +78,13 @@ LogFactory = Callable[[Episode, Tracker], RunLogger]
 """Makes a run's logger from its episode (reset) and tracker."""
 
 
+class Policy(Protocol):
+    """A tracker of one's own for :func:`run_scenario`: ``act(observation) -> Command``
+    each tick, and ``reset()``, where it has one, before the first."""
+
+    def act(self, observation: Observation) -> Command: ...
+
+
 @dataclass(frozen=True)
 class RunResult:
     """Everything a run produced."""
@@ -98,9 +107,10 @@ def run_scenario(
     world: World | None = None,
     sinks: Sequence[FrameSink] = (),
     logs: Sequence[LogFactory] = (),
+    tracker: Policy | None = None,
 ) -> RunResult:
-    """Run ``scenario`` to its end: an :class:`Episode` and a :class:`Tracker` in a loop,
-    observed by the recorder, the evaluation and the frame sinks.
+    """Run ``scenario`` to its end: an :class:`Episode` and a tracker in a loop, observed
+    by the recorder, the evaluation and the frame sinks.
 
     Args:
         scenario: a validated scenario.
@@ -108,13 +118,29 @@ def run_scenario(
         sinks: receivers of every camera frame (video, PNG frames); vision mode only.
         logs: makers of the run's loggers (an MCAP file), each called once the episode is
             reset; every logger is closed when the run ends, however it ends.
+        tracker: any object with ``act(observation) -> Command`` (:class:`Policy`); pbtrack's
+            own :class:`Tracker` by default. The trajectory records its commands, with NaN
+            where pbtrack's tracker records its estimate and guidance; the frame sinks and
+            the logs need pbtrack's own.
+
+    Raises:
+        TypeError: ``tracker`` has no ``act``, or gives something other than a Command.
+        ValueError: sinks or logs asked of a tracker of one's own.
     """
     wall_start = time.perf_counter()
     watch = Stopwatch()
+    if tracker is not None and not callable(getattr(tracker, "act", None)):
+        raise TypeError(f"the tracker, {type(tracker).__name__}, has no act(observation) method")
+    if tracker is not None and not isinstance(tracker, Tracker) and (sinks or logs):
+        raise ValueError("videos, frames and logs read pbtrack's own Tracker: run without them")
     with Episode(scenario, world, watch) as episode:
-        tracker = Tracker(scenario, watch)
-        if tracker.vision is not None:
-            tracker.vision.whole_frames = bool(sinks)  # a video shows the whole view
+        if tracker is None:
+            tracker = Tracker(scenario, watch)
+        elif callable(getattr(tracker, "reset", None)):
+            tracker.reset()
+        own = tracker if isinstance(tracker, Tracker) else None
+        if own is not None and own.vision is not None:
+            own.vision.whole_frames = bool(sinks)  # a video shows the whole view
         loggers: list[RunLogger] = []
         try:
             observation = episode.reset()
@@ -125,6 +151,11 @@ def run_scenario(
             )
             while not episode.done:
                 command = tracker.act(observation)
+                if own is None and not isinstance(command, Command):
+                    raise TypeError(
+                        f"{type(tracker).__name__}.act() gave {type(command).__name__}, "
+                        "not a pbtrack.Command"
+                    )
                 observer.after_act(observation, command)
                 observation = episode.step(command)
         except PluginError as exc:
@@ -164,11 +195,12 @@ class RunObserver:
     def __init__(
         self,
         episode: Episode,
-        tracker: Tracker,
+        tracker: Tracker | Policy,
         sinks: Sequence[FrameSink],
         loggers: Sequence[RunLogger] = (),
     ) -> None:
-        self._episode, self._tracker, self._sinks = episode, tracker, sinks
+        self._episode, self._sinks = episode, sinks
+        self._tracker = tracker if isinstance(tracker, Tracker) else _Blind()
         self._loggers = loggers
         self._dead_reckoned = episode.dead_reckoning is not None
         self._recorder = Recorder(COLUMNS + ODOMETRY_COLUMNS if self._dead_reckoned else COLUMNS)
@@ -290,6 +322,18 @@ class RunObserver:
             switches=tuple(avoidance.switches) if avoidance else (),
             engagement=avoidance.first if avoidance else None,
         )
+
+
+class _Blind:
+    """What the observer reads of pbtrack's own tracker, for a tracker of one's own: no
+    vision, no obstacle model, no estimate or guidance to record (NaN in the trajectory)."""
+
+    vision = None
+    avoidance = None
+    governor = None
+    obstacles = SimpleNamespace(fitted=False, last_scan=None, scans=0, circles=())
+    guidance = SimpleNamespace(pn_start_time=None, c_at_pn_start=None)
+    last = Decision(Mode.POLICY, None, False, math.nan, math.nan, math.nan, None)  # type: ignore[arg-type]
 
 
 def _detected(estimate: LosEstimate | None, sensed: bool) -> float:

@@ -24,7 +24,7 @@ from pbtrack.perception.obstacles import (
     without_goal,
 )
 from pbtrack.sensors.lidar import Scan
-from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.stopwatch import Stopwatch
 
 ROBOT_RADIUS = footprint.RADIUS
 """Radius of the circle that encloses the robot's footprint [m]: C_i grow B_i by it."""

@@ -19,9 +19,9 @@ from pbtrack.guidance.safety import TwistGovernor
 from pbtrack.guidance.search import arrived, search_command
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
-from pbtrack.perception.vision import VisionPerception
-from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.obstacle_model import ObstacleModel
+from pbtrack.tracker.vision import VisionPerception
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from pbtrack.config import appearance
-from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import Scenario
+from pbtrack.resolve import load_scenario
 
 RANDOM = {"world.appearance": "randomize"}
 

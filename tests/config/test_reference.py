@@ -38,7 +38,7 @@ def test_every_bundled_scenario_passes_the_json_schema(name):
         {"world": {"duration": -1.0}},
         {"robot": {"speed": 1e300}},
         {"guidance": {"c": "pie/3"}},
-        {"goal": {"motion": {"type": "teleport"}}},
+        {"goal": {"motion": {"type": "tele port"}}},  # a name could be a registered plug-in's
         {"goal": {"color": [1.0, 0.0]}},
     ],
 )

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from pbtrack.assets import bundled_scenarios
-from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import RandomMotion
 from pbtrack.goal.motion import RandomManoeuvres
 from pbtrack.kinematics import unicycle_step
+from pbtrack.resolve import load_scenario
 
 
 def eager_path(rng, x, y, heading, speed, min_turn_radius, mean_segment, horizon):

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from pbtrack.config.load import load_scenario
 from pbtrack.guidance.goal_accel import GoalAcceleration
 from pbtrack.guidance.laws import apn_term
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 

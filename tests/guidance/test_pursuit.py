@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 ROBOT_SPEED, GOAL_SPEED, GOAL_HEADING = 1.0, 0.5, 0.0  # [m/s], [m/s], [rad]

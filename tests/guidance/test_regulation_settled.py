@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 
-from pbtrack.config.load import load_scenario
 from pbtrack.guidance.controller import SETTLED_TIME, Mode, PNGuidance
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 DT = 1.0 / 60.0

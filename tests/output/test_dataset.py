@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.dataset import Coco, DatasetLog
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Intrinsics
 from pbtrack.sim.runner import run_scenario
 

@@ -13,8 +13,8 @@ mcap_reader = pytest.importorskip("mcap.reader", reason="the mcap reader is not 
 protobuf = pytest.importorskip("mcap_protobuf.decoder", reason="mcap-protobuf-support is missing")
 
 from pbtrack.angles import wrap_to_pi, yaw_from_quaternion  # noqa: E402
-from pbtrack.config.load import load_scenario  # noqa: E402
 from pbtrack.output.mcap_log import TOPICS, McapLog  # noqa: E402
+from pbtrack.resolve import load_scenario  # noqa: E402
 from pbtrack.sim.runner import run_scenario  # noqa: E402
 
 CLUTTER = {

@@ -10,8 +10,8 @@ import pytest
 pytest.importorskip("rerun", reason="the rerun extra is not installed")
 from rerun.chunk import RrdReader
 
-from pbtrack.config.load import load_scenario
 from pbtrack.output.rerun_log import ENTITIES, SCALARS, SERIES, TIMELINE, RerunLog
+from pbtrack.resolve import load_scenario
 from pbtrack.sim.runner import run_scenario
 
 CLUTTER = {

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from pbtrack.actuation.base import BaseState
-from pbtrack.config.load import load_scenario
 from pbtrack.goal.motion import GoalState
 from pbtrack.output.topview import (
     FOV,
@@ -20,6 +19,7 @@ from pbtrack.output.topview import (
 )
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.obstacles import Circle
+from pbtrack.resolve import load_scenario
 
 
 def _state(x, y, yaw=0.0):

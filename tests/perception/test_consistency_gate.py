@@ -70,8 +70,8 @@ def test_the_gate_rejects_a_blob_that_fills_its_box_and_a_range_that_jumps():
     import numpy as np
 
     from pbtrack.perception.blob import Blob
-    from pbtrack.perception.vision import VisionPerception
     from pbtrack.sensors.camera import Frame
+    from pbtrack.tracker.vision import VisionPerception
 
     scenario = pbtrack.load_scenario("chase_vision", {"perception.consistency_gate": True})
     vision = VisionPerception(scenario)

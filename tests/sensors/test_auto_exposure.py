@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import AE_TARGET, Camera
 from pbtrack.sensors.imaging import to_linear
 

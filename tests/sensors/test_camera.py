@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pbtrack.config.load import load_scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Camera, Frame, load_egl
 from pbtrack.world import World
 

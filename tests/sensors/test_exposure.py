@@ -9,8 +9,8 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from pbtrack.config.load import load_scenario
 from pbtrack.perception.detector import HsvBlobDetector
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Camera, CameraMotion
 from pbtrack.sensors.imaging import to_linear
 from pbtrack.sim.runner import run_scenario

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import CameraNoise
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Camera
 from pbtrack.sensors.imaging import FrameNoise, jpeg, sensed, to_linear, to_srgb
 

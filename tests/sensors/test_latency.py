@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import pbtrack
-from pbtrack.perception.vision import VisionPerception
 from pbtrack.sim.runner import run_scenario
+from pbtrack.tracker.vision import VisionPerception
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 

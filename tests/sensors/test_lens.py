@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from pbtrack.config.load import load_scenario
 from pbtrack.errors import ScenarioError
 from pbtrack.perception.detector import HsvBlobDetector
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Camera, Intrinsics
 
 BARREL = (-0.3, 0.1, 0.001, -0.001, 0.0)
@@ -88,7 +88,7 @@ def test_a_lens_that_folds_the_image_is_refused(distortion):
 
 
 def test_an_uncalibrated_tracker_takes_the_lens_for_a_pinhole():
-    from pbtrack.perception.vision import VisionPerception
+    from pbtrack.tracker.vision import VisionPerception
 
     lens = {"camera.distortion": BARREL}
     calibrated = VisionPerception(load_scenario("chase_vision", lens))

@@ -12,8 +12,8 @@ import pytest
 
 from pbtrack import Command, Episode
 from pbtrack.assets import urdf_path
-from pbtrack.config.load import load_scenario
 from pbtrack.errors import ScenarioError
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import MOUNT_TILT, Camera
 from pbtrack.sim.runner import run_scenario
 

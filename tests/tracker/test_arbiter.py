@@ -8,12 +8,12 @@ import pytest
 
 import pbtrack
 from pbtrack.actuation.base import BaseState
+from pbtrack.goal.factory import make_goal_motion
 from pbtrack.guidance.controller import Mode
 from pbtrack.kinematics import unicycle_step
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
 from pbtrack.sensors.lidar import Scan
-from pbtrack.sim.goal_factory import make_goal_motion
 
 DT = 1.0 / 60.0  # the bundled scenarios' control period [s]
 

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from pbtrack.assets import urdf_path
-from pbtrack.config.load import load_scenario
 from pbtrack.config.schema import GROUND_COLOR, footprint_radius
 from pbtrack.env.episode import Episode, scenario_obstacles
 from pbtrack.perception.blob import HsvThresholds
+from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Camera
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World

@@ -33,7 +33,7 @@ from pbtrack.sensors.camera import (
     tilt_step,
     tilt_toward,
 )
-from pbtrack.sim.stopwatch import Stopwatch
+from pbtrack.stopwatch import Stopwatch
 
 GATE_SIGMAS = 6.0
 """A detection whose LOS is farther than this many standard deviations from the filter's

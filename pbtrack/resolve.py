@@ -1,0 +1,153 @@
+"""The resolve step: a validated scenario made ready to run, once, when it is loaded.
+
+The schema (:mod:`pbtrack.config`) only validates; what needs more than one section or more
+than the schema happens here, after it:
+
+- under ``world.appearance: randomize``, the appearance keys not written are drawn from the
+  seed and written in (the scenario is validated again with them);
+- every plug-in the scenario names (a detector, a guidance law, a goal motion) is found in
+  the registry and built once, to check it (:mod:`pbtrack.plugins`);
+- a ``guidance.through_point`` must have a root of (33) from the starts.
+
+:func:`load_scenario` and :func:`build_scenario` read, override, validate and resolve.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import math
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from pbtrack import plugins
+from pbtrack.angles import los_angle
+from pbtrack.config import load
+from pbtrack.config.appearance import randomized
+from pbtrack.config.schema import KeyedError, Scenario, UserMotion
+from pbtrack.goal.factory import build_motion
+from pbtrack.guidance.closed_form import solve_through_point
+
+
+def load_scenario(
+    name_or_path: str | Path,
+    overrides: Iterable[str] | Mapping[str, Any] = (),
+    seed: int | None = None,
+) -> Scenario:
+    """Read, override, validate and resolve a scenario.
+
+    Args:
+        name_or_path: a file path or a bundled scenario name.
+        overrides: ``KEY=VALUE`` strings (as given to ``--set``) or a mapping of dotted keys.
+        seed: replaces the scenario's seed when given.
+
+    Raises:
+        ScenarioError: naming the file, the dotted key and the problem.
+    """
+    path = load.resolve_scenario_path(str(name_or_path))
+    source = load.source_name(str(name_or_path), path)
+    data = load.read_scenario_mapping(path, source)
+    return build_scenario(data, source, overrides, seed, default_name=load.default_name(path))
+
+
+def build_scenario(
+    data: dict[str, Any],
+    source: str,
+    overrides: Iterable[str] | Mapping[str, Any] = (),
+    seed: int | None = None,
+    default_name: str = "",
+) -> Scenario:
+    """Override (in place), validate and resolve a scenario's raw mapping, as read from
+    ``source``."""
+    return load.build_scenario(data, source, overrides, seed, default_name, validate=checked)
+
+
+def checked(data: Mapping[str, Any], source: str, overridden: Iterable[str] = ()) -> Scenario:
+    """Validate and resolve a raw mapping; the first problem becomes a ScenarioError."""
+    overridden = list(overridden)
+    scenario = load.validate_scenario(data, source, overridden)
+    try:
+        return resolve(scenario)
+    except KeyedError as exc:
+        raise load.scenario_error(source, exc.key, exc.problem, overridden) from None
+
+
+def resolve(scenario: Scenario) -> Scenario:
+    """``scenario`` ready to run: its appearance drawn where asked, its plug-ins checked.
+
+    Raises:
+        KeyedError: naming the dotted key and the problem.
+    """
+    if scenario.world.appearance == "randomize":
+        scenario = Scenario.model_validate(randomized(scenario))
+    _check_motion(scenario)
+    _check_law(scenario)
+    _check_detector(scenario)
+    _check_through_point(scenario)
+    return scenario
+
+
+def _check_motion(scenario: Scenario) -> None:
+    motion = scenario.goal.motion
+    if isinstance(motion, UserMotion):
+        try:
+            build_motion(motion.type, (scenario.goal.x, scenario.goal.y), motion.options)
+        except ValueError as exc:
+            raise KeyedError("goal.motion.type", str(exc)) from None
+
+
+def _check_law(scenario: Scenario) -> None:
+    guidance = scenario.guidance
+    if plugins.is_built_in("law", guidance.law):
+        return
+    try:
+        plugins.build("law", guidance.law, guidance.law_options, "yaw_rate")
+    except ValueError as exc:
+        raise KeyedError("guidance.law", str(exc)) from None
+
+
+def _check_detector(scenario: Scenario) -> None:
+    perception = scenario.perception
+    own = perception.detector == "hsv_blob" and plugins.is_built_in("detector", "hsv_blob")
+    if own and perception.detector_options:
+        known = inspect.signature(plugins.resolve("detector", "hsv_blob")).parameters
+        for key in perception.detector_options:
+            if key not in known:
+                raise KeyedError(
+                    f"perception.detector_options.{key}",
+                    f"unknown option of 'hsv_blob' (it takes {', '.join(known)})",
+                )
+    if not own or perception.detector_options:
+        try:
+            plugins.build("detector", perception.detector, perception.detector_options, "detect")
+        except ValueError as exc:
+            raise KeyedError("perception.detector", str(exc)) from None
+
+
+def _check_through_point(scenario: Scenario) -> None:
+    """(33) must have a root, from the robot's and goal's starts; otherwise the run would
+    fail at its first tick."""
+    point = scenario.guidance.through_point
+    if point is None:
+        return
+    robot, goal = (scenario.robot.x, scenario.robot.y), (scenario.goal.x, scenario.goal.y)
+    problem = _through_point_problem(robot, goal, point, scenario.guidance.c or 0.0)
+    if problem:
+        raise KeyedError("guidance.through_point", f"{problem} (got {list(point)})")
+
+
+@functools.lru_cache(maxsize=256)
+def _through_point_problem(
+    robot: tuple[float, float], goal: tuple[float, float], point: tuple[float, float], c: float
+) -> str | None:
+    """Why PN from ``robot`` cannot be steered through ``point`` on its way to a stationary
+    goal at ``goal`` by (33), or None when it can (the same inputs as the run's solver)."""
+    range0, los0 = math.dist(robot, goal), los_angle(*robot, *goal)
+    range_a = math.dist(point, goal)
+    los_a = math.atan2(goal[1] - point[1], goal[0] - point[0])
+    if range_a >= range0:
+        return "must be nearer the goal than the robot's start"
+    if not solve_through_point(range0, los0, range_a, los_a, c):
+        return "no N ≥ 1 takes PN through that point (33)"
+    return None
