@@ -17,6 +17,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from pbtrack import plugins
 from pbtrack.output.folders import safe_name
 from pbtrack.resolve import load_scenario
 from pbtrack.sensors.lidar import set_ray_threads
@@ -91,6 +92,13 @@ def run_episode(spec: dict[str, Any]) -> dict[str, Any]:
     timing["episode_s"] = time.perf_counter() - started
     record["timing"] = timing
     return record
+
+
+def run_registered(spec: dict[str, Any], registered: list[tuple[str, str, str]]) -> dict[str, Any]:
+    """:func:`run_episode` in a process that is first given the parent's registered
+    plug-ins (a Ray task's: Ray's workers are not started by pbtrack)."""
+    plugins.restore(registered)
+    return run_episode(spec)
 
 
 LOG_SUFFIX = {"mcap": ".mcap", "rerun": ".rrd"}

@@ -26,7 +26,7 @@ from typing import Any
 from pbtrack import plugins
 from pbtrack.errors import MissingExtraError, ScenarioError
 from pbtrack.eval import ray_auth
-from pbtrack.eval.episode import run_episode
+from pbtrack.eval.episode import run_episode, run_registered
 from pbtrack.world.bullet import silenced
 
 log = logging.getLogger(__name__)
@@ -41,13 +41,30 @@ def failed_record(spec: dict[str, Any], error: str) -> dict[str, Any]:
     return {**spec, "status": "failed", "error": error, "timing": {}}
 
 
-def _worker_init(parent: int) -> None:
-    """Ignore Ctrl-C (the parent's to handle) and end when the parent dies.
+def registered_plugins() -> list[tuple[str, str, str]]:
+    """This process's ``pbtrack.register`` registrations, to hand to the workers; each is
+    imported again here first, so that one a worker could not import is refused at once.
+
+    Raises:
+        ScenarioError: a factory that cannot be imported by its name.
+    """
+    registered = plugins.registrations()
+    try:
+        plugins.restore(registered)
+    except ValueError as exc:
+        raise ScenarioError("pbtrack.register", None, str(exc)) from None
+    return registered
+
+
+def _worker_init(parent: int, registered: Sequence[tuple[str, str, str]] = ()) -> None:
+    """Register the parent's plug-ins, ignore Ctrl-C (the parent's to handle) and end when
+    the parent dies.
 
     A parent killed with SIGKILL cannot stop its workers; each worker watches instead, with
     the kernel's parent-death signal where there is one (Linux) and a thread that polls its
     parent's id everywhere.
     """
+    plugins.restore(registered)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     with contextlib.suppress(Exception):
         libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
@@ -79,6 +96,7 @@ def run_local(
     the workers at once; finished episodes are already recorded.
     """
     context = multiprocessing.get_context("spawn")  # no forked PyBullet or thread state
+    registered = registered_plugins()
     todo = deque(specs)
     suspects: deque[dict[str, Any]] = deque()
     deaths: Counter[str] = Counter()
@@ -87,7 +105,10 @@ def run_local(
         queue = suspects if alone else todo
         size = 1 if alone else workers
         pool = ProcessPoolExecutor(
-            size, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
+            size,
+            mp_context=context,
+            initializer=_worker_init,
+            initargs=(os.getpid(), registered),
         )
         running: dict[Future[dict[str, Any]], dict[str, Any]] = {}
         try:
@@ -224,7 +245,8 @@ def run_ray(specs: Sequence[dict[str, Any]], workers: int, on_record: OnRecord) 
     """Run ``specs`` as Ray tasks, inside a :func:`ray_session`."""
     import ray
 
-    task = ray.remote(num_cpus=1, max_retries=1)(run_episode)
+    registered = registered_plugins()
+    task = ray.remote(num_cpus=1, max_retries=1)(run_registered)
     todo = deque(specs)
     running: dict[Any, dict[str, Any]] = {}
     capacity = 2 * max(1, int(ray.cluster_resources().get("CPU", workers)))
@@ -232,7 +254,7 @@ def run_ray(specs: Sequence[dict[str, Any]], workers: int, on_record: OnRecord) 
         while todo or running:
             while todo and len(running) < capacity:
                 spec = todo.popleft()
-                running[task.remote(spec)] = spec
+                running[task.remote(spec, registered)] = spec
             finished, _ = ray.wait(list(running), num_returns=1)
             for ref in finished:
                 spec = running.pop(ref)

@@ -61,7 +61,7 @@ def test_the_plugin_runs_in_eval_workers(tmp_path):
     suite = tmp_path / "suite.yaml"
     suite.write_text(
         "seeds: 2\n"
-        "set: {world.duration: 5.0, perception.detector: 'red_threshold:make',"
+        "set: {world.duration: 3.0, perception.detector: 'red_threshold:make',"
         " perception.detector_options: {bias: 3}}\n"
         "blocks:\n  - {name: biased, base: chase_vision}\n"
     )
@@ -133,3 +133,126 @@ def test_a_contract_item_becomes_the_pixels_of_its_disc():
 def test_an_unknown_option_of_hsv_blob_names_its_key():
     with pytest.raises(pbtrack.ScenarioError, match=r"detector_options\.x: unknown option"):
         pbtrack.load_scenario("chase_vision", {"perception.detector_options": {"x": 1}})
+
+
+REGISTERING_SCRIPT = """\
+import sys
+
+import pbtrack
+import pbtrack.cli
+from red_threshold import RedThreshold
+
+
+class Shifted(RedThreshold):  # defined here, in __main__: the workers import it from here
+    pass
+
+
+pbtrack.register("detector", "shifted", Shifted)
+
+if __name__ == "__main__":
+    sys.exit(pbtrack.cli.main(sys.argv[1:]))
+"""
+
+
+def _suite(tmp_path, detector):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        "seeds: 2\n"
+        f"set: {{world.duration: 3.0, perception.detector: {detector},"
+        " perception.detector_options: {bias: 3}}\n"
+        "blocks:\n  - {name: biased, base: chase_vision}\n"
+    )
+    return suite
+
+
+def _check_eval(out):
+    records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert len(records) == 2 and all(r["status"] == "ok" for r in records), records
+    for record in records:
+        assert record["metrics"]["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+
+
+def test_a_detector_registered_in_process_runs_by_name_in_run_and_in_eval_workers(tmp_path):
+    script = tmp_path / "with_shifted.py"
+    script.write_text(REGISTERING_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=str(EXAMPLES))
+
+    def call(*args):
+        return subprocess.run([sys.executable, str(script), *args], capture_output=True,
+                              text=True, env=env, timeout=300, check=False)  # fmt: skip
+
+    run = call(
+        "run", "chase_vision", "--set", "perception.detector=shifted",
+        "--set", "perception.detector_options={bias: 3}", "--set", "world.duration=3",
+        "--out", str(tmp_path / "run"),
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+    done = call("eval", str(_suite(tmp_path, "shifted")), "--workers", "2",
+                "--out", str(tmp_path / "eval"))  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    _check_eval(tmp_path / "eval")
+
+
+PACKAGE_TOML = """\
+[build-system]
+requires = ["hatchling"]
+build-backend = "hatchling.build"
+
+[project]
+name = "pbtrack-redplug"
+version = "0.1"
+
+[project.entry-points."pbtrack.detectors"]
+red_plug = "pbtrack_redplug:RedPlug"
+"""
+
+
+def test_a_detector_installed_as_an_entry_point_package_runs_by_name(tmp_path):
+    """A plug-in package installed with pip into a fresh venv (which sees this one's
+    packages, pbtrack among them), found by its entry point in `run` and `eval` workers."""
+    package = tmp_path / "redplug"
+    (package / "pbtrack_redplug").mkdir(parents=True)
+    (package / "pyproject.toml").write_text(PACKAGE_TOML)
+    source = (EXAMPLES / "red_threshold.py").read_text()
+    (package / "pbtrack_redplug" / "__init__.py").write_text(source + "\nRedPlug = RedThreshold\n")
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    site_dir = subprocess.run(
+        [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True, text=True, check=True,
+    ).stdout.strip()  # fmt: skip
+    ours = sysconfig_purelib()
+    Path(site_dir, "outer.pth").write_text(f"import site; site.addsitedir({ours!r})\n")
+    installed = subprocess.run(
+        [sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
+         "--no-deps", "--no-build-isolation", "--no-index", str(package)],
+        capture_output=True, text=True, check=False, timeout=300,
+    )  # fmt: skip
+    assert installed.returncode == 0, installed.stderr
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+
+    def call(*args):
+        return subprocess.run([python, "-m", "pbtrack", *args], capture_output=True, text=True,
+                              env=env, cwd=tmp_path, timeout=300, check=False)  # fmt: skip
+
+    run = call(
+        "run", "chase_vision", "--set", "perception.detector=red_plug",
+        "--set", "perception.detector_options={bias: 3}", "--set", "world.duration=3",
+        "--out", str(tmp_path / "run"),
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+    done = call("eval", str(_suite(tmp_path, "red_plug")), "--workers", "2",
+                "--out", str(tmp_path / "eval"))  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    _check_eval(tmp_path / "eval")
+
+
+def sysconfig_purelib():
+    import sysconfig
+
+    return sysconfig.get_paths()["purelib"]
