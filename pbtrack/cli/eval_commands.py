@@ -1,0 +1,124 @@
+"""``pbtrack eval``, ``report`` and ``suites``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from pbtrack.cli.exits import EXIT_INTERRUPTED, EXIT_OK
+
+MAX_WORKERS = 1024
+"""The most worker processes ``pbtrack eval`` starts on one machine."""
+
+
+def cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    import shlex
+
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.run import evaluate
+
+    if args.workers < 1:
+        raise ScenarioError("--workers", None, f"must be ≥ 1 (got {args.workers})")
+    if args.workers > MAX_WORKERS:
+        raise ScenarioError("--workers", None, f"must be ≤ {MAX_WORKERS} (got {args.workers})")
+    if args.retry_failed and not args.resume:
+        raise ScenarioError("--retry-failed", None, "needs --resume")
+    if args.address is not None and not args.address.strip():
+        raise ScenarioError("--address", None, "expected HOST:PORT (got '')")
+    if args.address and args.executor != "ray":
+        raise ScenarioError("--address", None, "joins a Ray cluster: it needs --executor ray")
+    out = args.out or Path("runs") / "eval" / Path(args.suite).stem
+    command = "pbtrack " + shlex.join(sys.argv[1:] if argv is None else list(argv))
+    if args.log == "mcap":
+        from pbtrack.output.mcap_log import require_foxglove
+
+        require_foxglove()  # before any episode: a missing extra is said at once
+    elif args.log == "rerun":
+        from pbtrack.output.rerun_log import require_rerun
+
+        require_rerun()
+
+    started = time.perf_counter()
+    try:
+        outcome = evaluate(
+            args.suite,
+            out,
+            workers=args.workers,
+            executor=args.executor,
+            address=args.address,
+            resume=args.resume,
+            retry_failed=args.retry_failed,
+            progress=sys.stderr.isatty(),
+            command=command,
+            log_format=args.log,
+        )
+    except KeyboardInterrupt:
+        return _interrupted(args, out)
+    total = len(outcome.suite.episodes)
+    print(
+        f"{outcome.suite.name}: {outcome.ran} episodes run"
+        + (f", {outcome.skipped} already done" if outcome.skipped else "")
+        + f", {outcome.failed} failed of {total}, in {time.perf_counter() - started:.1f} s "
+        f"with {args.workers} {args.executor} worker(s)\nreport: {out / 'summary.md'}"
+    )
+    return EXIT_OK
+
+
+def _interrupted(args: argparse.Namespace, out: Path) -> int:
+    """Say what an interrupted ``pbtrack eval`` kept, and how to finish it."""
+    results = out / "results.jsonl"
+    kept = (
+        f"every finished episode is in {results}"
+        if results.is_file() and results.stat().st_size
+        else "no episode had finished"
+    )
+    print(
+        f"pbtrack: interrupted; {kept}; "
+        f"`pbtrack eval {args.suite} --out {out} --resume"
+        + (f" --log {args.log}" if args.log else "")
+        + "` finishes the suite",
+        file=sys.stderr,
+    )
+    return EXIT_INTERRUPTED
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.report import write_reports
+    from pbtrack.eval.results import ResultsLog, read_manifest
+
+    if not args.folder.is_dir():
+        raise ScenarioError(
+            str(args.folder), None, "does not exist (name a folder that `pbtrack eval` wrote)"
+        )
+    results = ResultsLog(args.folder / "results.jsonl")
+    if not results.path.exists():
+        raise ScenarioError(
+            str(args.folder), None, "holds no results.jsonl (not a `pbtrack eval` folder?)"
+        )
+    records = results.read()
+    manifest = args.folder / "suite.json"
+    meta = read_manifest(manifest) if manifest.exists() else {}
+    title = f"Suite `{meta['suite']}`" if "suite" in meta else "Evaluation"
+    written = write_reports(
+        args.folder,
+        records,
+        title,
+        str(meta.get("description", "")),
+        str(meta.get("command", "")),
+    )
+    print(f"{len(records)} episodes; wrote " + ", ".join(p.name for p in written))
+    return EXIT_OK
+
+
+def cmd_suites(args: argparse.Namespace) -> int:
+    from pbtrack.eval.suite import bundled_suites, load_suite
+
+    for name in bundled_suites():
+        suite = load_suite(name)
+        first = suite.description.strip().splitlines()
+        print(f"{name:<10} {len(suite.episodes):>5} episodes  {first[0] if first else ''}")
+    return EXIT_OK
