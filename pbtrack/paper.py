@@ -265,6 +265,15 @@ def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
                 f"{k.path_deviation:.3f} |"
             )
         lines.append(line)
+    notes = _notes(rows)
+    if notes:
+        lines += ["", *notes]
+    return "\n".join(lines)
+
+
+def _notes(rows: list[RunRow]) -> list[str]:
+    """A section's notes: each through point's N and miss, each switch of the avoidance
+    mode against (42)."""
     notes = []
     for r in rows:
         if r.through_point_miss is not None:
@@ -281,9 +290,7 @@ def _section(short: str, title: str, figure: str, rows: list[RunRow]) -> str:
                 f"{math.degrees(s.c_after):.3f}° ((42) gives {math.degrees(expected):.3f}°), "
                 f"{s.side} side; {r.collisions} collisions."
             )
-    if notes:
-        lines += ["", *notes]
-    return "\n".join(lines)
+    return notes
 
 
 def _report(sections: list[str], overrides: Mapping[str, Any]) -> str:

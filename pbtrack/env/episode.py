@@ -23,20 +23,14 @@ from pbtrack.goal.motion import GoalMotion, GoalState
 from pbtrack.guidance.controller import navigation_config, starts_navigating
 from pbtrack.guidance.laws import pn_heading
 from pbtrack.perception.oracle import OraclePerception
-from pbtrack.sensors.camera import (
-    MOUNT_TILT,
-    Camera,
-    CameraMotion,
-    CapturedView,
-    load_egl,
-    tilt_step,
-    tilt_toward,
-)
+from pbtrack.sensors.camera import MOUNT_TILT, Camera, CameraMotion, CapturedView
+from pbtrack.sensors.head import tilt_step, tilt_toward
 from pbtrack.sensors.lidar import Lidar
 from pbtrack.sensors.odometry import DeadReckoning
 from pbtrack.stopwatch import Stopwatch
 from pbtrack.world import World
 from pbtrack.world.distractors import DISTRACTOR_STREAM, draw_distractors
+from pbtrack.world.egl import load_egl
 from pbtrack.world.obstacle_field import draw_obstacle_field
 
 
@@ -201,12 +195,7 @@ class Episode:
         )
         robot = scenario.robot
         start = self.goal_motion.state(0.0)
-        first = self._oracle.observe(robot.x, robot.y, 0.0, 0.0, start)
-        guidance = navigation_config(scenario, first.range, first.los)
-        c = 0.0 if guidance.c is None else guidance.c
-        yaw = pn_heading(guidance.N, first.los, c) if robot.yaw == "aligned" else robot.yaw
-        # PN from t0 means already moving at vR, as the paper assumes; otherwise at rest.
-        moving = starts_navigating(guidance, first.los, yaw)
+        yaw, moving = self._start_heading(start)
         self.base.reset(robot.x, robot.y, yaw, robot.speed if moving else 0.0)
         self.dead_reckoning = (
             None
@@ -215,16 +204,9 @@ class Episode:
         )
         if self.dead_reckoning is not None:
             self.dead_reckoning.start(self.base.state())
-        self.pan = 0.0
-        if self.camera is not None and scenario.camera.initial_pan == "goal":
-            self.pan = self._bearing_from_camera(self.base.state(), start.x, start.y)
-        elif self.camera is not None:
-            self.pan = scenario.camera.initial_pan
-        camera = scenario.camera
-        self.tilt = MOUNT_TILT
-        if self.camera is not None and camera.tilt_rate > 0.0 and camera.initial_pan == "goal":
-            self.tilt = self._tilt_toward(start.x, start.y)
+        self.pan, self.tilt = self._start_head(start)
         self._head_then = (self.pan, self.tilt)  # at the last frame
+        camera = scenario.camera
         self.delays_frames = vision and bool(camera.latency or camera.jitter or camera.drop_rate)
         """Frames arrive late or never (``camera.latency``, ``jitter`` or ``drop_rate``)."""
         self._in_flight: list[_Capture] = []
@@ -234,6 +216,31 @@ class Episode:
         self.collisions, self._touching = 0, set()
         self.watch.lap("setup")
         return self._observe()
+
+    def _start_heading(self, start: GoalState) -> tuple[float, bool]:
+        """The robot's start heading [rad] (``aligned``: by (32)), and whether it starts
+        moving: PN from t0 means already moving at vR, as the paper assumes; otherwise at
+        rest."""
+        scenario, robot = self.scenario, self.scenario.robot
+        first = self._oracle.observe(robot.x, robot.y, 0.0, 0.0, start)
+        guidance = navigation_config(scenario, first.range, first.los)
+        c = 0.0 if guidance.c is None else guidance.c
+        yaw = pn_heading(guidance.N, first.los, c) if robot.yaw == "aligned" else robot.yaw
+        return yaw, starts_navigating(guidance, first.los, yaw)
+
+    def _start_head(self, start: GoalState) -> tuple[float, float]:
+        """The head's pan and tilt at the start [rad]: at the goal (``initial_pan: goal``),
+        or as the scenario says."""
+        camera = self.scenario.camera
+        pan = 0.0
+        if self.camera is not None and camera.initial_pan == "goal":
+            pan = self._bearing_from_camera(self.base.state(), start.x, start.y)
+        elif self.camera is not None:
+            pan = camera.initial_pan
+        tilt = MOUNT_TILT
+        if self.camera is not None and camera.tilt_rate > 0.0 and camera.initial_pan == "goal":
+            tilt = self._tilt_toward(start.x, start.y)
+        return pan, tilt
 
     def step(self, command: Command) -> Observation:
         """End the episode where this tick ends it; otherwise apply ``command`` for one control

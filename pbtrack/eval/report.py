@@ -165,28 +165,7 @@ def summary_markdown(
         "| min clearance [m] |",
         "|---" * (len(factors) + 9) + "|",
     ]
-    for row in rows:
-        rate = (
-            "—"
-            if row.capture_rate is None
-            else f"{_fmt(row.capture_rate, percent=True)} "
-            f"({_fmt(row.ci_low, percent=True)}–{_fmt(row.ci_high, percent=True)})"
-        )
-        levels = [row.cell.get(f, "") for f in factors]
-        episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
-        caught = f"{row.captured}" + (
-            f" ({row.false_captures} false)" if row.false_captures else ""
-        )
-        times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
-        collisions = f"{row.collisions} in {row.episodes_with_collision}" if row.collisions else "0"
-        lines.append(
-            f"| {row.block} | "
-            + " | ".join(levels)
-            + f" | {episodes} | {caught} | {rate} | {times} | "
-            f"{_fmt(row.los_rmse_deg, 3)} / {_fmt(row.los_rmse_all_deg, 3)} | "
-            f"{_fmt(row.detection_rate, 3)} | {collisions} | "
-            f"{_fmt(row.min_clearance, 2)} |"
-        )
+    lines += [_summary_row(row, factors) for row in rows]
     lines += [
         "",
         "Capture rate: caught / episodes that ran, with a Wilson 95 % interval. Capture "
@@ -202,6 +181,27 @@ def summary_markdown(
         lines += ["", "## Failed episodes", ""]
         lines += [f"- `{r['id']}`: {r.get('error', '?')}" for r in failures[:50]]
     return "\n".join(lines) + "\n"
+
+
+def _summary_row(row: CellRow, factors: Sequence[str]) -> str:
+    """One cell's line of the summary's table."""
+    rate = (
+        "—"
+        if row.capture_rate is None
+        else f"{_fmt(row.capture_rate, percent=True)} "
+        f"({_fmt(row.ci_low, percent=True)}–{_fmt(row.ci_high, percent=True)})"
+    )
+    levels = [row.cell.get(f, "") for f in factors]
+    episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
+    caught = f"{row.captured}" + (f" ({row.false_captures} false)" if row.false_captures else "")
+    times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
+    collisions = f"{row.collisions} in {row.episodes_with_collision}" if row.collisions else "0"
+    return (
+        f"| {row.block} | " + " | ".join(levels) + f" | {episodes} | {caught} | {rate} | {times} | "
+        f"{_fmt(row.los_rmse_deg, 3)} / {_fmt(row.los_rmse_all_deg, 3)} | "
+        f"{_fmt(row.detection_rate, 3)} | {collisions} | "
+        f"{_fmt(row.min_clearance, 2)} |"
+    )
 
 
 def summary_csv(rows: Sequence[CellRow]) -> str:

@@ -93,21 +93,7 @@ def _evaluate(
 ) -> EvalOutcome:
     results = ResultsLog(out / "results.jsonl")
     records = _check_folder(suite, out, results, resume, log_format)
-    write_json(
-        out / "suite.json",
-        {
-            "suite": suite.name,
-            "source": _portable(source),
-            "description": suite.description,
-            "digest": suite.digest,
-            "episodes": len(suite.episodes),
-            "command": command,
-            "log": log_format,
-        },
-    )
-    _remove_partial_logs(out)  # of workers stopped mid-episode (Ctrl-C, a kill)
-    with atomic_open(out / "suite.yaml") as f, open(source, encoding="utf-8") as src:
-        shutil.copyfileobj(src, f)
+    _write_suite_files(suite, source, out, command, log_format)
     results.repair()  # a last line cut short (read() has said so) goes before appending
     if retry_failed and any(r["status"] != "ok" for r in records):
         records = [r for r in records if r["status"] == "ok"]
@@ -152,6 +138,27 @@ def _evaluate(
         out, results.read(), f"Suite `{suite.name}`", suite.description, command
     )
     return EvalOutcome(suite, len(todo), len(done), failed, reports)
+
+
+def _write_suite_files(
+    suite: Suite, source: Path, out: Path, command: str, log_format: str | None
+) -> None:
+    """suite.json (what ran, and how) and suite.yaml (the suite as written)."""
+    write_json(
+        out / "suite.json",
+        {
+            "suite": suite.name,
+            "source": _portable(source),
+            "description": suite.description,
+            "digest": suite.digest,
+            "episodes": len(suite.episodes),
+            "command": command,
+            "log": log_format,
+        },
+    )
+    _remove_partial_logs(out)  # of workers stopped mid-episode (Ctrl-C, a kill)
+    with atomic_open(out / "suite.yaml") as f, open(source, encoding="utf-8") as src:
+        shutil.copyfileobj(src, f)
 
 
 def _remove_partial_logs(out: Path) -> None:

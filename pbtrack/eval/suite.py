@@ -189,19 +189,7 @@ def load_suite(
     """
     path = resolve_suite_path(name_or_path)
     source = source_name(name_or_path, path)
-    raw = read_scenario_mapping(path, source)
-    if "blocks" not in raw and ("robot" in raw or "goal" in raw):
-        raise ScenarioError(
-            source,
-            None,
-            "is a scenario, not an evaluation suite (no blocks): `pbtrack run` runs it",
-        )
-    try:
-        suite = SuiteFile.model_validate(raw)
-    except ValidationError as exc:
-        error = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
-        problem = "unknown key" if error["type"] == "extra_forbidden" else describe_problem(error)
-        raise ScenarioError(source, _key_of(raw, error) or None, problem) from None
+    suite = _read_suite_file(path, source)
     names = [b.name for b in suite.blocks]
     if len(set(names)) != len(names):
         raise ScenarioError(source, "blocks", f"block names must differ (got {names})")
@@ -227,6 +215,33 @@ def load_suite(
         episodes: list[Episode] = []
         for plan in plans:
             episodes += plan.episodes(checker, extra, bar.update)
+    _check_ids_differ(episodes, source)
+    bases = {base: _file_digest(base) for base in sorted({e.base for e in episodes})}
+    definition = {"episodes": [e.spec() for e in episodes], "bases": bases}
+    digest = hashlib.sha256(
+        json.dumps(definition, sort_keys=True, default=str).encode()
+    ).hexdigest()[:16]
+    return Suite(path.stem, source, suite.description, episodes, digest)
+
+
+def _read_suite_file(path: Path, source: str) -> SuiteFile:
+    """The suite file, validated; the first problem becomes a ScenarioError."""
+    raw = read_scenario_mapping(path, source)
+    if "blocks" not in raw and ("robot" in raw or "goal" in raw):
+        raise ScenarioError(
+            source,
+            None,
+            "is a scenario, not an evaluation suite (no blocks): `pbtrack run` runs it",
+        )
+    try:
+        return SuiteFile.model_validate(raw)
+    except ValidationError as exc:
+        error = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]
+        problem = "unknown key" if error["type"] == "extra_forbidden" else describe_problem(error)
+        raise ScenarioError(source, _key_of(raw, error) or None, problem) from None
+
+
+def _check_ids_differ(episodes: list[Episode], source: str) -> None:
     ids = [e.id for e in episodes]
     if len(set(ids)) != len(ids):
         twice = next(i for i in ids if ids.count(i) > 1)
@@ -236,12 +251,6 @@ def load_suite(
             f"two episodes have the id {twice!r}: level labels with ',' or '=' can read "
             "alike; rename them",
         )
-    bases = {base: _file_digest(base) for base in sorted({e.base for e in episodes})}
-    definition = {"episodes": [e.spec() for e in episodes], "bases": bases}
-    digest = hashlib.sha256(
-        json.dumps(definition, sort_keys=True, default=str).encode()
-    ).hexdigest()[:16]
-    return Suite(path.stem, source, suite.description, episodes, digest)
 
 
 def _file_digest(base: str) -> str:

@@ -95,29 +95,19 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         render_view: str = "topdown",
         record: bool = True,
     ) -> None:
-        if not callable(reward) and reward not in REWARDS:
-            raise ValueError(
-                f"reward must be one of {', '.join(REWARDS)} or a callable, got {reward!r}"
-            )
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
-        if render_view not in RENDER_VIEWS:
-            raise ValueError(f"render_view must be topdown or onboard, got {render_view!r}")
-        distance = follow_distance
-        if isinstance(distance, bool) or not isinstance(distance, int | float):
-            raise ValueError(f"follow_distance must be a number of metres, got {distance!r}")
-        if not (math.isfinite(distance) and distance > 0):
-            raise ValueError(f"follow_distance must be positive and finite, got {distance!r}")
-        flags = {
-            "control_head": control_head,
-            "image": image,
-            "estimate": estimate,
-            "end_on_collision": end_on_collision,
-            "record": record,
-        }
-        for name, value in flags.items():
-            if not isinstance(value, bool):
-                raise ValueError(f"{name} must be True or False, got {value!r}")
+        _check_arguments(
+            reward,
+            follow_distance,
+            render_mode,
+            render_view,
+            {
+                "control_head": control_head,
+                "image": image,
+                "estimate": estimate,
+                "end_on_collision": end_on_collision,
+                "record": record,
+            },
+        )
         self._source = str(scenario)
         self._overrides: Mapping[str, Any] | tuple[str, ...] = (
             dict(overrides) if isinstance(overrides, Mapping) else tuple(overrides or ())
@@ -449,3 +439,29 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             "tracker_action": self._tracker_action.copy(),
             "reward_terms": dict(terms),
         }
+
+
+def _check_arguments(
+    reward: object,
+    follow_distance: object,
+    render_mode: object,
+    render_view: object,
+    flags: Mapping[str, object],
+) -> None:
+    """The environment's arguments, each checked; a wrong one is a ValueError naming it."""
+    if not callable(reward) and reward not in REWARDS:
+        raise ValueError(
+            f"reward must be one of {', '.join(REWARDS)} or a callable, got {reward!r}"
+        )
+    if render_mode not in (None, *TrackEnv.metadata["render_modes"]):
+        raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+    if render_view not in RENDER_VIEWS:
+        raise ValueError(f"render_view must be topdown or onboard, got {render_view!r}")
+    distance = follow_distance
+    if isinstance(distance, bool) or not isinstance(distance, int | float):
+        raise ValueError(f"follow_distance must be a number of metres, got {distance!r}")
+    if not (math.isfinite(distance) and distance > 0):
+        raise ValueError(f"follow_distance must be positive and finite, got {distance!r}")
+    for name, value in flags.items():
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} must be True or False, got {value!r}")

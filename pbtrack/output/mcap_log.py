@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -38,6 +39,8 @@ from pbtrack.output.poses import OPTICAL_IN_HEAD, camera_head, histogram_outline
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
     from pbtrack.env.types import Command, Observation
+    from pbtrack.sensors.frame import Frame
+    from pbtrack.sensors.intrinsics import Intrinsics
     from pbtrack.sim.evaluation import FrameRecord
     from pbtrack.tracker.tracker import Tracker
 
@@ -167,30 +170,7 @@ class McapLog:
     def _scene_at_start(self, ns: int) -> None:
         m, episode = self._m, self._episode
         scenario = episode.scenario
-        primitives_c, primitives_b = [], []
-        for o in episode.obstacles:
-            color = (
-                self._color(*o.color, 1.0)
-                if getattr(o, "color", None)
-                else self._color(0.6, 0.6, 0.6)
-            )
-            if isinstance(o, CylinderObstacle):
-                primitives_c.append(
-                    m.CylinderPrimitive(
-                        pose=self._pose((o.x, o.y, o.height / 2), (0, 0, 0, 1)),
-                        size=m.Vector3(x=2 * o.radius, y=2 * o.radius, z=o.height),
-                        color=color,
-                    )
-                )
-            elif isinstance(o, BoxObstacle):
-                q = (0.0, 0.0, math.sin(o.yaw / 2), math.cos(o.yaw / 2))
-                primitives_b.append(
-                    m.CubePrimitive(
-                        pose=self._pose((o.x, o.y, o.size[2] / 2), q),
-                        size=m.Vector3(x=o.size[0], y=o.size[1], z=o.size[2]),
-                        color=color,
-                    )
-                )
+        primitives_c, primitives_b = self._obstacle_primitives(episode.obstacles)
         goal = scenario.goal
         d = 2 * goal.radius
         entities = [
@@ -229,6 +209,37 @@ class McapLog:
             ),
         ]
         self._scene.log(m.SceneUpdate(entities=entities), log_time=ns)
+
+    def _obstacle_primitives(
+        self, obstacles: Sequence[CylinderObstacle | BoxObstacle]
+    ) -> tuple[list[Any], list[Any]]:
+        """The obstacles as Foxglove's cylinders and cubes."""
+        m = self._m
+        primitives_c, primitives_b = [], []
+        for o in obstacles:
+            color = (
+                self._color(*o.color, 1.0)
+                if getattr(o, "color", None)
+                else self._color(0.6, 0.6, 0.6)
+            )
+            if isinstance(o, CylinderObstacle):
+                primitives_c.append(
+                    m.CylinderPrimitive(
+                        pose=self._pose((o.x, o.y, o.height / 2), (0, 0, 0, 1)),
+                        size=m.Vector3(x=2 * o.radius, y=2 * o.radius, z=o.height),
+                        color=color,
+                    )
+                )
+            elif isinstance(o, BoxObstacle):
+                q = (0.0, 0.0, math.sin(o.yaw / 2), math.cos(o.yaw / 2))
+                primitives_b.append(
+                    m.CubePrimitive(
+                        pose=self._pose((o.x, o.y, o.size[2] / 2), q),
+                        size=m.Vector3(x=o.size[0], y=o.size[1], z=o.size[2]),
+                        color=color,
+                    )
+                )
+        return primitives_c, primitives_b
 
     def _scene_at_scan(self, t: float, ns: int) -> None:
         m, model = self._m, self._tracker.obstacles
@@ -341,24 +352,7 @@ class McapLog:
             ),
             log_time=ns,
         )
-        k = vision.intrinsics
-        height, width = frame.rgb.shape[:2]
-        cx, cy = k.cx - left, k.cy - top
-        distortion = list(k.distortion) if k.distortion else []
-        self._calibration.log(
-            m.CameraCalibration(
-                timestamp=stamp,
-                frame_id="camera_optical",
-                width=width,
-                height=height,
-                distortion_model="plumb_bob",
-                D=distortion,
-                K=[k.fx, 0.0, cx, 0.0, k.fy, cy, 0.0, 0.0, 1.0],
-                R=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-                P=[k.fx, 0.0, cx, 0.0, 0.0, k.fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0],
-            ),
-            log_time=ns,
-        )
+        self._calibrate(vision.intrinsics, frame, stamp, ns)
         circles = []
         detection = vision.last_detection
         if detection is not None:  # OpenCV's pixel centres; Foxglove's origin is a corner
@@ -385,6 +379,28 @@ class McapLog:
                 )
             )
         self._detections.log(m.ImageAnnotations(circles=circles), log_time=ns)
+
+    def _calibrate(self, k: Intrinsics, frame: Frame, stamp: Any, ns: int) -> None:
+        """The calibration of the frame's pixels (a window's principal point moved)."""
+        m = self._m
+        top, _, left, _ = frame.window
+        height, width = frame.rgb.shape[:2]
+        cx, cy = k.cx - left, k.cy - top
+        distortion = list(k.distortion) if k.distortion else []
+        self._calibration.log(
+            m.CameraCalibration(
+                timestamp=stamp,
+                frame_id="camera_optical",
+                width=width,
+                height=height,
+                distortion_model="plumb_bob",
+                D=distortion,
+                K=[k.fx, 0.0, cx, 0.0, k.fy, cy, 0.0, 0.0, 1.0],
+                R=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+                P=[k.fx, 0.0, cx, 0.0, 0.0, k.fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0],
+            ),
+            log_time=ns,
+        )
 
     def _scan(self, t: float, ns: int) -> None:
         m, model = self._m, self._tracker.obstacles

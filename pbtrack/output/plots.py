@@ -246,32 +246,9 @@ def plot_los(path: Path, trajectory: dict[str, np.ndarray], title: str) -> None:
     plt.close(fig)
 
 
-@styled
-def plot_histogram(path: Path, engagement: Engagement, view_range: float) -> None:
-    """The polar histogram H(γ) when avoidance first engaged, with the heading and the LOS
-    (the paper's Fig. 5), beside a top view of the circles C_i."""
-    fig, (left, right) = plt.subplots(
-        1, 2, figsize=(10.0, 4.2), gridspec_kw={"width_ratios": [1.6, 1]}
-    )
-    gammas = np.degrees(engagement.gammas)
-    left.fill_between(
-        gammas,
-        engagement.histogram,
-        step="mid",
-        color=MODE_COLORS["avoid"],
-        alpha=0.6,
-        label="H(γ) = r_i / R_view",
-    )
-    heading = np.degrees(np.angle(np.exp(1j * engagement.heading)))
-    los = np.degrees(np.angle(np.exp(1j * engagement.los)))
-    left.axvline(heading, color="tab:blue", lw=1.5, label="heading Nσ + c")
-    left.axvline(los, color="crimson", lw=1.0, ls="--", label="LOS σ")
-    left.set_xlim(-180, 180)
-    left.set_ylim(0, 1.05)
-    left.set_xlabel("γ [°]")
-    left.set_ylabel("distance ratio")
-    left.set_title(f"polar histogram at t = {engagement.t:.2f} s, (38)/(39)")
-    left.legend()
+def _plot_circles(right: Any, engagement: Engagement, view_range: float) -> None:
+    """The top view beside the histogram: the robot, the circles C_i and their tangents,
+    the heading and R_view."""
     rx, ry = engagement.robot
     right.plot(rx, ry, "s", color=style.ROBOT, label="robot")
     for k, view in enumerate(engagement.views):
@@ -308,6 +285,35 @@ def plot_histogram(path: Path, engagement: Engagement, view_range: float) -> Non
     right.set_xlabel("x [m]")
     right.set_ylabel("y [m]")
     right.set_title("circles C_i, their tangents, the heading")
+
+
+@styled
+def plot_histogram(path: Path, engagement: Engagement, view_range: float) -> None:
+    """The polar histogram H(γ) when avoidance first engaged, with the heading and the LOS
+    (the paper's Fig. 5), beside a top view of the circles C_i."""
+    fig, (left, right) = plt.subplots(
+        1, 2, figsize=(10.0, 4.2), gridspec_kw={"width_ratios": [1.6, 1]}
+    )
+    gammas = np.degrees(engagement.gammas)
+    left.fill_between(
+        gammas,
+        engagement.histogram,
+        step="mid",
+        color=MODE_COLORS["avoid"],
+        alpha=0.6,
+        label="H(γ) = r_i / R_view",
+    )
+    heading = np.degrees(np.angle(np.exp(1j * engagement.heading)))
+    los = np.degrees(np.angle(np.exp(1j * engagement.los)))
+    left.axvline(heading, color="tab:blue", lw=1.5, label="heading Nσ + c")
+    left.axvline(los, color="crimson", lw=1.0, ls="--", label="LOS σ")
+    left.set_xlim(-180, 180)
+    left.set_ylim(0, 1.05)
+    left.set_xlabel("γ [°]")
+    left.set_ylabel("distance ratio")
+    left.set_title(f"polar histogram at t = {engagement.t:.2f} s, (38)/(39)")
+    left.legend()
+    _plot_circles(right, engagement, view_range)
     style.legend_outside(right)
     fig.tight_layout()
     save_figure(path, fig)

@@ -125,6 +125,60 @@ def _series_styles(rec: Any, rr: Any) -> None:
         rec.log(entity, rr.SeriesLines(colors=[color], widths=[width], names=[name]), static=True)
 
 
+def _log_scene(rec: Any, rr: Any, episode: Episode) -> None:
+    """What stays put: the obstacles, the goal's ball, the footprint, the camera's pinhole."""
+    scenario = episode.scenario
+    centres, sizes, box_colors, c_centres, c_radii, c_lengths, c_colors = ([] for _ in range(7))
+    for o in episode.obstacles:
+        if isinstance(o, CylinderObstacle):
+            c_centres.append([o.x, o.y, o.height / 2])
+            c_radii.append(o.radius)
+            c_lengths.append(o.height)
+            c_colors.append(_rgb(o.color))
+        elif isinstance(o, BoxObstacle):
+            centres.append([o.x, o.y, o.size[2] / 2])
+            sizes.append(list(o.size))
+            box_colors.append(_rgb(o.color))
+    if c_centres:
+        rec.log(
+            "world/obstacles",
+            rr.Cylinders3D(centers=c_centres, radii=c_radii, lengths=c_lengths, colors=c_colors),
+            static=True,
+        )
+    if centres:
+        rec.log(
+            "world/obstacles/boxes",
+            rr.Boxes3D(centers=centres, sizes=sizes, colors=box_colors),
+            static=True,
+        )
+    radius = scenario.goal.radius
+    rec.log(
+        "world/goal",
+        rr.Ellipsoids3D(half_sizes=[[radius] * 3], colors=[_rgb(scenario.goal.color)]),
+        static=True,
+    )
+    rec.log(
+        "world/base/footprint",
+        rr.Boxes3D(sizes=[[footprint.LENGTH, footprint.WIDTH, 0.3]], colors=[[230, 180, 20, 150]]),
+        static=True,
+    )
+    if episode.camera is not None:
+        k = episode.camera.intrinsics
+        rec.log(
+            "world/base/head/camera",
+            rr.Transform3D(quaternion=rr.Quaternion(xyzw=list(OPTICAL_IN_HEAD))),
+            rr.Pinhole(
+                focal_length=[k.fx, k.fy],
+                principal_point=[k.cx + 0.5, k.cy + 0.5],  # Rerun's origin: a corner
+                width=k.width,
+                height=k.height,
+                camera_xyz=rr.ViewCoordinates.RDF,
+                image_plane_distance=1.0,
+            ),
+            static=True,
+        )
+
+
 class RerunLog:
     """Writes one run into ``path`` as it goes (a :class:`~pbtrack.sim.runner.RunLogger`)."""
 
@@ -137,59 +191,7 @@ class RerunLog:
         rec = self._rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         _series_styles(rec, rr)
-        centres, sizes, box_colors, c_centres, c_radii, c_lengths, c_colors = ([] for _ in range(7))
-        for o in episode.obstacles:
-            if isinstance(o, CylinderObstacle):
-                c_centres.append([o.x, o.y, o.height / 2])
-                c_radii.append(o.radius)
-                c_lengths.append(o.height)
-                c_colors.append(_rgb(o.color))
-            elif isinstance(o, BoxObstacle):
-                centres.append([o.x, o.y, o.size[2] / 2])
-                sizes.append(list(o.size))
-                box_colors.append(_rgb(o.color))
-        if c_centres:
-            rec.log(
-                "world/obstacles",
-                rr.Cylinders3D(
-                    centers=c_centres, radii=c_radii, lengths=c_lengths, colors=c_colors
-                ),
-                static=True,
-            )
-        if centres:
-            rec.log(
-                "world/obstacles/boxes",
-                rr.Boxes3D(centers=centres, sizes=sizes, colors=box_colors),
-                static=True,
-            )
-        radius = scenario.goal.radius
-        rec.log(
-            "world/goal",
-            rr.Ellipsoids3D(half_sizes=[[radius] * 3], colors=[_rgb(scenario.goal.color)]),
-            static=True,
-        )
-        rec.log(
-            "world/base/footprint",
-            rr.Boxes3D(
-                sizes=[[footprint.LENGTH, footprint.WIDTH, 0.3]], colors=[[230, 180, 20, 150]]
-            ),
-            static=True,
-        )
-        if episode.camera is not None:
-            k = episode.camera.intrinsics
-            rec.log(
-                "world/base/head/camera",
-                rr.Transform3D(quaternion=rr.Quaternion(xyzw=list(OPTICAL_IN_HEAD))),
-                rr.Pinhole(
-                    focal_length=[k.fx, k.fy],
-                    principal_point=[k.cx + 0.5, k.cy + 0.5],  # Rerun's origin: a corner
-                    width=k.width,
-                    height=k.height,
-                    camera_xyz=rr.ViewCoordinates.RDF,
-                    image_plane_distance=1.0,
-                ),
-                static=True,
-            )
+        _log_scene(rec, rr, episode)
         self.frames = 0
         self.scans = 0
         self._paths: tuple[list[list[float]], list[list[float]]] = ([], [])

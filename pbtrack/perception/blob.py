@@ -124,28 +124,7 @@ def detect_blobs(
             score *= 1.0 / (1.0 + (distance / (2.0 * scale)) ** 2)
         scored.append((score, label))
     scored.sort(key=lambda item: -item[0])
-    detections = []
-    for score, label in scored:
-        x, y, w, h = (
-            int(stats[label, k])
-            for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT)
-        )
-        rows, cols = np.nonzero(labels[_box(stats, label)] == label)
-        rows, cols = rows + y, cols + x
-        area = int(stats[label, cv2.CC_STAT_AREA])
-        detections.append(
-            Blob(
-                u=float(cols.mean()),
-                v=float(rows.mean()),
-                area=area,
-                bbox=(x, y, w, h),
-                roundness=area / (math.pi * 0.25 * max(w, h) ** 2),
-                confidence=float(min(1.0, max(score, 1e-3))),
-                rows=rows,
-                cols=cols,
-            )
-        )
-    return detections
+    return _blobs(scored, stats, labels)
 
 
 def _box(stats: np.ndarray, label: int) -> tuple[slice, slice]:
@@ -169,3 +148,29 @@ def detect_blob(
         rgb, thresholds, min_area, predicted, predicted_radius, depth, radius_scale
     )
     return candidates[0] if candidates else None
+
+
+def _blobs(scored: list[tuple[float, int]], stats: np.ndarray, labels: np.ndarray) -> list[Blob]:
+    """The scored components as blobs, in the order given: their pixels, centre and box."""
+    detections = []
+    for score, label in scored:
+        x, y, w, h = (
+            int(stats[label, k])
+            for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT)
+        )
+        rows, cols = np.nonzero(labels[_box(stats, label)] == label)
+        rows, cols = rows + y, cols + x
+        area = int(stats[label, cv2.CC_STAT_AREA])
+        detections.append(
+            Blob(
+                u=float(cols.mean()),
+                v=float(rows.mean()),
+                area=area,
+                bbox=(x, y, w, h),
+                roundness=area / (math.pi * 0.25 * max(w, h) ** 2),
+                confidence=float(min(1.0, max(score, 1e-3))),
+                rows=rows,
+                cols=cols,
+            )
+        )
+    return detections

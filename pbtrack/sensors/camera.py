@@ -9,7 +9,6 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -17,7 +16,9 @@ import numpy as np
 from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import MOUNT_TILT, CameraConfig
 from pbtrack.errors import NotYetAvailableError
+from pbtrack.sensors.frame import CameraMotion, CapturedView, Frame, Window
 from pbtrack.sensors.imaging import FrameNoise, jpeg, jpeg_aligned, sensed, to_linear, to_srgb
+from pbtrack.sensors.intrinsics import Intrinsics
 from pbtrack.sensors.odometry import Pose, believed_pose
 from pbtrack.world import World
 from pbtrack.world.bullet import pb, silenced
@@ -46,152 +47,6 @@ def _pitch(angle: float) -> np.ndarray:
 def _yaw_quaternion(angle: float) -> tuple[float, float, float, float]:
     """Rotation about the world's vertical by ``angle`` [rad], as PyBullet's quaternion."""
     return (0.0, 0.0, math.sin(0.5 * angle), math.cos(0.5 * angle))
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics derived from the image size and the horizontal field of view."""
-
-    width: int  # [px]
-    height: int  # [px]
-    fx: float  # [px]
-    fy: float  # [px]
-    cx: float  # [px]
-    cy: float  # [px]
-    distortion: tuple[float, ...] | None = None  # OpenCV's (k1, k2, p1, p2, k3)
-
-    @classmethod
-    def from_config(cls, camera: CameraConfig) -> Intrinsics:
-        fx = 0.5 * camera.width / math.tan(0.5 * camera.hfov)
-        # Pixel coordinates are OpenCV's: a pixel's centre sits at its integer index. Where the
-        # optical axis falls depends on the renderer. TinyRenderer samples pixel j at j − W/2
-        # from the axis (measured: assuming OpenGL's (W − 1)/2 there biased every bearing by
-        # half a pixel, 0.09° at 320 px over 60°, and the LOS RMSE fell from 0.10° to 0.013°
-        # once corrected). OpenGL (the EGL renderer) samples pixel centres: (W − 1)/2.
-        offset = 0.0 if camera.renderer == "tiny" else 0.5
-        return cls(
-            camera.width,
-            camera.height,
-            fx,
-            fx,
-            0.5 * camera.width - offset,
-            0.5 * camera.height - offset,
-            tuple(camera.distortion) if camera.distortion and any(camera.distortion) else None,
-        )
-
-    @property
-    def matrix(self) -> np.ndarray:
-        """The camera matrix K."""
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
-
-    def distort(self, u: float, v: float) -> tuple[float, float]:
-        """Where the lens puts the ideal pixel (u, v) [px] (OpenCV's model)."""
-        if self.distortion is None:
-            return u, v
-        k1, k2, p1, p2, k3 = self.distortion
-        x, y = (u - self.cx) / self.fx, (v - self.cy) / self.fy
-        r2 = x * x + y * y
-        corner = (self.cx / self.fx) ** 2 + (self.cy / self.fy) ** 2
-        if r2 > 2.0 * corner:  # far outside the view the polynomial means nothing: left out
-            return u, v
-        radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
-        xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x)
-        yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y
-        return self.fx * xd + self.cx, self.fy * yd + self.cy
-
-    def undistort(self, u: float, v: float) -> tuple[float, float]:
-        """The ideal pixel that the lens put at (u, v) [px]."""
-        if self.distortion is None:
-            return u, v
-        ideal = self.undistort_points(np.array([[u, v]], dtype=np.float64))
-        return float(ideal[0, 0]), float(ideal[0, 1])
-
-    def undistort_points(self, points: np.ndarray) -> np.ndarray:
-        """:meth:`undistort` for n × 2 points, iterated to 1e-9 of a pixel."""
-        assert self.distortion is not None
-        ideal = cv2.undistortPoints(
-            points.reshape(-1, 1, 2),
-            self.matrix,
-            np.array(self.distortion),
-            None,
-            self.matrix,
-            criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12),
-        )
-        return ideal.reshape(-1, 2)
-
-    @property
-    def vfov(self) -> float:
-        """Vertical field of view [rad] (what PyBullet's projection helper takes)."""
-        return 2.0 * math.atan(0.5 * self.height / self.fy)
-
-    def ray(self, u: float, v: float) -> np.ndarray:
-        """Direction of pixel (u, v) in the optical frame, with z = 1."""
-        return np.array([(u - self.cx) / self.fx, (v - self.cy) / self.fy, 1.0])
-
-
-Window = tuple[int, int, int, int]
-"""A rectangle of the image: (top, bottom, left, right) [px], bottom and right excluded."""
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One rendered camera frame, or the part of it inside ``window``, and the camera's pose
-    when it was taken, as the robot believes it (from its odometry then and the pan encoder:
-    the true pose when the odometry is the truth)."""
-
-    rgb: np.ndarray  # (h, w, 3) uint8: the window's pixels
-    depth: np.ndarray  # (h, w) float32, along the optical axis [m]
-    position: np.ndarray  # optical centre in the world [m]
-    rotation: np.ndarray  # world-from-optical rotation (3 × 3)
-    window: Window  # where these pixels lie in the whole image
-    image_size: tuple[int, int]  # the whole image's (height, width) [px]
-
-    @property
-    def whole(self) -> bool:
-        """Whether this is the whole image (a window may touch every edge but one)."""
-        height, width = self.image_size
-        return self.window == (0, height, 0, width)
-
-    def depth_at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """Depth [m] at pixels given in the whole image's coordinates."""
-        return self.depth[rows - self.window[0], cols - self.window[2]]
-
-
-@dataclass(frozen=True)
-class CameraMotion:
-    """How the camera and the goal move during a frame's exposure (the environment's truth:
-    the blur is made from it)."""
-
-    velocity: tuple[float, float]  # the base's, in the world [m/s]
-    yaw_rate: float  # the base's [rad/s]
-    pan_rate: float  # the pan head's [rad/s]
-    tilt_rate: float  # the tilt head's, downward positive [rad/s]
-    goal: tuple[float, float, float, float]  # the goal's x, y [m] and velocity [m/s]
-
-    def blur(self, position: np.ndarray, fx: float, exposure: float) -> float:
-        """How far the image moves during the exposure [px], at most: the camera's turn,
-        and the goal's motion across the view."""
-        gx, gy, gvx, gvy = self.goal
-        distance = max(math.hypot(gx - position[0], gy - position[1]), 0.3)
-        relative = math.hypot(gvx - self.velocity[0], gvy - self.velocity[1])
-        turn = abs(self.yaw_rate + self.pan_rate) + abs(self.tilt_rate)
-        return fx * exposure * (turn + relative / distance)
-
-
-@dataclass(frozen=True)
-class CapturedView:
-    """A frame captured earlier and delivered now (a camera with latency): the scene as it
-    was when the frame was taken (the camera's pose, the robot's base and pan head, the
-    goal), put back for the render and then undone."""
-
-    tick: int  # the control tick of the capture
-    pose: tuple[np.ndarray, np.ndarray]  # the camera's
-    base: tuple[tuple[float, ...], tuple[float, ...]]  # the robot base's position, orientation
-    pan: float  # [rad]
-    goal: tuple[float, float]  # [m]
-    motion: CameraMotion | None = None  # during its exposure
-    tilt: float = MOUNT_TILT  # [rad, down]
-    odometry: BaseState | None = None  # the odometry then (None: the odometry is the truth)
 
 
 class Camera:
@@ -576,21 +431,6 @@ class Camera:
         )
 
 
-def tilt_toward(camera: np.ndarray, target: tuple[float, float], radius: float) -> float:
-    """The tilt [rad, pitch down] that points a camera at ``camera`` [m] at the centre of a
-    ball of ``radius`` [m] on the ground at ``target`` [m]."""
-    return math.atan2(
-        float(camera[2]) - radius, math.hypot(target[0] - camera[0], target[1] - camera[1])
-    )
-
-
-def tilt_step(tilt: float, wanted: float, limits: tuple[float, float], step: float) -> float:
-    """The tilt servo after one control tick toward ``wanted`` [rad]: within ``limits``,
-    moving at most ``step``."""
-    low, high = limits
-    return tilt + max(-step, min(step, min(high, max(low, wanted)) - tilt))
-
-
 def _lens_maps(world: World, intrinsics: Intrinsics) -> tuple[np.ndarray, np.ndarray]:
     """For each pixel of the distorted image, the ideal pixel it shows (float32 maps for
     ``cv2.remap``), made once per world and lens."""
@@ -604,31 +444,3 @@ def _lens_maps(world: World, intrinsics: Intrinsics) -> tuple[np.ndarray, np.nda
     maps = world.memo[key]
     assert isinstance(maps, tuple)
     return maps
-
-
-def load_egl(world: World) -> None:
-    """Load PyBullet's EGL renderer plugin into this world's client, once, or say why not.
-
-    It must be loaded before the bodies are: the plugin draws only shapes created after it.
-    """
-    if world.memo.get("egl"):
-        return
-    try:
-        import pkgutil
-
-        egl = pkgutil.get_loader("eglRenderer")
-        with silenced():  # the plugin prints its vendor on stdout
-            plugin = (
-                pb.loadPlugin(
-                    egl.get_filename(), "_eglRendererPlugin", physicsClientId=world.client
-                )
-                if egl is not None
-                else pb.loadPlugin("eglRendererPlugin", physicsClientId=world.client)
-            )
-    except Exception as exc:  # pragma: no cover (depends on the machine's GPU stack)
-        raise NotYetAvailableError(f"camera.renderer: 'egl' could not be loaded ({exc})") from None
-    if plugin < 0:
-        raise NotYetAvailableError(
-            "camera.renderer: 'egl' is not available on this machine (no EGL device); use 'tiny'"
-        )
-    world.memo["egl"] = True

@@ -13,8 +13,9 @@ from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.goal.motion import GoalState
 from pbtrack.perception.obstacles import Circle
+from pbtrack.perception.pixels import project
 from pbtrack.sensors.camera import Intrinsics
-from pbtrack.tracker.vision import FrameSeen, project
+from pbtrack.tracker.vision import FrameSeen
 from pbtrack.world import World
 from pbtrack.world.bullet import pb
 

@@ -13,7 +13,6 @@ import math
 from collections import deque
 from dataclasses import dataclass, replace
 
-import cv2
 import numpy as np
 
 from pbtrack.actuation.base import BaseState
@@ -24,15 +23,9 @@ from pbtrack.perception.blob import Blob
 from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
-from pbtrack.sensors.camera import (
-    MOUNT_TILT,
-    Camera,
-    Frame,
-    Intrinsics,
-    Window,
-    tilt_step,
-    tilt_toward,
-)
+from pbtrack.perception.pixels import apparent_radius, blob_interior, detection_window, project
+from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
+from pbtrack.sensors.head import tilt_step, tilt_toward
 from pbtrack.stopwatch import Stopwatch
 
 GATE_SIGMAS = 6.0
@@ -224,38 +217,10 @@ class VisionPerception:
         camera = self.camera
         assert camera is not None
         pose = camera.frame_pose()
-        predicted = self._predicted_pixel(pose, state)
-        tracking = predicted is not None and self.time_since_detection(t) <= 0.5
-        window = None
-        if tracking and self._scenario.perception.detection_window:
-            assert predicted is not None
-            window = _window(self.intrinsics, predicted)
-        narrow = window is not None and self._scenario.camera.render_window
-        frame = camera.render(window if narrow else None, pose)
-        watch.lap("render")
-        rendered = frame.rgb.shape[0] * frame.rgb.shape[1]
-        candidates = self._detect(frame, predicted, window) if window else []
-        if not candidates:
-            if not frame.whole:  # not in the window: render the whole image
-                watch.lap("detect")
-                frame = camera.render(None, pose)
-                watch.lap("render")
-                rendered += frame.rgb.shape[0] * frame.rgb.shape[1]
-            candidates = self._detect(frame, self._search_prior(pose, state, t, predicted), None)
+        frame, window, candidates, rendered = self._look(t, state, pose)
         watch.lap("detect")
-        accepted = False
-        los_measured = range_depth = range_size = math.nan
-        detection = candidates[0] if candidates else None
-        for candidate in candidates:  # the best-scoring blob that the filter's gate admits
-            if self._scenario.perception.consistency_gate and not self._plausible(candidate, frame):
-                continue
-            measured = self._measure(candidate, frame, state)
-            if self._fold_in(t, measured[0], measured[1], candidate.radius):
-                detection, accepted = candidate, True
-                los_measured, range_depth, range_size = measured
-                self.last_detection_time = t
-                self._remember(t, *self._measured_centre)
-                break
+        detection, accepted, measured = self._fuse(t, state, frame, candidates)
+        los_measured, range_depth, range_size = measured
         self.frames.append(
             FrameSeen(
                 taken,
@@ -281,6 +246,55 @@ class VisionPerception:
         self.last_frame, self.last_detection = frame, detection if accepted else None
         self.last_window = window
         return accepted
+
+    def _look(
+        self, t: float, state: BaseState, pose: tuple[np.ndarray, np.ndarray]
+    ) -> tuple[Frame, Window | None, list[Blob], int]:
+        """Render the window around the predicted blob (or the whole image) and find the
+        candidates in it, the whole image next where the window has none: the frame, the
+        window, the candidates best first and the pixels rendered."""
+        camera, watch = self.camera, self._stopwatch
+        assert camera is not None
+        predicted = self._predicted_pixel(pose, state)
+        tracking = predicted is not None and self.time_since_detection(t) <= 0.5
+        window = None
+        if tracking and self._scenario.perception.detection_window:
+            assert predicted is not None
+            window = detection_window(self.intrinsics, predicted)
+        narrow = window is not None and self._scenario.camera.render_window
+        frame = camera.render(window if narrow else None, pose)
+        watch.lap("render")
+        rendered = frame.rgb.shape[0] * frame.rgb.shape[1]
+        candidates = self._detect(frame, predicted, window) if window else []
+        if not candidates:
+            if not frame.whole:  # not in the window: render the whole image
+                watch.lap("detect")
+                frame = camera.render(None, pose)
+                watch.lap("render")
+                rendered += frame.rgb.shape[0] * frame.rgb.shape[1]
+            candidates = self._detect(frame, self._search_prior(pose, state, t, predicted), None)
+        return frame, window, candidates, rendered
+
+    def _fuse(
+        self, t: float, state: BaseState, frame: Frame, candidates: list[Blob]
+    ) -> tuple[Blob | None, bool, tuple[float, float, float]]:
+        """Fold in the best-scoring candidate that the filter's gate admits: the detection
+        (the best candidate when none is admitted), whether it was, and its measured LOS
+        and ranges (by depth, by size; NaN when none was)."""
+        accepted = False
+        measured_then = (math.nan, math.nan, math.nan)
+        detection = candidates[0] if candidates else None
+        for candidate in candidates:
+            if self._scenario.perception.consistency_gate and not self._plausible(candidate, frame):
+                continue
+            measured = self._measure(candidate, frame, state)
+            if self._fold_in(t, measured[0], measured[1], candidate.radius):
+                detection, accepted = candidate, True
+                measured_then = measured
+                self.last_detection_time = t
+                self._remember(t, *self._measured_centre)
+                break
+        return detection, accepted, measured_then
 
     def _search_prior(
         self,
@@ -356,7 +370,7 @@ class VisionPerception:
             return None
         rows, cols = blob.rows, blob.cols
         if self._scenario.perception.depth_from == "interior":
-            rows, cols = _interior(blob)
+            rows, cols = blob_interior(blob)
         depths = frame.depth_at(rows, cols)
         depths = depths[np.isfinite(depths)]
         return float(np.min(depths)) if depths.size else None
@@ -425,7 +439,7 @@ class VisionPerception:
         nearest = self._nearest_depth(detection, frame)
         if nearest is None:  # from the apparent size
             centre = frame.position + direction * (
-                intrinsics.fx * radius / max(_apparent_radius(detection), 0.5)
+                intrinsics.fx * radius / max(apparent_radius(detection), 0.5)
             )
         else:  # nearest surface along the optical axis, as a distance along the centre ray
             distance = nearest * float(np.linalg.norm(optical))
@@ -452,57 +466,3 @@ class VisionPerception:
         return project(
             pose, point, self.intrinsics, self._scenario.camera.near, self._scenario.goal.radius
         )
-
-
-def project(
-    pose: tuple[np.ndarray, np.ndarray],
-    point: np.ndarray,
-    intrinsics: Intrinsics,
-    near: float,
-    radius: float,
-) -> tuple[float, float, float] | None:
-    """Where a ball of ``radius`` [m] centred at ``point`` [m] appears from a camera at
-    ``pose``, through its lens: (u, v, apparent radius) [px]; None nearer than ``near`` [m]
-    or behind."""
-    position, rotation = pose
-    local = rotation.T @ (point - position)
-    if local[2] <= near:
-        return None
-    k = intrinsics
-    u, v = k.distort(k.fx * local[0] / local[2] + k.cx, k.fy * local[1] / local[2] + k.cy)
-    return u, v, k.fx * radius / local[2]
-
-
-def _interior(blob: Blob) -> tuple[np.ndarray, np.ndarray]:
-    """The blob's pixels less its rim (a 3 × 3 erosion): the rim's depth may be the ground
-    or whatever lies beside the ball, seen through its anti-aliased edge. All of them when
-    nothing is left."""
-    x, y, w, h = blob.bbox
-    mask = np.zeros((h + 2, w + 2), np.uint8)
-    mask[blob.rows - y + 1, blob.cols - x + 1] = 1
-    inner = cv2.erode(mask, np.ones((3, 3), np.uint8))
-    rows, cols = np.nonzero(inner)
-    if not rows.size:
-        return blob.rows, blob.cols
-    return rows + y - 1, cols + x - 1
-
-
-def _apparent_radius(blob: Blob) -> float:
-    """The ball's radius in the image [px]: from the blob's area, or, for a ball cut by the
-    image's edge, half its longer side (the uncut diameter)."""
-    return max(blob.radius, 0.5 * max(blob.bbox[2], blob.bbox[3]))
-
-
-def _window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Window:
-    """(top, bottom, left, right) [px] of the window around a predicted blob (u, v, radius)."""
-    u, v, radius = predicted
-    half = max(24, math.ceil(4.0 * radius))
-    height, width = intrinsics.height, intrinsics.width
-    top = min(height - 1, max(0, int(v) - half))
-    left = min(width - 1, max(0, int(u) - half))
-    return (
-        top,
-        min(height, max(top + 1, int(v) + half + 1)),
-        left,
-        min(width, max(left + 1, int(u) + half + 1)),
-    )

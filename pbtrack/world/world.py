@@ -149,13 +149,19 @@ class World:
         self._obstacle_circles = np.array(
             [(o.x, o.y, footprint_radius(o)) for o in obstacles]
         ).reshape(-1, 3)
-        # a sphere about the base that holds the robot's geometry however it tilts
+        self._robot_reach = self._reach()
+
+    def _reach(self) -> float:
+        """The radius of a sphere about the base that holds the robot's geometry however it
+        tilts [m]."""
+        cid = self.client
         base = np.array(pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)[0])
-        self._robot_reach = 0.0
+        reach = 0.0
         for link in self.links.values():
             low, high = (np.array(c) for c in pb.getAABB(self.robot_id, link, physicsClientId=cid))
             farthest = np.maximum(np.abs(low - base), np.abs(high - base))
-            self._robot_reach = max(self._robot_reach, float(np.linalg.norm(farthest)))
+            reach = max(reach, float(np.linalg.norm(farthest)))
+        return reach
 
     def _load_ground(self, ground: GroundConfig) -> int:
         """The ground: ``urdf/plane.urdf`` as it is, or recoloured, or (with a texture) a

@@ -8,7 +8,7 @@ import pytest
 
 import pbtrack
 from pbtrack.perception.blob import Blob
-from pbtrack.tracker.vision import _interior
+from pbtrack.perception.pixels import blob_interior as _interior
 
 
 def _disc(radius=5, centre=(20, 12)):

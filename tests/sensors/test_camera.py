@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from pbtrack.resolve import load_scenario
-from pbtrack.sensors.camera import Camera, Frame, load_egl
+from pbtrack.sensors.camera import Camera, Frame
 from pbtrack.world import World
+from pbtrack.world.egl import load_egl
 
 WINDOWS = {
     "inside, on the goal": (42, 106, 130, 194),

@@ -1,0 +1,67 @@
+"""Where the goal's ball lies in an image: its projection, the blob's inner pixels and
+apparent radius, and the window a tracker looks in. Pure: no PyBullet."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from pbtrack.perception.blob import Blob
+from pbtrack.sensors.frame import Window
+from pbtrack.sensors.intrinsics import Intrinsics
+
+
+def project(
+    pose: tuple[np.ndarray, np.ndarray],
+    point: np.ndarray,
+    intrinsics: Intrinsics,
+    near: float,
+    radius: float,
+) -> tuple[float, float, float] | None:
+    """Where a ball of ``radius`` [m] centred at ``point`` [m] appears from a camera at
+    ``pose``, through its lens: (u, v, apparent radius) [px]; None nearer than ``near`` [m]
+    or behind."""
+    position, rotation = pose
+    local = rotation.T @ (point - position)
+    if local[2] <= near:
+        return None
+    k = intrinsics
+    u, v = k.distort(k.fx * local[0] / local[2] + k.cx, k.fy * local[1] / local[2] + k.cy)
+    return u, v, k.fx * radius / local[2]
+
+
+def blob_interior(blob: Blob) -> tuple[np.ndarray, np.ndarray]:
+    """The blob's pixels less its rim (a 3 × 3 erosion): the rim's depth may be the ground
+    or whatever lies beside the ball, seen through its anti-aliased edge. All of them when
+    nothing is left."""
+    x, y, w, h = blob.bbox
+    mask = np.zeros((h + 2, w + 2), np.uint8)
+    mask[blob.rows - y + 1, blob.cols - x + 1] = 1
+    inner = cv2.erode(mask, np.ones((3, 3), np.uint8))
+    rows, cols = np.nonzero(inner)
+    if not rows.size:
+        return blob.rows, blob.cols
+    return rows + y - 1, cols + x - 1
+
+
+def apparent_radius(blob: Blob) -> float:
+    """The ball's radius in the image [px]: from the blob's area, or, for a ball cut by the
+    image's edge, half its longer side (the uncut diameter)."""
+    return max(blob.radius, 0.5 * max(blob.bbox[2], blob.bbox[3]))
+
+
+def detection_window(intrinsics: Intrinsics, predicted: tuple[float, float, float]) -> Window:
+    """(top, bottom, left, right) [px] of the window around a predicted blob (u, v, radius)."""
+    u, v, radius = predicted
+    half = max(24, math.ceil(4.0 * radius))
+    height, width = intrinsics.height, intrinsics.width
+    top = min(height - 1, max(0, int(v) - half))
+    left = min(width - 1, max(0, int(u) - half))
+    return (
+        top,
+        min(height, max(top + 1, int(v) + half + 1)),
+        left,
+        min(width, max(left + 1, int(u) + half + 1)),
+    )
