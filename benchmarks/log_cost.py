@@ -31,7 +31,7 @@ def main() -> None:
         for repeat in range(args.repeats + 1):  # the first of each is a warm-up
             plain_s = run_scenario(scenario, world).metrics["wall_time_s"]
             path = Path(folder) / f"run{repeat}.mcap"
-            logs = [lambda episode, tracker, path=path: McapLog(path, episode, tracker)]
+            logs = [lambda episode, path=path: McapLog(path, episode)]
             logged_s = run_scenario(scenario, world, logs=logs).metrics["wall_time_s"]
             size = path.stat().st_size
             if repeat:

@@ -71,8 +71,21 @@ def test_ex6_switches_smoothly_detours_returns_and_catches(world, label, variant
 CONFIGURATIONS = [("kinematic", "oracle"), ("dynamic", "vision")]
 
 
-@pytest.mark.parametrize(("actuation", "perception"), CONFIGURATIONS)
-@pytest.mark.parametrize("name", OBSTACLE_SCENARIOS)
+def _cases():
+    """Each obstacle scenario in each configuration, but a vision scenario's own: that run
+    is test_vision_scenarios.py's, checked there for the same (no collision, clearance, capture)."""
+    for name in OBSTACLE_SCENARIOS:
+        own = load_scenario(name)
+        for actuation, perception in CONFIGURATIONS:
+            if own.perception.mode == "vision" and (own.robot.actuation, perception) == (
+                actuation,
+                "vision",
+            ):
+                continue
+            yield name, actuation, perception
+
+
+@pytest.mark.parametrize(("name", "actuation", "perception"), list(_cases()))
 def test_obstacle_scenario_has_no_collision_and_catches(world, name, actuation, perception):
     scenario = load_scenario(name, {"robot.actuation": actuation, "perception.mode": perception})
     result = run_scenario(scenario, world)

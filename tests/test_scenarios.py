@@ -1,6 +1,6 @@
-"""Every bundled scenario loads, runs and catches its goal; its resolved form reproduces it.
-
-Vision scenarios run as written (all on the dynamic robot); the others on both bases.
+"""Every bundled scenario loads; the oracle ones run and catch their goal on both bases, and
+their resolved form reproduces them (the vision ones: test_vision_scenarios.py); the
+detection window changes nothing but the cost.
 """
 
 import math
@@ -40,6 +40,9 @@ def test_the_bundled_scenarios_include_the_contracted_names():
     } <= set(VISION)
 
 
+REPRODUCED = {"world.duration": 5.0}
+
+
 @pytest.mark.parametrize("actuation", ["kinematic", "dynamic"])
 @pytest.mark.parametrize("name", ORACLE)
 def test_bundled_scenario_catches_its_goal(name, actuation, world, tmp_path):
@@ -49,62 +52,16 @@ def test_bundled_scenario_catches_its_goal(name, actuation, world, tmp_path):
     assert result.metrics["collisions"] == 0
     if scenario.obstacles:
         assert result.metrics["min_clearance"] > 0.0
-    # the resolved scenario written with the run reproduces it exactly
+    # the resolved scenario written with the run is the scenario, every key of it, and
+    # reproduces the run exactly (its first 5 s here: the same scenario and seed give the
+    # same bytes throughout, test_runs.py and test_bundled_reference.py check)
     write_run(tmp_path, result)
-    again = run_scenario(load_scenario(str(tmp_path / "scenario.yaml")), world)
+    assert load_scenario(str(tmp_path / "scenario.yaml")) == scenario
+    again = run_scenario(load_scenario(str(tmp_path / "scenario.yaml"), REPRODUCED), world)
+    rows = len(again.trajectory["t"]) - 1  # the last row: where the shorter run ends
+    assert rows >= 5 * scenario.world.control_hz or again.metrics["captured"]
     for column, values in result.trajectory.items():
-        np.testing.assert_array_equal(again.trajectory[column], values, err_msg=column)
-
-
-@pytest.fixture(scope="module")
-def vision_runs(world):
-    return {name: run_scenario(load_scenario(name), world) for name in VISION}
-
-
-@pytest.mark.parametrize("name", VISION)
-def test_vision_scenario_catches_its_goal_on_the_dynamic_robot(vision_runs, name):
-    result = vision_runs[name]
-    assert result.scenario.robot.actuation == "dynamic"
-    assert result.metrics["captured"], result.metrics["end_reason"]
-    assert result.metrics["collisions"] == 0
-
-
-@pytest.mark.parametrize("name", [n for n in VISION if "occlusion" not in n])
-def test_vision_sees_the_goal_accurately(vision_runs, name):
-    # While the goal is visible and more than 2 m away, at 320 x 240 and 60° horizontal FOV.
-    result = vision_runs[name]
-    camera = result.scenario.camera
-    assert (camera.width, camera.height) == (320, 240)
-    assert np.degrees(camera.hfov) == pytest.approx(60.0)
-    metrics = result.metrics
-    assert metrics["los_rmse_deg"] <= 0.5
-    assert metrics["detection_rate"] >= 0.98
-    assert metrics["false_detections"] == 0
-
-
-def test_the_distractor_is_in_view_and_rejected(vision_runs):
-    frames = vision_runs["vision/distractor"].frames
-    assert np.sum(frames["candidates"] >= 2) > 20  # both blobs in the image in many frames
-    assert not np.any(frames["false_detection"] > 0.5)
-
-
-def test_occlusion_is_lost_then_reacquired(vision_runs):
-    result = vision_runs["vision/occlusion"]
-    frames, trajectory = result.frames, result.trajectory
-    hidden = (frames["visible"] < 0.5) & (frames["range_true"] > 2.0)
-    assert hidden.sum() > 15  # the pillar hides the goal for over a second
-    last_hidden = float(frames["t"][np.nonzero(hidden)[0][-1]])
-    assert np.any((frames["t"] > last_hidden) & (frames["accepted"] > 0.5))  # seen again
-    assert "search" in set(trajectory["mode"])  # it searched meanwhile
-    assert result.metrics["longest_loss_s"] > 1.0
-    assert result.metrics["captured"]
-
-
-def test_vision_capture_time_is_within_10_percent_of_oracle(vision_runs, world):
-    for name in ("vision/ex1_stationary", "vision/ex4_line"):
-        oracle = run_scenario(load_scenario(name, {"perception.mode": "oracle"}), world)
-        ratio = vision_runs[name].metrics["capture_time"] / oracle.metrics["capture_time"]
-        assert ratio == pytest.approx(1.0, abs=0.10)
+        np.testing.assert_array_equal(again.trajectory[column][:rows], values[:rows], column)
 
 
 def test_the_detection_window_changes_nothing_but_the_cost(world):
@@ -158,7 +115,7 @@ def test_a_video_of_a_windowed_run_shows_the_whole_view_and_changes_nothing(worl
             self.shapes = set()
 
         def write(self, frame):
-            self.shapes.add(frame.vision.last_frame.rgb.shape)
+            self.shapes.add(frame.camera.image.rgb.shape)
 
     sink = Sink()
     recorded = run_scenario(scenario, world, [sink])

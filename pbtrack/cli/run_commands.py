@@ -73,28 +73,24 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _run_loggers(log_format: str | None) -> list[Callable[..., Any]]:
-    """Makers of a run's loggers, each called with the staging folder, the episode and the
-    tracker: the log asked for (its extra checked now, before the run) and, on a terminal,
+    """Makers of a run's observers, each called with the staging folder and the episode:
+    the log asked for (its extra checked now, before the run) and, on a terminal,
     the progress line (nothing in a pipe, a log or CI)."""
     makers: list[Callable[..., Any]] = []
     if log_format == "mcap":
         from pbtrack.output.mcap_log import McapLog, require_foxglove
 
         require_foxglove()
-        makers.append(
-            lambda staging, episode, tracker: McapLog(staging / "run.mcap", episode, tracker)
-        )
+        makers.append(lambda staging, episode: McapLog(staging / "run.mcap", episode))
     elif log_format == "rerun":
         from pbtrack.output.rerun_log import RerunLog, require_rerun
 
         require_rerun()
-        makers.append(
-            lambda staging, episode, tracker: RerunLog(staging / "run.rrd", episode, tracker)
-        )
+        makers.append(lambda staging, episode: RerunLog(staging / "run.rrd", episode))
     if sys.stderr.isatty():
         from pbtrack.output.progress import RunProgress
 
-        makers.append(lambda staging, episode, tracker: RunProgress(episode, tracker, sys.stderr))
+        makers.append(lambda staging, episode: RunProgress(episode, sys.stderr))
     return makers
 
 
@@ -142,11 +138,7 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     coco = Coco(f"pbtrack dataset {source}")
     with StagedFolder(args.out) as folder, World() as world:
         for label, scenario in tqdm(vision, desc="episodes", unit="episode", disable=None):
-            logs = [
-                lambda episode, tracker, label=label: DatasetLog(
-                    folder.staging, label, coco, episode, tracker
-                )
-            ]
+            logs = [lambda episode, label=label: DatasetLog(folder.staging, label, coco, episode)]
             run_scenario(scenario, world, logs=logs)
         coco.write(folder.staging / "annotations.json")
     images, boxes = len(coco.data["images"]), len(coco.data["annotations"])

@@ -121,7 +121,7 @@ def _episode_log(spec: dict[str, Any]) -> Iterator[tuple[list[LogFactory], str |
     else:
         from pbtrack.output.rerun_log import RerunLog as Log  # type: ignore[assignment]
     try:
-        yield [lambda episode, tracker: Log(partial, episode, tracker)], name
+        yield [lambda episode: Log(partial, episode)], name
         os.replace(partial, folder / name)
     finally:
         partial.unlink(missing_ok=True)

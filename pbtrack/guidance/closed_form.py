@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from pbtrack.angles import TWO_PI
 
@@ -100,6 +99,8 @@ def solve_through_point(
     Only roots for which σA lies between σ0 and that N's stable equilibrium are kept (the
     paper's validity condition). Returns them in increasing order; empty when none exists.
     """
+    from scipy.optimize import brentq  # here: SciPy's optimisers take 0.3 s to import
+
     if range_a >= range0:
         raise ValueError("point A must be nearer the goal than the start")
     grid = np.linspace(n_min, n_max, samples)

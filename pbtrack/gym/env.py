@@ -17,7 +17,6 @@ bits).
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -40,9 +39,7 @@ from pbtrack.gym.rewards import (
 from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.resolve import load_scenario
 from pbtrack.sensors.lidar import Lidar
-from pbtrack.sim.runner import RunObserver, RunResult, fitted_circles
-from pbtrack.stopwatch import Stopwatch
-from pbtrack.tracker.tracker import Tracker
+from pbtrack.sim.runner import Run, RunResult, fitted_circles
 from pbtrack.world import World
 
 REWARDS = ("capture", "follow")
@@ -122,22 +119,21 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._reward = reward
         self._follow_distance = float(follow_distance)
         self.control_head = control_head
-        self.render_mode = render_mode
-        self.render_view = render_view
+        self.render_mode, self.render_view = render_mode, render_view
         self._record = record
         self._end_on_collision = end_on_collision
         self._has_image = self.vision and image
-        self._has_depth = self._has_image and s.perception.range == "depth"
-        self._has_lidar = s.has_obstacles
         self._has_estimate = estimate or not self._has_image
-        self._tilts = self.vision and s.camera.tilt_rate > 0.0
+        self._has_depth = self._has_image and s.perception.range == "depth"
+        self._has_lidar, self._tilts = s.has_obstacles, self.vision and s.camera.tilt_rate > 0.0
         self.metadata = {**self.metadata, "render_fps": s.world.control_hz}
         self.dt = 1.0 / s.world.control_hz
         self._limits = self._action_limits()
         self.action_space = spaces.Box(-1.0, 1.0, (len(self._limits),), np.float32)
         self.observation_space = self._observation_space()
         self._world: World | None = None
-        self._episode: Episode | None = None
+        self._run: Run | None = None
+        self._episode: Episode | None = None  # the run's
         self._resets = 0
         self.result: RunResult | None = None
         """The last finished episode's result (with ``record``): what ``pbtrack run`` gives."""
@@ -207,20 +203,22 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._resets += 1
         if episode_seed != self.scenario.seed:
             self.scenario = load_scenario(self._source, self._overrides, seed=episode_seed)
-        if self._episode is not None:
-            self._episode.close()
+        if self._run is not None:
+            self._run.close()
         if self._world is None:
             self._world = World()
-        self._wall_start = time.perf_counter()
-        watch = Stopwatch()
         scenario = self.scenario
-        self._episode = episode = Episode(scenario, self._world, watch)
-        self._tracker = tracker = Tracker(scenario, watch)
-        if tracker.vision is not None:
-            onboard = self.render_mode is not None and self.render_view == "onboard"
-            tracker.vision.whole_frames = self._has_image or onboard  # whole images to show
-        observation = episode.reset()
-        self._observer = RunObserver(episode, tracker, ()) if self._record else None
+        onboard = self.render_mode is not None and self.render_view == "onboard"
+        self._run = run = Run(
+            scenario,
+            self._world,
+            whole_frames=self._has_image or onboard,  # whole images to show
+            record=self._record,
+        )
+        observation = run.reset()
+        self._episode = episode = run.episode
+        assert run.own is not None
+        self._tracker = run.own
         self._own_lidar = (
             Lidar(
                 self._world, scenario.lidar, np.random.default_rng([scenario.seed, _LIDAR_STREAM])
@@ -253,17 +251,16 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         command = self._command(action)
         before = episode.truth().target.range
         collisions = episode.collisions
-        if self._observer is not None:
-            self._observer.after_act(self._observation, command)
-        observation = episode.step(command)
+        run = self._run
+        assert run is not None
+        observation = run.step(command)
         reason = episode.end_reason if episode.done else None
         new_collisions = episode.collisions - collisions
         if reason is None:
             self._act(observation)
             if new_collisions and self._end_on_collision:
                 reason = "collision"
-                if self._observer is not None:  # the tick it ended on, as a run records it
-                    self._observer.after_act(observation, self._stack_command)
+                run.record(self._stack_command)  # the tick it ended on, as a run records it
         bearing = self._bearing()
         outcome = StepOutcome(
             range_before=before,
@@ -288,8 +285,8 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         info["rewards"] = rewards
         if reason is not None:
             self._ended = reason
-            if self._observer is not None:
-                self.result = self._observer.result(self._wall_start, reason)
+            if self._record:
+                self.result = run.result(reason)
                 info["metrics"] = dict(self.result.metrics)
         terminated = reason in TERMINAL
         truncated = reason == "timeout"
@@ -308,7 +305,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             assert tracker.vision is not None
             if tracker.vision.last_frame is None:
                 return self._image.copy()
-            return annotate_camera(tracker.vision, estimate, self._observation.t, mode)
+            return annotate_camera(tracker.vision.shown(), estimate, self._observation.t, mode)
         assert self._topdown is not None
         guess = estimated_goal(estimate, self._observation.odometry, truth.base)
         circles = ()
@@ -321,8 +318,9 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         )
 
     def close(self) -> None:
-        if self._episode is not None:
-            self._episode.close()
+        if self._run is not None:
+            self._run.close()
+            self._run = None
             self._episode = None
         if self._world is not None:
             self._world.close()

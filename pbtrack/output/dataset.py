@@ -24,9 +24,7 @@ from pbtrack.output.folders import safe_name
 
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
-    from pbtrack.env.types import Command, Observation
-    from pbtrack.sim.evaluation import FrameRecord
-    from pbtrack.tracker.tracker import Tracker
+    from pbtrack.sim.tick import Tick
 
 CATEGORY = {"id": 1, "name": "goal", "supercategory": "target"}
 DEPTH_SCALE = 1000.0
@@ -88,35 +86,34 @@ class Coco:
 
 
 class DatasetLog:
-    """Writes each camera frame of one run into the dataset (a :class:`RunLogger`).
+    """Writes each camera frame of one run into the dataset (a run's observer).
 
     Args:
         root: the dataset's folder.
         label: the episode's name, and its frames' folder.
         coco: where the annotations go.
         episode: the run's episode, reset.
-        tracker: its tracker (made to keep whole images, as for a video).
     """
 
-    def __init__(
-        self, root: Path, label: str, coco: Coco, episode: Episode, tracker: Tracker
-    ) -> None:
-        assert tracker.vision is not None and episode.camera is not None
-        tracker.vision.whole_frames = True
+    whole_frames = True
+    """The run keeps each frame's whole image, as for a video."""
+
+    def __init__(self, root: Path, label: str, coco: Coco, episode: Episode) -> None:
+        assert episode.camera is not None
         self._root, self._coco = root, coco
-        self._episode, self._tracker = episode, tracker
+        self._episode = episode
         self._folder = safe_name(label)
         self._label = label
         for kind in ("images", "depth"):
             (root / kind / self._folder).mkdir(parents=True, exist_ok=True)
         self.frames = 0
 
-    def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
-        vision, camera = self._tracker.vision, self._episode.camera
-        assert vision is not None and camera is not None
-        if frame is None or vision.last_frame is None:
+    def on_tick(self, tick: Tick) -> None:
+        camera, view = self._episode.camera, tick.camera
+        assert camera is not None
+        if view is None or view.image is None:
             return
-        image = vision.last_frame
+        image, frame = view.image, view.record
         name = f"{self.frames:06d}.png"
         rgb_path = self._root / "images" / self._folder / name
         bodies = camera.segmentation()

@@ -38,11 +38,9 @@ from pbtrack.output.poses import OPTICAL_IN_HEAD, camera_head, histogram_outline
 
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
-    from pbtrack.env.types import Command, Observation
     from pbtrack.sensors.frame import Frame
     from pbtrack.sensors.intrinsics import Intrinsics
-    from pbtrack.sim.evaluation import FrameRecord
-    from pbtrack.tracker.tracker import Tracker
+    from pbtrack.sim.tick import CameraView, Tick
 
 TOPICS = {
     "/tf": "foxglove.FrameTransforms",
@@ -101,15 +99,14 @@ class McapLog:
     Args:
         path: the ``.mcap`` file to write.
         episode: the run's episode, reset.
-        tracker: its tracker.
     """
 
-    def __init__(self, path: Path, episode: Episode, tracker: Tracker) -> None:
+    def __init__(self, path: Path, episode: Episode) -> None:
         fox = require_foxglove()
         from foxglove import channels, messages
 
         self._fox, self._m = fox, messages
-        self._episode, self._tracker = episode, tracker
+        self._episode = episode
         self._context = fox.Context()
         self._writer = fox.open_mcap(path, context=self._context)
         c, ctx = channels, self._context
@@ -241,9 +238,10 @@ class McapLog:
                 )
         return primitives_c, primitives_b
 
-    def _scene_at_scan(self, t: float, ns: int) -> None:
-        m, model = self._m, self._tracker.obstacles
-        state = self._episode.truth().base  # drawn where the robot truly is
+    def _scene_at_scan(self, tick: Tick, ns: int) -> None:
+        m, model, t = self._m, tick.obstacles, tick.t
+        assert model is not None
+        state = tick.truth.base  # drawn where the robot truly is
         circles = [
             m.CylinderPrimitive(
                 pose=self._pose((c.x, c.y, 0.02), (0, 0, 0, 1)),
@@ -273,13 +271,13 @@ class McapLog:
         self._scene.log(m.SceneUpdate(entities=[entity]), log_time=ns)
 
     # -- each tick -------------------------------------------------------------------------
-    def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
+    def on_tick(self, tick: Tick) -> None:
         """Log the tick that the tracker has just acted on, with the command it is given and
         the frame judged now (if one was delivered)."""
-        m, episode, tracker = self._m, self._episode, self._tracker
-        t = observation.t
+        m, episode = self._m, self._episode
+        observation, command, t = tick.observation, tick.command, tick.t
         ns = round(t * 1e9)
-        truth = episode.truth()
+        truth = tick.truth
         base_position, base_quaternion = episode.world.base_pose()
         goal = truth.goal
         transforms = [
@@ -307,7 +305,7 @@ class McapLog:
             ),
             log_time=ns,
         )
-        decision = tracker.last
+        decision = tick.decision
         assert decision is not None
         estimate = decision.estimate
         self._tracker_channel.log(
@@ -326,19 +324,17 @@ class McapLog:
             log_time=ns,
         )
         self._truth.log({"range": truth.target.range, "los": truth.target.los}, log_time=ns)
-        vision = tracker.vision
-        if frame is not None and vision is not None and vision.last_frame is not None:
-            self._frame(frame, ns)
-        if episode.obstacles and observation.scan_due:
-            self._scan(t, ns)
+        if tick.camera is not None and tick.camera.image is not None:
+            self._frame(tick.camera, ns)
+        if tick.obstacles is not None and observation.scan_due:
+            self._scan(tick, ns)
 
-    def _frame(self, record: FrameRecord, ns: int) -> None:
+    def _frame(self, camera: CameraView, ns: int) -> None:
         """The frame delivered now: the image as rendered, its calibration, the detection and
         the goal's true centre (``frames.csv``'s ``u_true``, ``v_true``)."""
-        m, tracker = self._m, self._tracker
-        vision = tracker.vision
-        assert vision is not None and vision.last_frame is not None
-        frame, seen = vision.last_frame, vision.frames[-1]
+        m, record = self._m, camera.record
+        frame, seen = camera.image, camera.seen
+        assert frame is not None
         top, _, left, _ = frame.window
         taken = seen.t
         stamp = self._stamp(taken)
@@ -352,9 +348,9 @@ class McapLog:
             ),
             log_time=ns,
         )
-        self._calibrate(vision.intrinsics, frame, stamp, ns)
+        self._calibrate(camera.intrinsics, frame, stamp, ns)
         circles = []
-        detection = vision.last_detection
+        detection = camera.detection
         if detection is not None:  # OpenCV's pixel centres; Foxglove's origin is a corner
             circles.append(
                 m.CircleAnnotation(
@@ -402,9 +398,10 @@ class McapLog:
             log_time=ns,
         )
 
-    def _scan(self, t: float, ns: int) -> None:
-        m, model = self._m, self._tracker.obstacles
-        scan = model.last_scan
+    def _scan(self, tick: Tick, ns: int) -> None:
+        m, model, t = self._m, tick.obstacles, tick.t
+        assert model is not None
+        scan = model.scan
         lidar = self._episode.lidar
         if scan is not None and lidar is not None:
             offsets = lidar.offsets
@@ -424,7 +421,7 @@ class McapLog:
                 log_time=ns,
             )
             self.scans += 1
-        self._scene_at_scan(t, ns)
+        self._scene_at_scan(tick, ns)
 
     def close(self) -> None:
         self._writer.close()

@@ -10,20 +10,19 @@ from tqdm import tqdm
 
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
-    from pbtrack.env.types import Command, Observation
-    from pbtrack.sim.evaluation import FrameRecord
-    from pbtrack.tracker.tracker import Tracker
+    from pbtrack.sim.tick import Tick
 
 SHOW_EVERY = 15
 """Ticks between updates of the mode and range shown (a quarter second at 60 Hz)."""
 
 
 class RunProgress:
-    """A :class:`~pbtrack.sim.runner.RunLogger` that reads the run and writes nothing but
-    the bar: the run is the same, byte for byte, with it or without it."""
+    """An :class:`~pbtrack.sim.tick.Observer` that reads the run and writes nothing but the
+    bar: the run is the same, byte for byte, with it or without it."""
 
-    def __init__(self, episode: Episode, tracker: Tracker, stream: IO[str]) -> None:
-        self._episode, self._tracker = episode, tracker
+    def __init__(self, episode: Episode, stream: IO[str]) -> None:
+        self._episode = episode
+        self._last: Tick | None = None
         scenario = episode.scenario
         size = shutil.get_terminal_size()  # 80 × 24 where the terminal gives none (tqdm: 0)
         self._bar = tqdm(
@@ -39,16 +38,18 @@ class RunProgress:
         )
         self._ticks = 0
 
-    def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
+    def on_tick(self, tick: Tick) -> None:
+        self._last = tick
         if self._ticks % SHOW_EVERY == 0:
             self._show_state()
         self._ticks += 1
-        self._bar.update(observation.t - self._bar.n)
+        self._bar.update(tick.t - self._bar.n)
 
     def _show_state(self) -> None:
-        decision = self._tracker.last
+        tick = self._last
+        decision = tick.decision if tick is not None else None
         mode = decision.mode.value if decision is not None else "?"
-        distance = self._episode.truth().target.range
+        distance = (tick.truth if tick is not None else self._episode.truth()).target.range
         self._bar.postfix = f"{mode}, r = {distance:.2f} m"  # tqdm puts ", " before it
 
     def close(self) -> None:

@@ -30,9 +30,7 @@ from pbtrack.output.poses import OPTICAL_IN_HEAD, camera_head, histogram_outline
 
 if TYPE_CHECKING:
     from pbtrack.env.episode import Episode
-    from pbtrack.env.types import Command, Observation
-    from pbtrack.sim.evaluation import FrameRecord
-    from pbtrack.tracker.tracker import Tracker
+    from pbtrack.sim.tick import CameraView, Tick
 
 TIMELINE = "sim"
 PATH_EVERY = 0.5
@@ -180,11 +178,11 @@ def _log_scene(rec: Any, rr: Any, episode: Episode) -> None:
 
 
 class RerunLog:
-    """Writes one run into ``path`` as it goes (a :class:`~pbtrack.sim.runner.RunLogger`)."""
+    """Writes one run into ``path`` as it goes (an :class:`~pbtrack.sim.tick.Observer`)."""
 
-    def __init__(self, path: Path, episode: Episode, tracker: Tracker) -> None:
+    def __init__(self, path: Path, episode: Episode) -> None:
         rr = self._rr = require_rerun()
-        self._episode, self._tracker = episode, tracker
+        self._episode = episode
         scenario = episode.scenario
         self._rec = rr.RecordingStream("pbtrack", recording_id=f"{scenario.name}-{scenario.seed}")
         self._rec.save(path, default_blueprint=_layout(rr))
@@ -197,16 +195,16 @@ class RerunLog:
         self._paths: tuple[list[list[float]], list[list[float]]] = ([], [])
         self._path_every = max(1, round(PATH_EVERY * scenario.world.control_hz))
 
-    def tick(self, observation: Observation, command: Command, frame: FrameRecord | None) -> None:
-        rr, rec, episode, tracker = self._rr, self._rec, self._episode, self._tracker
-        t = observation.t
+    def on_tick(self, tick: Tick) -> None:
+        rr, rec, episode = self._rr, self._rec, self._episode
+        observation, t = tick.observation, tick.t
         rec.set_time(TIMELINE, duration=t)
         position, orientation = episode.world.base_pose()
         rec.log(
             "world/base",
             rr.Transform3D(translation=list(position), quaternion=rr.Quaternion(xyzw=orientation)),
         )
-        truth = episode.truth()
+        truth = tick.truth
         goal = truth.goal
         rec.log(
             "world/goal", rr.Transform3D(translation=[goal.x, goal.y, episode.scenario.goal.radius])
@@ -227,7 +225,7 @@ class RerunLog:
                 "world/base/head",
                 rr.Transform3D(translation=relative.tolist(), quaternion=rr.Quaternion(xyzw=head)),
             )
-        decision = tracker.last
+        decision = tick.decision
         assert decision is not None
         estimate = decision.estimate
         values = {
@@ -243,18 +241,17 @@ class RerunLog:
         rec.log("tracker/mode", rr.TextLog(decision.mode.value))
         rec.log("truth/range", rr.Scalars(truth.target.range))
         rec.log("truth/los", rr.Scalars(truth.target.los))
-        vision = tracker.vision
-        if frame is not None and vision is not None and vision.last_frame is not None:
-            self._frame(frame)
-        if episode.obstacles and observation.scan_due:
-            self._scan()
+        if tick.camera is not None and tick.camera.image is not None:
+            self._frame(tick.camera)
+        if tick.obstacles is not None and observation.scan_due:
+            self._scan(tick)
 
-    def _frame(self, record: FrameRecord) -> None:
+    def _frame(self, camera: CameraView) -> None:
         """The frame delivered now, in the whole image: a window rendered alone is put where
         it lies, the rest black (Rerun's viewer wants one image size per entity)."""
-        rr, rec, vision = self._rr, self._rec, self._tracker.vision
-        assert vision is not None and vision.last_frame is not None
-        image = vision.last_frame
+        rr, rec, record = self._rr, self._rec, camera.record
+        image = camera.image
+        assert image is not None
         rgb = image.rgb
         if not image.whole:
             top, bottom, left, right = image.window
@@ -267,7 +264,7 @@ class RerunLog:
             rr.EncodedImage(contents=jpeg.tobytes(), media_type="image/jpeg"),
         )
         points, colors = [], []
-        detection = vision.last_detection
+        detection = camera.detection
         if detection is not None:  # Rerun's pixel origin is the top-left corner, as COCO's
             points.append([detection.u + 0.5, detection.v + 0.5])
             colors.append([30, 230, 50])
@@ -280,9 +277,10 @@ class RerunLog:
         )
         self.frames += 1
 
-    def _scan(self) -> None:
-        rr, rec, model = self._rr, self._rec, self._tracker.obstacles
-        scan = model.last_scan
+    def _scan(self, tick: Tick) -> None:
+        rr, rec, model = self._rr, self._rec, tick.obstacles
+        assert model is not None
+        scan = model.scan
         if scan is not None:
             hits = scan.points()
             rec.log(
@@ -300,7 +298,7 @@ class RerunLog:
                 colors=[[30, 130, 255, 180]] * len(circles),
             ),
         )
-        state = self._episode.truth().base
+        state = tick.truth.base
         reach = self._episode.scenario.lidar.range
         outline = [
             [x, y, 0.05]

@@ -17,7 +17,7 @@ import queue
 import threading
 from pathlib import Path
 from types import TracebackType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import cv2
 import imageio_ffmpeg
@@ -39,9 +39,11 @@ from pbtrack.output.draw import (
 from pbtrack.output.files import atomic_open
 from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.perception.estimate import LosEstimate
-from pbtrack.tracker.vision import VisionPerception
 
 if TYPE_CHECKING:
+    from pbtrack.perception.blob import Blob
+    from pbtrack.sensors.frame import Frame, Window
+    from pbtrack.sensors.intrinsics import Intrinsics
     from pbtrack.sim.runner import FrameContext
 
 ESTIMATE, TRUTH = style.rgb(style.ESTIMATE), style.rgb(style.TRUTH)
@@ -155,8 +157,23 @@ class Mp4Writer:
         self._partial.unlink(missing_ok=True)
 
 
+class ShownFrame(Protocol):
+    """A camera frame to draw, with what the tracker made of it: a tick's
+    :class:`~pbtrack.sim.tick.CameraView`, or what
+    :meth:`~pbtrack.tracker.vision.VisionPerception.shown` gives."""
+
+    @property
+    def image(self) -> Frame | None: ...
+    @property
+    def detection(self) -> Blob | None: ...
+    @property
+    def window(self) -> Window | None: ...
+    @property
+    def intrinsics(self) -> Intrinsics: ...
+
+
 def annotate_camera(
-    vision: VisionPerception,
+    shown: ShownFrame,
     estimate: LosEstimate | None,
     t: float,
     mode: str | None = None,
@@ -168,7 +185,7 @@ def annotate_camera(
     centre, the goal's true centre (a ring), the crosshair, and on a translucent band the
     time, the mode, σ̂ against σ and r̂ against r. ``truth`` is (σ [rad], r [m], u, v [px]):
     the true line of sight and range, and where the goal's centre truly projects."""
-    frame = vision.last_frame
+    frame = shown.image
     assert frame is not None
     h, w = frame.rgb.shape[:2]
     image = (
@@ -182,17 +199,17 @@ def annotate_camera(
         return round((u + 0.5) * kx - 0.5), round((v + 0.5) * ky - 0.5)
 
     k = image.shape[1] / 320.0  # sizes are set for a 320-px-wide view
-    detection = vision.last_detection
+    detection = shown.detection
     arm = max(4, round(8 * k))
-    if vision.last_window is not None and vision.last_window != (0, h, 0, w):
-        top, bottom, left, right = vision.last_window
+    if shown.window is not None and shown.window != (0, h, 0, w):
+        top, bottom, left, right = shown.window
         dashed_rectangle(image, (*px(left, top), *px(right - 1, bottom - 1)), WINDOW, 4 * k)
     if detection is not None:
         x, y, bw, bh = detection.bbox
         cv2.rectangle(image, px(x - 2, y - 2), px(x + bw + 1, y + bh + 1), ESTIMATE, 1)
     if image.shape[1] >= 240:  # narrower, the text could not be read (the replay has it)
         _camera_band(image, estimate, t, mode, truth, detection is not None, k)  # over boxes
-    cx, cy = px(vision.intrinsics.cx, vision.intrinsics.cy)  # the points over the band
+    cx, cy = px(shown.intrinsics.cx, shown.intrinsics.cy)  # the points over the band
     cv2.line(image, (cx - arm, cy), (cx + arm, cy), WHITE, 1)
     cv2.line(image, (cx, cy - arm), (cx, cy + arm), WHITE, 1)
     if detection is not None:
@@ -404,18 +421,18 @@ class Recording:
             self._frames_dir.mkdir(parents=True, exist_ok=True)
 
     def write(self, frame: FrameContext) -> None:
-        vision, state, goal, estimate = frame.vision, frame.state, frame.goal, frame.estimate
+        view, state, goal, estimate = frame.camera, frame.state, frame.goal, frame.estimate
         distance = math.hypot(goal.x - state.x, goal.y - state.y)
         los = math.atan2(goal.y - state.y, goal.x - state.x)
         truth = (los, distance, frame.record.u_true, frame.record.v_true)
-        annotated = annotate_camera(vision, estimate, frame.t, frame.mode, truth)
+        annotated = annotate_camera(view, estimate, frame.t, frame.mode, truth)
         if self._topdown is not None:
             camera, topdown, replay = self._writers
             camera.write(annotated)
             self._topdown.record(state, goal, frame.mode)
             guess = estimated_goal(estimate, frame.odometry, state)
             top = self._topdown.draw(
-                state, goal, vision.pan, guess, frame.t, frame.mode, frame.circles, frame.odometry
+                state, goal, view.pan, guess, frame.t, frame.mode, frame.circles, frame.odometry
             )
             topdown.write(top)
             self._strip.add(
@@ -426,7 +443,7 @@ class Recording:
                 math.nan if estimate is None else estimate.range,
                 frame.mode == "search",
             )
-            onboard = annotate_camera(vision, estimate, frame.t, frame.mode, truth, self._onboard)
+            onboard = annotate_camera(view, estimate, frame.t, frame.mode, truth, self._onboard)
             replay.write(np.vstack((np.hstack((onboard, top)), self._strip.draw())))
         if self._frames_dir is not None:
             if annotated.shape != self._view:

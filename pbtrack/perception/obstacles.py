@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy.optimize import leastsq
 
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle
 
@@ -84,6 +83,8 @@ def fit_circle(points: np.ndarray) -> tuple[float, float, float, float]:
     sees them. The geometric fit is MINPACK's Levenberg–Marquardt with the analytic
     Jacobian, through ``leastsq``: a quarter of ``least_squares``' cost for this small problem.
     """
+    from scipy.optimize import leastsq  # here: SciPy's optimisers take 0.3 s to import
+
     x, y = points[:, 0], points[:, 1]
     a = np.column_stack([x, y, np.ones(len(x))])
     b = x**2 + y**2

@@ -1,5 +1,12 @@
-"""One run of a scenario: the environment and the tracker in a loop, from the first tick to
-capture, timeout, escape or loss, observed from outside by the recorder and the evaluation."""
+"""One run of a scenario: the environment and a tracker in a loop, from the first tick to
+capture, timeout, escape or loss, observed from outside.
+
+:class:`Run` is the loop, a tick at a time: each tick it builds one :class:`Tick` record
+(what the tracker saw and decided, the command, the truth beside it, judged) and hands it
+to the run's observers: the trajectory recorder, the frame sinks (videos), the logs.
+:func:`run_scenario` runs it to the end; ``pbtrack eval`` runs that in its workers, and the
+Gymnasium env steps a :class:`Run` with a policy's commands.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +15,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from types import SimpleNamespace
+from types import SimpleNamespace, TracebackType
 from typing import Any, Protocol
 
 import numpy as np
@@ -24,18 +31,12 @@ from pbtrack.guidance.avoidance import Engagement, Switch
 from pbtrack.guidance.controller import Mode
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.obstacles import Circle
-from pbtrack.sim.evaluation import (
-    FitJudge,
-    FrameJudge,
-    FrameRecord,
-    frame_columns,
-    in_true_world,
-)
+from pbtrack.sim.judges import FitJudge, FrameJudge, FrameRecord, frame_columns, in_true_world
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder
+from pbtrack.sim.tick import CameraView, Observer, ObstacleModelView, Tick
 from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Decision, Tracker
-from pbtrack.tracker.vision import VisionPerception
 from pbtrack.world import World
 
 log = logging.getLogger(__name__)
@@ -43,18 +44,22 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class FrameContext:
-    """What a frame sink is given at each camera frame: the frame (in ``vision``), what the
-    tracker made of it, and the truth beside it."""
+    """What a frame sink is given at each camera frame: the frame as the tracker took it,
+    and the truth beside it."""
 
     t: float  # [s]
-    vision: VisionPerception  # the frame in ``last_frame``, its blob and window
+    camera: CameraView  # the frame, its blob and window, judged against the truth
     state: BaseState  # the robot's true pose
     goal: GoalState  # the goal's true state
     estimate: LosEstimate | None  # the tracker's σ̂ and r̂ (None while it has none)
     mode: str  # the guidance mode
-    record: FrameRecord  # the frame judged against the truth (u_true, v_true, ...)
     odometry: BaseState  # the robot's pose as it believes it (σ̂ is taken from it)
     circles: tuple[Circle, ...] = ()  # obstacle circles fitted to lidar, in the true world
+
+    @property
+    def record(self) -> FrameRecord:
+        """The frame against the truth (``frames.csv``'s row)."""
+        return self.camera.record
 
 
 class FrameSink(Protocol):
@@ -63,19 +68,8 @@ class FrameSink(Protocol):
     def write(self, frame: FrameContext) -> None: ...
 
 
-class RunLogger(Protocol):
-    """Writes a run's log as it goes (``--log mcap``): called once a tick, after the tracker
-    has acted, with the command the robot is given and the frame judged then (if one was)."""
-
-    def tick(
-        self, observation: Observation, command: Command, frame: FrameRecord | None
-    ) -> None: ...
-
-    def close(self) -> None: ...
-
-
-LogFactory = Callable[[Episode, Tracker], RunLogger]
-"""Makes a run's logger from its episode (reset) and tracker."""
+LogFactory = Callable[[Episode], Observer]
+"""Makes one of a run's observers (a log) from its episode, once it is reset."""
 
 
 class Policy(Protocol):
@@ -110,14 +104,14 @@ def run_scenario(
     tracker: Policy | None = None,
 ) -> RunResult:
     """Run ``scenario`` to its end: an :class:`Episode` and a tracker in a loop, observed
-    by the recorder, the evaluation and the frame sinks.
+    by the recorder, the evaluation, the frame sinks and the logs.
 
     Args:
         scenario: a validated scenario.
         world: a world to reuse (one PyBullet client per process); a new one by default.
         sinks: receivers of every camera frame (video, PNG frames); vision mode only.
-        logs: makers of the run's loggers (an MCAP file), each called once the episode is
-            reset; every logger is closed when the run ends, however it ends.
+        logs: makers of the run's other observers (an MCAP file), each called once the
+            episode is reset; every one is closed when the run ends, however it ends.
         tracker: any object with ``act(observation) -> Command`` (:class:`Policy`); pbtrack's
             own :class:`Tracker` by default. The trajectory records its commands, with NaN
             where pbtrack's tracker records its estimate and guidance; the frame sinks and
@@ -127,54 +121,191 @@ def run_scenario(
         TypeError: ``tracker`` has no ``act``, or gives something other than a Command.
         ValueError: sinks or logs asked of a tracker of one's own.
     """
-    wall_start = time.perf_counter()
-    watch = Stopwatch()
-    if tracker is not None and not callable(getattr(tracker, "act", None)):
-        raise TypeError(f"the tracker, {type(tracker).__name__}, has no act(observation) method")
-    if tracker is not None and not isinstance(tracker, Tracker) and (sinks or logs):
-        raise ValueError("videos, frames and logs read pbtrack's own Tracker: run without them")
-    with Episode(scenario, world, watch) as episode:
-        if tracker is None:
-            tracker = Tracker(scenario, watch)
-        elif callable(getattr(tracker, "reset", None)):
-            tracker.reset()
-        own = tracker if isinstance(tracker, Tracker) else None
-        if own is not None and own.vision is not None:
-            own.vision.whole_frames = bool(sinks)  # a video shows the whole view
-        loggers: list[RunLogger] = []
+    with Run(scenario, world, tracker=tracker, sinks=sinks, logs=logs) as run:
         try:
-            observation = episode.reset()
-            loggers += [make(episode, tracker) for make in logs]
-            observer = RunObserver(episode, tracker, sinks, loggers)
-            log.info(
-                "%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(episode.obstacles)
-            )
-            while not episode.done:
-                command = tracker.act(observation)
-                if own is None and not isinstance(command, Command):
-                    raise TypeError(
-                        f"{type(tracker).__name__}.act() gave {type(command).__name__}, "
-                        "not a pbtrack.Command"
-                    )
-                observer.after_act(observation, command)
-                observation = episode.step(command)
+            observation = run.reset()
+            while not run.done:
+                observation = run.step(run.act(observation))
         except PluginError as exc:
             exc.source = scenario.name
             raise
+        return run.result()
+
+
+class Run:
+    """A run, a tick at a time: its episode, its tracker, and the observers of each tick.
+
+    ``reset()`` starts the episode; each ``step(command)`` records the tick (the command
+    is what the robot is given: the tracker's own, from ``act``, or another's) and moves
+    the episode on; ``result()`` gives the :class:`RunResult` once it is ``done``.
+
+    Args:
+        scenario: a validated scenario.
+        world: a world to reuse; a new one by default.
+        tracker: a tracker of one's own (:class:`Policy`); pbtrack's :class:`Tracker` by
+            default.
+        sinks: receivers of every camera frame (pbtrack's tracker only).
+        logs: makers of the run's other observers (pbtrack's tracker only).
+        whole_frames: pbtrack's tracker keeps each frame's whole view, not only its window
+            (as a video, a dataset or a rendering env needs).
+        record: build the tick records and the result (False: the episode and the tracker
+            alone, as fast as they go).
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        world: World | None = None,
+        *,
+        tracker: Policy | None = None,
+        sinks: Sequence[FrameSink] = (),
+        logs: Sequence[LogFactory] = (),
+        whole_frames: bool = False,
+        record: bool = True,
+    ) -> None:
+        if tracker is not None and not callable(getattr(tracker, "act", None)):
+            raise TypeError(
+                f"the tracker, {type(tracker).__name__}, has no act(observation) method"
+            )
+        if tracker is not None and not isinstance(tracker, Tracker) and (sinks or logs):
+            raise ValueError("videos, frames and logs read pbtrack's own Tracker: run without them")
+        self.wall_start = time.perf_counter()
+        self.watch = Stopwatch()
+        self.episode = Episode(scenario, world, self.watch)
+        self.tracker: Policy = Tracker(scenario, self.watch) if tracker is None else tracker
+        self.own = self.tracker if isinstance(self.tracker, Tracker) else None
+        """pbtrack's own tracker (None: a tracker of one's own)."""
+        self._sinks, self._logs, self._record = tuple(sinks), tuple(logs), record
+        self._whole_frames = whole_frames or bool(sinks)
+        self.observers: list[Observer] = []
+        self.observation: Observation | None = None
+        self.last_tick: Tick | None = None
+        """The tick recorded last."""
+
+    # -- lifetime ----------------------------------------------------------------------------
+    def __enter__(self) -> Run:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close every observer, then the episode (its world, if its own)."""
+        try:
+            self._close_observers()
         finally:
-            for logger in loggers:
-                logger.close()
-        result = observer.result(wall_start)
-        m = result.metrics
+            self.episode.close()
+
+    def _close_observers(self) -> None:
+        observers, self.observers = self.observers, []
+        for observer in observers:
+            observer.close()
+
+    # -- the loop ----------------------------------------------------------------------------
+    def reset(self) -> Observation:
+        """Start the episode; observe its first tick."""
+        own, scenario = self.own, self.episode.scenario
+        if own is not None and own.vision is not None:
+            own.vision.whole_frames = self._whole_frames
+        self._close_observers()
+        observation = self.episode.reset()
+        if own is None and callable(getattr(self.tracker, "reset", None)):
+            self.tracker.reset()  # type: ignore[attr-defined]
+        self._judge = _TickJudge(self.episode, own) if self._record else None
+        self.observers = [make(self.episode) for make in self._logs]
+        if own is not None and own.vision is not None and self._wants_whole_frames():
+            own.vision.whole_frames = True
+        log.info(
+            "%s: seed %d, %d obstacles", scenario.name, scenario.seed, len(self.episode.obstacles)
+        )
+        self.observation = observation
+        return observation
+
+    def _wants_whole_frames(self) -> bool:
+        return any(getattr(observer, "whole_frames", False) for observer in self.observers)
+
+    @property
+    def done(self) -> bool:
+        return self.episode.done
+
+    def act(self, observation: Observation | None = None) -> Command:
+        """The tracker's command for this tick's observation.
+
+        Raises:
+            TypeError: a tracker of one's own gave something other than a Command.
+        """
+        command = self.tracker.act(observation or self.observation)  # type: ignore[arg-type]
+        if self.own is None and not isinstance(command, Command):
+            raise TypeError(
+                f"{type(self.tracker).__name__}.act() gave {type(command).__name__}, "
+                "not a pbtrack.Command"
+            )
+        return command
+
+    def step(self, command: Command) -> Observation:
+        """Record this tick with ``command``, the robot's, then move the episode on."""
+        self.record(command)
+        self.observation = self.episode.step(command)
+        return self.observation
+
+    def record(self, command: Command) -> Tick | None:
+        """Build this tick's record with ``command`` and hand it to the observers (without
+        moving the episode: ``step`` does both)."""
+        if self._judge is None or self.observation is None:
+            return None
+        tick = self._judge.tick(self.observation, command)
+        watch = self.watch
+        if tick.camera is not None and tick.camera.image is not None and self._sinks:
+            watch.lap("perception")
+            context = _frame_context(tick)
+            for sink in self._sinks:
+                sink.write(context)
+        watch.lap("video")
+        self._judge.record_row(tick)
+        if self.observers:
+            watch.lap("record")
+            for observer in self.observers:
+                observer.on_tick(tick)
+            watch.lap("log")
+        self.last_tick = tick
+        return tick
+
+    def result(self, end_reason: str | None = None) -> RunResult:
+        """The run's result; ``end_reason`` when something other than the episode ended it
+        (the episode's own reason by default)."""
+        assert self._judge is not None, "a Run made with record=False has no result"
+        result = self._judge.result(self.wall_start, end_reason)
+        m, episode = result.metrics, self.episode
         log.info(
             "%s: %s at t = %.2f s after %d ticks, in %.2f s of wall time",
-            scenario.name,
+            episode.scenario.name,
             m["end_reason"],
             m["sim_time"],
             episode.tick + 1,
             m["wall_time_s"],
         )
         return result
+
+
+def _frame_context(tick: Tick) -> FrameContext:
+    assert tick.camera is not None and tick.decision is not None
+    obstacles = tick.obstacles
+    circles = () if obstacles is None or obstacles.scan is None else obstacles.circles_in_world
+    return FrameContext(
+        tick.t,
+        tick.camera,
+        tick.truth.base,
+        tick.truth.goal,
+        tick.decision.estimate,
+        tick.decision.mode.value,
+        tick.observation.odometry,
+        circles,
+    )
 
 
 def fitted_circles(
@@ -186,79 +317,65 @@ def fitted_circles(
     return tuple(in_true_world(circles, odometry, base) if dead_reckoned else circles)
 
 
-class RunObserver:
-    """Watches a run from outside: one trajectory row per tick, frames against the truth,
-    fitted circles against the true cylinders, and the frame sinks. ``after_act`` is called
-    once a tick, after the tracker has acted and before the episode steps, with the command
-    that the robot is given (the tracker's own, or a policy's in the Gymnasium env)."""
+class _TickJudge:
+    """Builds each tick's record from the episode's truth and what pbtrack's tracker holds
+    (frames against the truth, fitted circles against the true cylinders), and keeps the
+    run's trajectory."""
 
-    def __init__(
-        self,
-        episode: Episode,
-        tracker: Tracker | Policy,
-        sinks: Sequence[FrameSink],
-        loggers: Sequence[RunLogger] = (),
-    ) -> None:
-        self._episode, self._sinks = episode, sinks
-        self._tracker = tracker if isinstance(tracker, Tracker) else _Blind()
-        self._loggers = loggers
+    def __init__(self, episode: Episode, tracker: Tracker | None) -> None:
+        self._episode, self._own = episode, tracker
         self._dead_reckoned = episode.dead_reckoning is not None
         self._recorder = Recorder(COLUMNS + ODOMETRY_COLUMNS if self._dead_reckoned else COLUMNS)
         self._frames = FrameJudge(episode.world, episode.scenario)
         self._fits = FitJudge(episode.obstacles)  # the episode is reset: its obstacles drawn
 
-    def after_act(self, observation: Observation, command: Command) -> None:
-        episode, tracker, watch = self._episode, self._tracker, self._episode.watch
-        truth, vision = episode.truth(), tracker.vision
-        state = truth.base
-        if tracker.obstacles.fitted:
-            circles = fitted_circles(tracker, observation.odometry, state, self._dead_reckoned)
-            self._fits.judge(circles, state.x, state.y)
+    def tick(self, observation: Observation, command: Command) -> Tick:
+        episode, own, watch = self._episode, self._own, self._episode.watch
+        truth = episode.truth()
+        if own is None:
+            return Tick(observation, command, truth, _POLICY)
+        state, model = truth.base, own.obstacles
+        in_world: tuple[Circle, ...] = ()
+        if model.fitted:
+            in_world = fitted_circles(own, observation.odometry, state, self._dead_reckoned)
+            self._fits.judge(in_world, state.x, state.y)
             watch.lap("evaluation")
-        frame = None
+        elif model.last_scan is not None:
+            in_world = fitted_circles(own, observation.odometry, state, self._dead_reckoned)
+        camera, vision = None, own.vision
         if vision is not None and observation.frame_due:
-            frame = self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when taken
+            record = self._frames.judge(vision.frames[-1], *episode.frame_truth())  # when taken
             watch.lap("evaluation")
-            if vision.last_frame is not None and self._sinks:
-                watch.lap("perception")
-                circles = ()  # under the oracle the tracker's circles are the true geometry
-                if tracker.obstacles.last_scan is not None:
-                    circles = fitted_circles(
-                        tracker, observation.odometry, state, self._dead_reckoned
-                    )
-                context = FrameContext(
-                    observation.t,
-                    vision,
-                    state,
-                    truth.goal,
-                    self._decision.estimate,
-                    self._decision.mode.value,
-                    frame,
-                    observation.odometry,
-                    circles,
-                )
-                for sink in self._sinks:
-                    sink.write(context)
-        watch.lap("video")
-        self._record(observation, command)
-        if self._loggers:
-            watch.lap("record")
-            for logger in self._loggers:
-                logger.tick(observation, command, frame)
-            watch.lap("log")
+            camera = CameraView(
+                vision.last_frame,
+                vision.frames[-1],
+                vision.last_detection,
+                vision.last_window,
+                vision.intrinsics,
+                vision.pan,
+                record,
+            )
+        obstacles = None
+        if episode.obstacles:
+            obstacles = ObstacleModelView(
+                model.fitted,
+                tuple(model.circles),
+                in_world,
+                model.gammas,
+                model.histogram,
+                model.last_scan,
+            )
+        assert own.last is not None
+        return Tick(observation, command, truth, own.last, camera, obstacles)
 
-    @property
-    def _decision(self) -> Decision:
-        assert self._tracker.last is not None
-        return self._tracker.last
-
-    def _record(self, observation: Observation, command: Command) -> None:
-        truth, decision = self._episode.truth(), self._decision
+    def record_row(self, tick: Tick) -> None:
+        truth, decision, command = tick.truth, tick.decision, tick.command
+        assert decision is not None
         state, estimate, goal = truth.base, decision.estimate, truth.goal
-        odometry = observation.odometry
+        odometry = tick.observation.odometry
         extra = (odometry.x, odometry.y, odometry.yaw) if self._dead_reckoned else ()
         self._recorder.append(
-            observation.t,
+            tick.t,
             decision.mode.value,
             state.x,
             state.y,
@@ -285,9 +402,8 @@ class RunObserver:
         )
 
     def result(self, wall_start: float, end_reason: str | None = None) -> RunResult:
-        """The run's result; ``end_reason`` when something other than the episode ended it
-        (the episode's own reason by default)."""
-        episode, tracker = self._episode, self._tracker
+        episode, own = self._episode, self._own
+        tracker = own if own is not None else _BLIND
         trajectory = self._recorder.columns()
         frames = frame_columns(self._frames.records) if tracker.vision is not None else None
         metrics = compute_metrics(
@@ -324,16 +440,18 @@ class RunObserver:
         )
 
 
-class _Blind:
-    """What the observer reads of pbtrack's own tracker, for a tracker of one's own: no
-    vision, no obstacle model, no estimate or guidance to record (NaN in the trajectory)."""
+_POLICY = Decision(Mode.POLICY, None, False, math.nan, math.nan, math.nan, None)  # type: ignore[arg-type]
+"""What a tracker of one's own is recorded as deciding: no estimate or guidance of its own
+that pbtrack can read (NaN in the trajectory)."""
 
-    vision = None
-    avoidance = None
-    governor = None
-    obstacles = SimpleNamespace(fitted=False, last_scan=None, scans=0, circles=())
-    guidance = SimpleNamespace(pn_start_time=None, c_at_pn_start=None)
-    last = Decision(Mode.POLICY, None, False, math.nan, math.nan, math.nan, None)  # type: ignore[arg-type]
+_BLIND: Any = SimpleNamespace(
+    vision=None,
+    avoidance=None,
+    governor=None,
+    obstacles=SimpleNamespace(scans=0),
+    guidance=SimpleNamespace(pn_start_time=None, c_at_pn_start=None),
+)
+"""What the result reads of pbtrack's tracker, for a tracker of one's own."""
 
 
 def _detected(estimate: LosEstimate | None, sensed: bool) -> float:

@@ -77,6 +77,17 @@ class FrameSeen:
     rotation: np.ndarray  # world-from-optical rotation then, believed (from the odometry)
 
 
+@dataclass(frozen=True, slots=True)
+class Shown:
+    """The frame taken last, as a video draws it: its pixels, the blob taken for the goal,
+    the window looked in first, and the calibration."""
+
+    image: Frame | None
+    detection: Blob | None
+    window: Window | None
+    intrinsics: Intrinsics
+
+
 class VisionPerception:
     """The camera pipeline for one run."""
 
@@ -173,6 +184,10 @@ class VisionPerception:
         vx, vy = (float(np.polyfit(ts, values, 1)[0]) for values in (xs, ys))
         age = t - t_last
         return x_last + vx * age, y_last + vy * age
+
+    def shown(self) -> Shown:
+        """The frame taken last, as a video draws it."""
+        return Shown(self.last_frame, self.last_detection, self.last_window, self.intrinsics)
 
     def time_since_detection(self, t: float) -> float:
         """Time since the goal was last seen [s] (since the start, if never)."""

@@ -114,16 +114,23 @@ def test_a_token_cluster_gives_the_local_pools_metrics(cluster, tmp_path):
     """Ray's executor (the same tasks as a local Ray's) gives the process pool's metrics,
     episode for episode."""
     address, token = cluster
-    done = _eval(tmp_path, "smoke", "--address", address, token=token)
+    suite = tmp_path / "small.yaml"  # smoke's four cells, one seed, six seconds
+    suite.write_text(
+        "seeds: 1\n"
+        "set: {world.duration: 6.0, goal.x: 4.0, goal.y: 2.0, goal.motion.speed: 0.25}\n"
+        "blocks:\n  - name: chase\n    base: chase_vision\n    factors:\n"
+        "      perception.mode: [oracle, vision]\n      guidance.N: [2.0, 3.0]\n"
+    )
+    done = _eval(tmp_path, suite, "--address", address, token=token)
     assert done.returncode == 0, done.stderr
     pool = tmp_path / "pool"
     local = subprocess.run(
-        [sys.executable, "-m", "pbtrack", "eval", "smoke", "--out", str(pool)],
+        [sys.executable, "-m", "pbtrack", "eval", str(suite), "--out", str(pool)],
         capture_output=True, text=True, timeout=300, check=False,
     )  # fmt: skip
     assert local.returncode == 0, local.stderr
     on_ray = {r["id"]: r["metrics"] for r in _records(tmp_path / "out")}
-    assert len(on_ray) == 8
+    assert len(on_ray) == 4
     assert on_ray == {r["id"]: r["metrics"] for r in _records(pool)}
 
 

@@ -63,17 +63,17 @@ def test_boxes_are_the_projected_sphere_and_the_run_is_unchanged(tmp_path, world
     coco = Coco("test")
     poses = []
 
-    def make(episode, tracker):
-        log = DatasetLog(tmp_path, "near", coco, episode, tracker)
-        original = log.tick
+    def make(episode):
+        log = DatasetLog(tmp_path, "near", coco, episode)
+        original = log.on_tick
 
-        def tick(observation, command, frame):
-            if frame is not None:
+        def on_tick(tick):
+            if tick.camera is not None:
                 goal, _, pose = episode.frame_truth()
                 poses.append((goal, pose))
-            original(observation, command, frame)
+            original(tick)
 
-        log.tick = tick
+        log.on_tick = on_tick
         return log
 
     logged = run_scenario(scenario, world, logs=[make])

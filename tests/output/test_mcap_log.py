@@ -49,9 +49,7 @@ def _messages(path, topics=None):
 def logged(tmp_path_factory, world):
     path = tmp_path_factory.mktemp("mcap") / "run.mcap"
     scenario = load_scenario("clutter_random", CLUTTER)
-    result = run_scenario(
-        scenario, world, logs=[lambda episode, tracker: McapLog(path, episode, tracker)]
-    )
+    result = run_scenario(scenario, world, logs=[lambda episode: McapLog(path, episode)])
     return path, result
 
 

@@ -30,9 +30,7 @@ CLUTTER = {
 def recorded(tmp_path_factory, world):
     path = tmp_path_factory.mktemp("rerun") / "run.rrd"
     scenario = load_scenario("clutter_random", CLUTTER)
-    result = run_scenario(
-        scenario, world, logs=[lambda episode, tracker: RerunLog(path, episode, tracker)]
-    )
+    result = run_scenario(scenario, world, logs=[lambda episode: RerunLog(path, episode)])
     rows: Counter[str] = Counter()
     translations = []
     for chunk in RrdReader(path).stream():

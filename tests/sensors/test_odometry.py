@@ -13,7 +13,7 @@ import pbtrack
 from pbtrack.actuation.base import BaseState
 from pbtrack.perception.obstacles import Circle
 from pbtrack.sensors.odometry import believed_pose
-from pbtrack.sim.evaluation import in_true_world
+from pbtrack.sim.judges import in_true_world
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world.world import ROBOT_AXLE_HEIGHT
 
