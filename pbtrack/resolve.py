@@ -51,18 +51,6 @@ def load_scenario(
     return build_scenario(data, source, overrides, seed, default_name=load.default_name(path))
 
 
-def build_scenario(
-    data: dict[str, Any],
-    source: str,
-    overrides: Iterable[str] | Mapping[str, Any] = (),
-    seed: int | None = None,
-    default_name: str = "",
-) -> Scenario:
-    """Override (in place), validate and resolve a scenario's raw mapping, as read from
-    ``source``."""
-    return load.build_scenario(data, source, overrides, seed, default_name, validate=checked)
-
-
 def checked(data: Mapping[str, Any], source: str, overridden: Iterable[str] = ()) -> Scenario:
     """Validate and resolve a raw mapping; the first problem becomes a ScenarioError."""
     overridden = list(overridden)
@@ -135,6 +123,11 @@ def _check_through_point(scenario: Scenario) -> None:
     problem = _through_point_problem(robot, goal, point, scenario.guidance.c or 0.0)
     if problem:
         raise KeyedError("guidance.through_point", f"{problem} (got {list(point)})")
+
+
+build_scenario = functools.partial(load.build_scenario, validate=checked)
+"""``build_scenario(data, source, overrides=(), seed=None, default_name="")``: override
+(in place), validate and resolve a scenario's raw mapping, as read from ``source``."""
 
 
 @functools.lru_cache(maxsize=256)

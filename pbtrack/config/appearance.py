@@ -16,11 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from pbtrack import streams
 from pbtrack.config.schema import MAX_COORDINATE, GroundConfig, Scenario
 
-APPEARANCE_STREAM = 10
+APPEARANCE_STREAM = streams.APPEARANCE
 """The draws come from ``np.random.default_rng([seed, APPEARANCE_STREAM])``."""
-FIELD_COLOR_STREAM = 1
+FIELD_COLOR_STREAM = streams.FIELD_COLORS
 """A random obstacle field's colours come from ``[seed, APPEARANCE_STREAM, 1]``."""
 HUE_BAND = 25.0
 """No drawn obstacle colour comes nearer the goal's hue than this [OpenCV hue units, 0–180]

@@ -6,14 +6,15 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from types import TracebackType
 
 import numpy as np
 
+from pbtrack import streams
 from pbtrack.actuation.base import Base, BaseState
 from pbtrack.actuation.kinematic import KinematicBase
 from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
 from pbtrack.angles import wrap_to_pi
+from pbtrack.closing import Closing
 from pbtrack.config.appearance import APPEARANCE_STREAM, FIELD_COLOR_STREAM, obstacle_color
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.types import Command, Observation, OracleView, Truth
@@ -58,7 +59,9 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
     if scenario.obstacle_field is not None:
         try:
             field = draw_obstacle_field(
-                scenario.obstacle_field, np.random.default_rng([scenario.seed, 2]), starts
+                scenario.obstacle_field,
+                np.random.default_rng([scenario.seed, streams.OBSTACLE_FIELD]),
+                starts,
             )
         except ValueError as exc:
             problem = str(exc).split(": ", 1)[-1]
@@ -108,7 +111,7 @@ class _Capture:
         return self.view.tick
 
 
-class Episode:
+class Episode(Closing):
     """One episode of a scenario in a PyBullet world.
 
     ``reset()`` builds the world and gives the first :class:`Observation`; each
@@ -123,12 +126,19 @@ class Episode:
         scenario: a validated scenario.
         world: a world to reuse (one PyBullet client per process); its own by default.
         stopwatch: where the time goes, stage by stage (shared with a tracker).
+        end_on_collision: a new contact with an obstacle ends the episode, as ``collision``,
+            at the tick after it (the Gymnasium env's default); otherwise it is counted.
     """
 
     def __init__(
-        self, scenario: Scenario, world: World | None = None, stopwatch: Stopwatch | None = None
+        self,
+        scenario: Scenario,
+        world: World | None = None,
+        stopwatch: Stopwatch | None = None,
+        end_on_collision: bool = False,
     ) -> None:
         self.scenario = scenario
+        self.end_on_collision = end_on_collision
         self._own_world = world is None
         self.world = World() if world is None else world
         self.watch = stopwatch or Stopwatch()
@@ -139,7 +149,7 @@ class Episode:
         self.lidar: Lidar | None = None
         self.dead_reckoning: DeadReckoning | None = None
         """The dead reckoning (``robot.odometry_noise``; None: the odometry is the truth)."""
-        self.collisions = 0
+        self.collisions, self.new_collision = 0, False
         self.done = False
         self.end_reason: str | None = None
         self.tick = 0
@@ -149,17 +159,6 @@ class Episode:
     def close(self) -> None:
         if self._own_world:
             self.world.close()
-
-    def __enter__(self) -> Episode:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     # -- the episode ---------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> Observation:
@@ -189,7 +188,7 @@ class Episode:
         self._oracle = OraclePerception()
         self.camera = Camera(world, scenario.camera, scenario.seed) if vision else None
         self.lidar = (
-            Lidar(world, scenario.lidar, np.random.default_rng([scenario.seed, 1]))
+            Lidar(world, scenario.lidar, np.random.default_rng([scenario.seed, streams.LIDAR]))
             if vision
             else None
         )
@@ -213,7 +212,7 @@ class Episode:
         self._delivered: _Capture | None = None
         self.frames_dropped = 0
         self.tick, self.done, self.end_reason = 0, False, None
-        self.collisions, self._touching = 0, set()
+        self.collisions, self._touching, self.new_collision = 0, set(), False
         self.watch.lap("setup")
         return self._observe()
 
@@ -259,6 +258,7 @@ class Episode:
             self.done, self.end_reason = True, reason
             return self._last
         self.watch.lap("record")
+        self.new_collision = False
         self.base.advance(command.speed, command.yaw_rate)
         if self.dead_reckoning is not None:
             self.dead_reckoning.advance(self.base.state())
@@ -342,7 +342,7 @@ class Episode:
         camera, config = self.camera, self.scenario.camera
         assert camera is not None
         if captured:
-            rng = np.random.default_rng([self.scenario.seed, 4, self.tick])
+            rng = np.random.default_rng([self.scenario.seed, streams.FRAME_DELIVERY, self.tick])
             dropped = rng.random() < config.drop_rate
             delay = config.latency + rng.random() * config.jitter
             if dropped:
@@ -384,6 +384,8 @@ class Episode:
         return self._truth.goal, self._truth.base, camera.pose()
 
     def _end_reason(self, command: Command) -> str | None:
+        if self.end_on_collision and self.new_collision:
+            return "collision"
         if command.claim == "captured":  # ... where the goal truly is, or a false capture
             within = (
                 self._truth.target.range
@@ -403,7 +405,10 @@ class Episode:
 
     def _count_contacts(self, touching: set[int]) -> None:
         """Each new contact between the robot and an obstacle is one collision."""
-        self.collisions += len(touching - self._touching)
+        new = len(touching - self._touching)
+        self.collisions += new
+        self.new_collision = new > 0
+        """The last step made a new contact."""
         self._touching = touching
 
     def _exposure_motion(self, state: BaseState, goal: GoalState) -> CameraMotion:

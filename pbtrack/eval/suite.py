@@ -31,6 +31,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from tqdm import tqdm
 
+from pbtrack import streams
 from pbtrack.assets import bundled_scenarios, scenarios_dir
 from pbtrack.config.load import (
     describe_problem,
@@ -317,7 +318,10 @@ class _BlockPlan:
                 episode_id = f"{prefix}/seed={seed}"
                 drawn = overrides
                 if per_seed:
-                    drawn = {**overrides, **_draw(per_seed, np.random.default_rng([seed, 7]))}
+                    drawn = {
+                        **overrides,
+                        **_draw(per_seed, np.random.default_rng([seed, streams.SUITE_STARTS])),
+                    }
                     checker.check(self.base, drawn, self.where, {**cell, "seed": str(seed)})
                 episodes.append(Episode(episode_id, block.name, cell, self.base, drawn, seed))
         return episodes

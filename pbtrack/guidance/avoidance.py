@@ -180,8 +180,25 @@ class Avoidance:
         config = self._config
         near = [v for v in views if v.range - v.radius <= config.activation_range]
         if not self.active:
-            args = (t, los, los_rate, heading, nav_constant, c, views, gammas, histogram, robot)
-            return self._engage(near, *args)
+            command = nav_constant * los + c
+            blocking = [
+                v
+                for v in near
+                if on_collision_course(command, v) or on_collision_course(heading, v)
+            ]
+            if not blocking:
+                return None
+            self.side = self._choose_side(blocking, gammas, histogram, los, command)
+            n_new = self._detour_n(self.side, los_rate)
+            c_new = smooth_switch_c(nav_constant, c, n_new, los)  # (42)
+            self.switches.append(Switch(t, "avoid", los, nav_constant, c, n_new, c_new, self.side))
+            self.active, self.n, self.c = True, n_new, c_new
+            self._target = min(blocking, key=lambda v: v.range)
+            self._heading = command
+            self.command_rate = nav_constant * los_rate
+            if self.first is None:
+                self.first = Engagement(t, gammas, histogram, command, los, tuple(views), robot)
+            return command, n_new, c_new  # the switch itself leaves the heading where it is
         # (24) with the detour's N and c, held clear of the cones in view, (40)/(41)
         desired = clear_heading(self.n * los + self.c, views, self.side, config.deviation)
         step = config.heading_rate * self._dt
@@ -190,56 +207,27 @@ class Avoidance:
         self.command_rate = change / self._dt
         self.lag = abs(wrap_to_pi(desired - self._heading))
         if self._passed(near, heading, robot):
-            c_back = self._heading - self._nominal_n * los  # (42): N2σ + c2 = N1σ + c1'
-            self.switches.append(
-                Switch(
-                    t,
-                    "navigate",
-                    los,
-                    self.n,
-                    self._heading - self.n * los,
-                    self._nominal_n,
-                    c_back,
-                    self.side,
-                )
-            )
-            self.active, self.n, self.c = False, self._nominal_n, c_back
-            return self._heading, self._nominal_n, c_back
+            return self._back_to_navigation(t, los)
         return self._heading, self.n, self._heading - self.n * los
 
-    def _engage(
-        self,
-        near: Sequence[ObstacleView],
-        t: float,
-        los: float,
-        los_rate: float,
-        heading: float,
-        nav_constant: float,
-        c: float,
-        views: Sequence[ObstacleView],
-        gammas: np.ndarray,
-        histogram: np.ndarray,
-        robot: tuple[float, float],
-    ) -> tuple[float, float, float] | None:
-        """Start a detour where an obstacle near enough blocks the heading command or the
-        robot's heading: pick its side, the detour's N and (42)'s c."""
-        command = nav_constant * los + c
-        blocking = [
-            v for v in near if on_collision_course(command, v) or on_collision_course(heading, v)
-        ]
-        if not blocking:
-            return None
-        self.side = self._choose_side(blocking, gammas, histogram, los, command)
-        n_new = self._detour_n(self.side, los_rate)
-        c_new = smooth_switch_c(nav_constant, c, n_new, los)  # (42)
-        self.switches.append(Switch(t, "avoid", los, nav_constant, c, n_new, c_new, self.side))
-        self.active, self.n, self.c = True, n_new, c_new
-        self._target = min(blocking, key=lambda v: v.range)
-        self._heading = command
-        self.command_rate = nav_constant * los_rate
-        if self.first is None:
-            self.first = Engagement(t, gammas, histogram, command, los, tuple(views), robot)
-        return command, n_new, c_new  # the switch itself leaves the heading where it is
+    def _back_to_navigation(self, t: float, los: float) -> tuple[float, float, float]:
+        """The detour is over: the nominal N returns, with the c that keeps the heading
+        command where it is, (42): N2σ + c2 = N1σ + c1'."""
+        c_back = self._heading - self._nominal_n * los
+        self.switches.append(
+            Switch(
+                t,
+                "navigate",
+                los,
+                self.n,
+                self._heading - self.n * los,
+                self._nominal_n,
+                c_back,
+                self.side,
+            )
+        )
+        self.active, self.n, self.c = False, self._nominal_n, c_back
+        return self._heading, self._nominal_n, c_back
 
     def _passed(
         self, near: Sequence[ObstacleView], heading: float, robot: tuple[float, float]

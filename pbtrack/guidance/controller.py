@@ -88,10 +88,6 @@ class PNGuidance:
         robot points rather than where the old c, from before the goal was lost, would."""
         self.c = c_from_initial_state(heading, self.nav_constant, los)
 
-    def aligned_heading(self, los0: float) -> float:
-        """The start heading that satisfies (32) for the wanted c (0 when none is given) [rad]."""
-        return pn_heading(self.nav_constant, los0, self.c)
-
     def start(self, t: float, los: float, heading: float, c_from_start: bool = False) -> None:
         """Begin at time ``t`` [s] with LOS angle σ(t0) and heading θR(t0) [rad]; with
         ``c_from_start`` (the goal first seen late, after a search) c is taken from (23)

@@ -25,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from pbtrack import streams
 from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import Scenario
 from pbtrack.env.episode import Episode
@@ -48,7 +49,7 @@ TERMINAL = ("captured", "false_capture", "lost", "escaped", "collision")
 """End reasons that terminate an episode; ``timeout`` (``world.duration``) truncates it."""
 LOS_RATE_BOUND = 4.0 * math.pi
 """The ``estimate`` observation's LOS rate is clipped to ± this [rad/s]."""
-_LIDAR_STREAM = 11
+_LIDAR_STREAM = streams.GYM_LIDAR
 """The random stream of the lidar the environment adds under the oracle."""
 
 
@@ -214,6 +215,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             self._world,
             whole_frames=self._has_image or onboard,  # whole images to show
             record=self._record,
+            end_on_collision=self._end_on_collision,
         )
         observation = run.reset()
         self._episode = episode = run.episode
@@ -255,18 +257,19 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         assert run is not None
         observation = run.step(command)
         reason = episode.end_reason if episode.done else None
+        ended = episode.done
         new_collisions = episode.collisions - collisions
         if reason is None:
             self._act(observation)
-            if new_collisions and self._end_on_collision:
-                reason = "collision"
-                run.record(self._stack_command)  # the tick it ended on, as a run records it
+            if episode.new_collision and self._end_on_collision:  # the episode's rule
+                run.step(self._stack_command)  # the tick it ended on, as a run records it
+                reason = episode.end_reason
         bearing = self._bearing()
         outcome = StepOutcome(
             range_before=before,
             range_after=episode.truth().target.range,
             bearing=bearing,
-            dt=0.0 if episode.done else self.dt,
+            dt=0.0 if ended else self.dt,
             captured=reason == "captured",
             new_collisions=new_collisions,
         )

@@ -134,22 +134,6 @@ def _box(stats: np.ndarray, label: int) -> tuple[slice, slice]:
     return slice(y, y + h), slice(x, x + w)
 
 
-def detect_blob(
-    rgb: np.ndarray,
-    thresholds: HsvThresholds,
-    min_area: int = 4,
-    predicted: tuple[float, float] | None = None,
-    predicted_radius: float | None = None,
-    depth: np.ndarray | None = None,
-    radius_scale: float | None = None,
-) -> Blob | None:
-    """The best candidate of :func:`detect_blobs`, or None when there is none."""
-    candidates = detect_blobs(
-        rgb, thresholds, min_area, predicted, predicted_radius, depth, radius_scale
-    )
-    return candidates[0] if candidates else None
-
-
 def _blobs(scored: list[tuple[float, int]], stats: np.ndarray, labels: np.ndarray) -> list[Blob]:
     """The scored components as blobs, in the order given: their pixels, centre and box."""
     detections = []

@@ -13,6 +13,7 @@ from collections.abc import Iterator
 import cv2
 import numpy as np
 
+from pbtrack import streams
 from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import MOUNT_TILT, CameraConfig
 from pbtrack.errors import NotYetAvailableError
@@ -68,7 +69,7 @@ class Camera:
         self._pan = 0.0
         self._odometry: BaseState | None = None
         self._depth_noise = (
-            FrameNoise(seed, (config.height, config.width), channels=1, stream=5)
+            FrameNoise(seed, (config.height, config.width), channels=1, stream=streams.DEPTH_NOISE)
             if config.depth_noise > 0.0
             else None
         )

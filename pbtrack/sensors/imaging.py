@@ -14,6 +14,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from pbtrack import streams
 from pbtrack.config.schema import CameraNoise
 
 _LINEAR = np.where(
@@ -81,7 +82,11 @@ class FrameNoise:
     frame costs no new draws of its pixels."""
 
     def __init__(
-        self, seed: int, size: tuple[int, int], channels: int = 3, stream: int = 3
+        self,
+        seed: int,
+        size: tuple[int, int],
+        channels: int = 3,
+        stream: int = streams.IMAGE_NOISE,
     ) -> None:
         self._seed, self._size, self._stream = seed, size, stream
         height, width = size

@@ -28,13 +28,14 @@ import math
 
 import numpy as np
 
+from pbtrack import streams
 from pbtrack.actuation.base import BaseState
 from pbtrack.angles import rotation_from_quaternion
 from pbtrack.config.schema import OdometryNoise
 from pbtrack.kinematics import unicycle_step
 from pbtrack.world.world import ROBOT_AXLE_HEIGHT
 
-STREAM = 8
+STREAM = streams.ODOMETRY
 """The odometry's random stream: ``np.random.default_rng([seed, STREAM])``."""
 
 Pose = tuple[np.ndarray, np.ndarray]

@@ -15,12 +15,13 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from types import SimpleNamespace, TracebackType
+from types import SimpleNamespace
 from typing import Any, Protocol
 
 import numpy as np
 
 from pbtrack.actuation.base import BaseState
+from pbtrack.closing import Closing
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
 from pbtrack.env.episode import Episode
 from pbtrack.env.types import Command, Observation
@@ -132,7 +133,7 @@ def run_scenario(
         return run.result()
 
 
-class Run:
+class Run(Closing):
     """A run, a tick at a time: its episode, its tracker, and the observers of each tick.
 
     ``reset()`` starts the episode; each ``step(command)`` records the tick (the command
@@ -150,6 +151,8 @@ class Run:
             (as a video, a dataset or a rendering env needs).
         record: build the tick records and the result (False: the episode and the tracker
             alone, as fast as they go).
+        end_on_collision: a new contact with an obstacle ends the episode (the task's rule:
+            see :class:`Episode`).
     """
 
     def __init__(
@@ -162,6 +165,7 @@ class Run:
         logs: Sequence[LogFactory] = (),
         whole_frames: bool = False,
         record: bool = True,
+        end_on_collision: bool = False,
     ) -> None:
         if tracker is not None and not callable(getattr(tracker, "act", None)):
             raise TypeError(
@@ -171,7 +175,7 @@ class Run:
             raise ValueError("videos, frames and logs read pbtrack's own Tracker: run without them")
         self.wall_start = time.perf_counter()
         self.watch = Stopwatch()
-        self.episode = Episode(scenario, world, self.watch)
+        self.episode = Episode(scenario, world, self.watch, end_on_collision)
         self.tracker: Policy = Tracker(scenario, self.watch) if tracker is None else tracker
         self.own = self.tracker if isinstance(self.tracker, Tracker) else None
         """pbtrack's own tracker (None: a tracker of one's own)."""
@@ -183,16 +187,6 @@ class Run:
         """The tick recorded last."""
 
     # -- lifetime ----------------------------------------------------------------------------
-    def __enter__(self) -> Run:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     def close(self) -> None:
         """Close every observer, then the episode (its world, if its own)."""

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from pbtrack import streams
 from pbtrack.config.schema import (
     BoxObstacle,
     CylinderObstacle,
@@ -14,7 +15,7 @@ from pbtrack.config.schema import (
     footprint_radius,
 )
 
-DISTRACTOR_STREAM = 9
+DISTRACTOR_STREAM = streams.DISTRACTORS
 """Distractors come from ``np.random.default_rng([seed, DISTRACTOR_STREAM])``."""
 MAX_TRIES = 200
 """Draws per distractor before the area is declared too crowded."""

@@ -9,12 +9,12 @@ import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
-from types import TracebackType
 
 import numpy as np
 
 from pbtrack.angles import yaw_from_quaternion
 from pbtrack.assets import urdf_path
+from pbtrack.closing import Closing
 from pbtrack.config.schema import (
     GROUND_COLOR,
     BoxObstacle,
@@ -42,7 +42,7 @@ the origin. Chosen among 2, 10, 30 and 100 m by looking at the frames: at 2 m (T
 own) acne covers the ground, from 30 m on streaks fan out over it."""
 
 
-class World:
+class World(Closing):
     """A PyBullet client with a ground, the robot, the goal and the obstacles of one scenario.
 
     Build it once per process and call :meth:`build` for each episode: PyBullet does not free
@@ -82,17 +82,6 @@ class World:
                 pb.disconnect(physicsClientId=self.client)
             self.client = -1
         self._tmp.cleanup()
-
-    def __enter__(self) -> World:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     # -- building ------------------------------------------------------------------------
     def build(

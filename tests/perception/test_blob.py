@@ -7,11 +7,17 @@ import numpy as np
 import pytest
 
 from pbtrack.config.schema import CameraConfig
-from pbtrack.perception.blob import HsvThresholds, detect_blob, detect_blobs
+from pbtrack.perception.blob import HsvThresholds, detect_blobs
 from pbtrack.sensors.camera import Intrinsics
 
 RED = HsvThresholds.for_color((1.0, 0.0, 0.0), 10.0, 120, 60)
 INTRINSICS = Intrinsics.from_config(CameraConfig(width=320, height=240, hfov=math.radians(60)))
+
+
+def detect_blob(*args, **kwargs):
+    """The best candidate, or None."""
+    found = detect_blobs(*args, **kwargs)
+    return found[0] if found else None
 
 
 def _image(background=(140, 142, 130)):

@@ -11,7 +11,17 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[2] / "pbtrack"
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "angles", "kinematics", "footprint", "assets", "stopwatch", "plugins"),
+    (
+        "errors",
+        "angles",
+        "kinematics",
+        "footprint",
+        "assets",
+        "stopwatch",
+        "closing",
+        "streams",
+        "plugins",
+    ),
     ("config",),
     ("goal", "world"),
     ("actuation",),

@@ -57,3 +57,11 @@ def test_imports_only_a_type_checker_runs_are_not_counted(tmp_path):
         encoding="utf-8",
     )
     assert graph.wrong_way(graph.import_graph(copy)) == []
+
+
+def test_the_architecture_page_draws_the_layers_the_contract_holds():
+    page = (graph.PACKAGE.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
+    assert graph.mermaid() in page, (
+        "docs/architecture.md's layer diagram is stale: paste `python tests/structure/"
+        "import_graph.py` into it"
+    )

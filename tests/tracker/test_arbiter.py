@@ -10,6 +10,7 @@ import pbtrack
 from pbtrack.actuation.base import BaseState
 from pbtrack.goal.factory import make_goal_motion
 from pbtrack.guidance.controller import Mode
+from pbtrack.guidance.laws import pn_heading
 from pbtrack.kinematics import unicycle_step
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
@@ -97,7 +98,7 @@ def test_an_obstacle_on_the_way_is_avoided_with_42s_c_and_passed():
     motion = make_goal_motion(scenario.goal, np.random.default_rng(0), horizon=100.0)
     oracle, obstacles, robot = OraclePerception(), tuple(scenario.obstacles), scenario.robot
     first = oracle.observe(robot.x, robot.y, 0.0, 0.0, motion.state(0.0))
-    yaw = tracker.guidance.aligned_heading(first.los)
+    yaw = pn_heading(tracker.guidance.nav_constant, first.los, tracker.guidance.c)  # (32)
     state = BaseState(robot.x, robot.y, yaw, robot.speed, 0.0)
     modes = []
     for tick in range(60 * 90):
