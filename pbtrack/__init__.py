@@ -17,7 +17,11 @@ The Python API (its names load on first use, so that ``import pbtrack`` stays qu
 from __future__ import annotations
 
 import importlib
+import importlib.machinery
 import importlib.util
+import sys
+import types
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
@@ -83,17 +87,58 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
     from pbtrack.tracker.tracker import Decision, Tracker
 
 
-def _register_with_gymnasium() -> None:
-    """``gymnasium.make("pbtrack/Track-v0", ...)`` after ``import pbtrack``, wherever
-    Gymnasium (the ``gym`` extra) is installed; nothing is imported where it is not."""
-    if importlib.util.find_spec("gymnasium") is None:
-        return
+_ENV_ID = "pbtrack/Track-v0"
+
+
+def _register() -> None:
     try:
         from gymnasium.envs.registration import register, registry
     except ImportError:  # a broken Gymnasium must not break pbtrack
         return
-    if "pbtrack/Track-v0" not in registry:
-        register(id="pbtrack/Track-v0", entry_point="pbtrack.gym.env:TrackEnv")
+    if _ENV_ID not in registry:
+        register(id=_ENV_ID, entry_point="pbtrack.gym.env:TrackEnv")
+
+
+class _Loader:
+    """Gymnasium's own loader, which registers pbtrack's environment once it has run."""
+
+    def __init__(self, inner: Any) -> None:
+        self._inner = inner
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> types.ModuleType | None:
+        return self._inner.create_module(spec)
+
+    def exec_module(self, module: types.ModuleType) -> None:
+        self._inner.exec_module(module)
+        _register()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._inner, name)
+
+
+class _WhenGymnasiumLoads:
+    """Registers ``pbtrack/Track-v0`` the moment Gymnasium is imported: a process that never
+    imports it (the command line, ``pbtrack eval``'s workers) does not pay its 0.1 s."""
+
+    def find_spec(
+        self, name: str, path: Sequence[str] | None, target: types.ModuleType | None = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        if name != "gymnasium":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is not None and spec.loader is not None:
+            spec.loader = _Loader(spec.loader)
+        return spec
+
+
+def _register_with_gymnasium() -> None:
+    """``gymnasium.make("pbtrack/Track-v0", ...)`` after ``import pbtrack``, wherever
+    Gymnasium (the ``gym`` extra) is installed, whichever of the two is imported first."""
+    if "gymnasium" in sys.modules:
+        _register()
+    elif importlib.util.find_spec("gymnasium") is not None:
+        sys.meta_path.insert(0, _WhenGymnasiumLoads())
 
 
 _register_with_gymnasium()

@@ -27,7 +27,7 @@ from pbtrack.config import load
 from pbtrack.config.appearance import randomized
 from pbtrack.config.schema import KeyedError, Scenario, UserMotion
 from pbtrack.goal.factory import build_motion
-from pbtrack.guidance.closed_form import solve_through_point
+from pbtrack.guidance.closed_form import through_point_n
 
 
 def load_scenario(
@@ -137,10 +137,8 @@ def _through_point_problem(
     """Why PN from ``robot`` cannot be steered through ``point`` on its way to a stationary
     goal at ``goal`` by (33), or None when it can (the same inputs as the run's solver)."""
     range0, los0 = math.dist(robot, goal), los_angle(*robot, *goal)
-    range_a = math.dist(point, goal)
-    los_a = math.atan2(goal[1] - point[1], goal[0] - point[0])
-    if range_a >= range0:
+    if math.dist(point, goal) >= range0:
         return "must be nearer the goal than the robot's start"
-    if not solve_through_point(range0, los0, range_a, los_a, c):
+    if through_point_n(range0, los0, point, goal, c) is None:
         return "no N ≥ 1 takes PN through that point (33)"
     return None

@@ -1,5 +1,5 @@
-"""Every bundled scenario loads; the oracle ones run and catch their goal on both bases, and
-their resolved form reproduces them (the vision ones: test_vision_scenarios.py); the
+"""Every bundled scenario loads; the oracle ones run and catch their goal (on the kinematic
+base), and their resolved form reproduces them (the vision ones: test_vision_scenarios.py); the
 detection window changes nothing but the cost.
 """
 
@@ -43,10 +43,12 @@ def test_the_bundled_scenarios_include_the_contracted_names():
 REPRODUCED = {"world.duration": 5.0}
 
 
-@pytest.mark.parametrize("actuation", ["kinematic", "dynamic"])
 @pytest.mark.parametrize("name", ORACLE)
-def test_bundled_scenario_catches_its_goal(name, actuation, world, tmp_path):
-    scenario = load_scenario(name, {"robot.actuation": actuation})
+def test_bundled_scenario_catches_its_goal(name, world, tmp_path):
+    """On the kinematic base. The dynamic base runs every vision scenario
+    (test_vision_scenarios.py), the obstacle scenarios (test_obstacle_runs.py) and Ex. 1, 4
+    (test_dynamic.py); `python benchmarks/every_scenario.py` runs all on both."""
+    scenario = load_scenario(name, {"robot.actuation": "kinematic"})
     result = run_scenario(scenario, world)
     assert result.metrics["captured"], result.metrics["end_reason"]
     assert result.metrics["collisions"] == 0

@@ -97,7 +97,7 @@ def _run_loggers(log_format: str | None) -> list[Callable[..., Any]]:
 def cmd_dataset(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from pbtrack.config.load import read_scenario_mapping, resolve_scenario_path
+    from pbtrack.config.load import is_suite, read_scenario_mapping, resolve_scenario_path
     from pbtrack.env.episode import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.eval.suite import bundled_suites, load_suite
@@ -108,11 +108,11 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     from pbtrack.world import World
 
     source = args.source
-    is_suite = source.removesuffix(".yaml") in bundled_suites()
-    if not is_suite:
+    a_suite = source.removesuffix(".yaml") in bundled_suites()
+    if not a_suite:
         path = resolve_scenario_path(source)
-        is_suite = "blocks" in read_scenario_mapping(path, source)
-    if is_suite:
+        a_suite = is_suite(read_scenario_mapping(path, source))
+    if a_suite:
         if args.seed is not None:
             raise ScenarioError("--seed", None, "a suite has its own seeds; leave --seed out")
         suite = load_suite(source, args.overrides)

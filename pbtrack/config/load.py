@@ -34,6 +34,12 @@ MAX_VARIANTS_CHECKED = 200
 """Most experiment variants validated with a scenario (each one is a full validation)."""
 
 
+def is_suite(data: Mapping[str, Any]) -> bool:
+    """Whether a file's mapping is an evaluation suite (it has ``blocks``, and no ``robot``)
+    rather than a scenario: the one rule every command decides it by."""
+    return "blocks" in data and "robot" not in data
+
+
 def resolve_scenario_path(name_or_path: str) -> Path:
     """A scenario file given as a path, or as a bundled name such as ``paper/ex1_stationary``."""
     try:
@@ -213,7 +219,7 @@ def build_scenario(
 ) -> Scenario:
     """Override (in place) and ``validate`` a scenario's raw mapping, as read from
     ``source``; the experiment's variants are validated too."""
-    if "blocks" in data and "robot" not in data:
+    if is_suite(data):
         raise ScenarioError(
             source,
             None,

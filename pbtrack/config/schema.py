@@ -96,7 +96,10 @@ class Scenario(Section):
         return bool(self.obstacles) or self.draws_obstacles
 
     @model_validator(mode="after")
-    def _camera_rate_divides(self) -> Scenario:
+    def _sections_agree(self) -> Scenario:
+        """What one section asks of another: the sensors' rates divide the control rate,
+        the render window has its detection window, the clipping planes are in order, the
+        smallest blob fits the image, and neither start is inside an obstacle."""
         if self.world.control_hz % self.lidar.rate_hz:
             raise KeyedError(
                 "lidar.rate_hz",

@@ -35,6 +35,7 @@ from pbtrack import streams
 from pbtrack.assets import bundled_scenarios, scenarios_dir
 from pbtrack.config.load import (
     describe_problem,
+    is_suite,
     parse_override,
     path_exists,
     read_scenario_mapping,
@@ -228,7 +229,7 @@ def load_suite(
 def _read_suite_file(path: Path, source: str) -> SuiteFile:
     """The suite file, validated; the first problem becomes a ScenarioError."""
     raw = read_scenario_mapping(path, source)
-    if "blocks" not in raw and ("robot" in raw or "goal" in raw):
+    if not is_suite(raw) and ("robot" in raw or "goal" in raw):
         raise ScenarioError(
             source,
             None,
@@ -449,13 +450,13 @@ def validate_file(name_or_path: str, overrides: Iterable[str] = ()) -> str:
     key = name_or_path.removesuffix(".yaml")
     is_path = path_exists(name_or_path) and Path(name_or_path).is_file()
     if not is_path and key in bundled_scenarios():
-        is_suite = False
+        a_suite = False
     elif not is_path and key in bundled_suites():
-        is_suite = True
+        a_suite = True
     else:
         path = resolve_scenario_path(name_or_path)
-        is_suite = "blocks" in read_scenario_mapping(path, source_name(name_or_path, path))
-    if is_suite:
+        a_suite = is_suite(read_scenario_mapping(path, source_name(name_or_path, path)))
+    if a_suite:
         suite = load_suite(name_or_path, overrides)
         blocks = len({e.block for e in suite.episodes})
         return (

@@ -82,6 +82,18 @@ def _between(value: float, a: float, b: float) -> bool:
     return min(a, b) <= value <= max(a, b)
 
 
+def through_point_n(
+    range0: float, los0: float, point: tuple[float, float], goal: tuple[float, float], c: float
+) -> float | None:
+    """The smallest N that takes PN through ``point`` [m] on its way to a stationary goal at
+    ``goal`` [m], from the start's range r0 [m] and LOS angle σ0 [rad], by (33); None when
+    no N ≥ 1 does."""
+    range_a = math.hypot(goal[0] - point[0], goal[1] - point[1])
+    los_a = math.atan2(goal[1] - point[1], goal[0] - point[0])
+    roots = solve_through_point(range0, los0, range_a, los_a, c)
+    return roots[0] if roots else None
+
+
 def solve_through_point(
     range0: float,
     los0: float,

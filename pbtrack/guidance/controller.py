@@ -15,7 +15,7 @@ from pbtrack import plugins
 from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import GuidanceConfig, Scenario
 from pbtrack.errors import PluginError, ScenarioError
-from pbtrack.guidance.closed_form import solve_through_point
+from pbtrack.guidance.closed_form import through_point_n
 from pbtrack.guidance.laws import (
     LawInput,
     c_from_initial_state,
@@ -24,7 +24,7 @@ from pbtrack.guidance.laws import (
     pn_yaw_rate,
 )
 
-__all__ = ["Command", "LawInput", "Mode", "PNGuidance"]
+__all__ = ["GuidanceCommand", "LawInput", "Mode", "PNGuidance"]
 
 
 class Mode(StrEnum):
@@ -38,8 +38,9 @@ class Mode(StrEnum):
 
 
 @dataclass(frozen=True, slots=True)
-class Command:
-    """One control tick's output."""
+class GuidanceCommand:
+    """The guidance's output for one control tick (the tracker turns it into the robot's
+    :class:`~pbtrack.env.types.Command`)."""
 
     speed: float  # [m/s]
     yaw_rate: float  # [rad/s], before the robot's yaw-rate limit
@@ -138,7 +139,7 @@ class PNGuidance:
         heading: float,
         accel_across: float = 0.0,
         range_: float = math.nan,
-    ) -> Command:
+    ) -> GuidanceCommand:
         """The command for this tick from σ̂, σ̂̇, the measured heading θR, (for ``apn``)
         the goal's acceleration across the LOS [m/s²] and (for a user's law) the range [m]."""
         n, c = self.nav_constant, self.c
@@ -152,7 +153,7 @@ class PNGuidance:
                 raise PluginError.of("guidance.law", self._config.law, exc) from exc
             if not math.isfinite(yaw_rate):
                 raise PluginError("guidance.law", self._config.law, f"yaw_rate() gave {yaw_rate}")
-            return Command(self._cruise_speed, yaw_rate, math.nan, Mode.NAVIGATE, n, c)
+            return GuidanceCommand(self._cruise_speed, yaw_rate, math.nan, Mode.NAVIGATE, n, c)
         heading_cmd = pn_heading(n, los, c)  # (24)
         if self.mode is Mode.REGULATE:
             error = wrap_to_pi(heading_cmd - heading)
@@ -163,12 +164,12 @@ class PNGuidance:
                 yaw_rate = pn_yaw_rate(n, los_rate) + heading_loop(  # (21) and the loop
                     self._config.heading_gain, heading_cmd, heading
                 )
-                return Command(0.0, yaw_rate, heading_cmd, Mode.REGULATE, n, c)
+                return GuidanceCommand(0.0, yaw_rate, heading_cmd, Mode.REGULATE, n, c)
         law_input = LawInput(
             t, los, los_rate, range_, heading, self._cruise_speed, n, c, accel_across
         )
         yaw_rate = self._law.yaw_rate(law_input)
-        return Command(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
+        return GuidanceCommand(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
 
 
 def navigation_config(scenario: Scenario, range0: float, los0: float) -> GuidanceConfig:
@@ -177,16 +178,13 @@ def navigation_config(scenario: Scenario, range0: float, los0: float) -> Guidanc
     config = scenario.guidance
     if config.through_point is None:
         return config
-    px, py = config.through_point
-    gx, gy = scenario.goal.x, scenario.goal.y
-    roots = solve_through_point(
-        range0, los0, math.hypot(gx - px, gy - py), math.atan2(gy - py, gx - px), config.c or 0.0
-    )
-    if not roots:
+    goal = (scenario.goal.x, scenario.goal.y)
+    n = through_point_n(range0, los0, config.through_point, goal, config.c or 0.0)
+    if n is None:
         raise ScenarioError(
             "scenario", "guidance.through_point", "no N ≥ 1 takes PN through that point (33)"
         )
-    return config.model_copy(update={"N": roots[0]})
+    return config.model_copy(update={"N": n})
 
 
 def starts_navigating(config: GuidanceConfig, los0: float, heading0: float) -> bool:

@@ -69,15 +69,24 @@ def test_check_env_passes_with_no_warning(name):
     assert [str(w.message) for w in caught] == []
 
 
-def test_import_pbtrack_registers_the_environment():
+@pytest.mark.parametrize(
+    "imports",
+    [
+        "import pbtrack, sys; assert 'gymnasium' not in sys.modules; import gymnasium as gym",
+        "import gymnasium as gym, pbtrack",
+    ],
+    ids=["pbtrack first, without importing gymnasium", "gymnasium first"],
+)
+def test_import_pbtrack_registers_the_environment(imports):
     code = (
-        "import pbtrack, gymnasium as gym\n"
+        f"{imports}\n"
         "env = gym.make('pbtrack/Track-v0', scenario='paper/ex1_stationary')\n"
         "print(sorted(env.observation_space.spaces))"
     )
     out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False, timeout=120
     )
+    assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "['estimate', 'state']"
 
 

@@ -226,10 +226,13 @@ def test_a_detector_installed_as_an_entry_point_package_runs_by_name(tmp_path):
     ).stdout.strip()  # fmt: skip
     ours = sysconfig_purelib()
     Path(site_dir, "outer.pth").write_text(f"import site; site.addsitedir({ours!r})\n")
+    home = tmp_path / "home"  # pip asks rustc its version, and rustup writes in the home
+    home.mkdir()
     installed = subprocess.run(
         [sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
-         "--no-deps", "--no-build-isolation", "--no-index", str(package)],
+         "--no-deps", "--no-build-isolation", "--no-index", "--no-cache-dir", str(package)],
         capture_output=True, text=True, check=False, timeout=300,
+        env=dict(os.environ, HOME=str(home), PIP_DISABLE_PIP_VERSION_CHECK="1"),
     )  # fmt: skip
     assert installed.returncode == 0, installed.stderr
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
