@@ -60,3 +60,29 @@ def hide_module(monkeypatch: pytest.MonkeyPatch, hidden: str) -> None:
         return real(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", fake)
+
+
+LONGEST_FIRST = (
+    "test_vision_scenarios.py",
+    "test_scenarios.py",
+    "test_interrupt_video.py",
+    "eval/test_ray_cluster.py",
+    "test_obstacle_runs.py",
+    "eval/test_eval.py",
+    "test_paper.py",
+)
+"""Files of a minute or so each, scheduled first: the two workers take a file whole
+(``--dist loadfile``), so a long one collected last would leave the other worker idle."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The long files first, then the other slow ones, then the rest (each in its order)."""
+    tests = Path(__file__).parent
+
+    def rank(item: pytest.Item) -> int:
+        relative = Path(item.path).relative_to(tests).as_posix()
+        if relative in LONGEST_FIRST:
+            return LONGEST_FIRST.index(relative)
+        return len(LONGEST_FIRST) + (0 if item.get_closest_marker("slow") else 1)
+
+    items.sort(key=rank)
