@@ -17,6 +17,7 @@ may use it.
 
 from __future__ import annotations
 
+import difflib
 import importlib
 import importlib.metadata
 import numbers
@@ -198,8 +199,11 @@ def resolve(kind: str, spec: str) -> Factory:
         for entry in _entry_points(kind):
             if entry.name == spec:
                 return _loaded(entry, label)
+        known = names(kind)
+        close = difflib.get_close_matches(spec, known, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(
-            f"unknown {label} {spec!r}: one of {', '.join(names(kind))}, or "
+            f"unknown {label} {spec!r}{hint}: one of {', '.join(known)}, or "
             "'module:attribute' naming your factory"
         )
     if not re.fullmatch(r"[\w.]+:[\w.]+", spec):

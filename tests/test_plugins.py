@@ -106,3 +106,8 @@ def test_an_installed_packages_entry_point_resolves(monkeypatch):
     monkeypatch.setattr(importlib.metadata, "entry_points", lambda group=None, **kw: [broken])
     with pytest.raises(ValueError, match=r"installed guidance law 'gone' .*cannot be imported"):
         plugins.resolve("law", "gone")
+
+
+def test_a_misspelt_name_gets_the_nearest_one():
+    with pytest.raises(pbtrack.ScenarioError, match=r"'circel' \(did you mean 'circle'\?\)"):
+        pbtrack.load_scenario("chase_vision", {"goal.motion": {"type": "circel", "speed": 1.0}})
