@@ -176,7 +176,11 @@ class Run(Closing):
         self.wall_start = time.perf_counter()
         self.watch = Stopwatch()
         self.episode = Episode(scenario, world, self.watch, end_on_collision)
-        self.tracker: Policy = Tracker(scenario, self.watch) if tracker is None else tracker
+        try:
+            self.tracker: Policy = Tracker(scenario, self.watch) if tracker is None else tracker
+        except BaseException:  # a user's law that cannot be built: the world goes too
+            self.episode.close()
+            raise
         self.own = self.tracker if isinstance(self.tracker, Tracker) else None
         """pbtrack's own tracker (None: a tracker of one's own)."""
         self._sinks, self._logs, self._record = tuple(sinks), tuple(logs), record

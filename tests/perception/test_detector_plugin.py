@@ -5,6 +5,7 @@ import math
 import os
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import numpy as np
@@ -165,7 +166,20 @@ def _suite(tmp_path, detector):
     return suite
 
 
-def _check_eval(out):
+def _check_by_name(call, name, tmp_path):
+    """``call(*args)`` runs pbtrack's command line: the detector ``name`` runs in `pbtrack
+    run` and in `pbtrack eval --workers 2`, its LOS error its 3 px bias."""
+    run = call(
+        "run", "chase_vision", "--set", f"perception.detector={name}",
+        "--set", "perception.detector_options={bias: 3}", "--set", "world.duration=3",
+        "--out", str(tmp_path / "run"),
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+    out = tmp_path / "eval"
+    done = call("eval", str(_suite(tmp_path, name)), "--workers", "2", "--out", str(out))
+    assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
     assert len(records) == 2 and all(r["status"] == "ok" for r in records), records
     for record in records:
@@ -181,18 +195,7 @@ def test_a_detector_registered_in_process_runs_by_name_in_run_and_in_eval_worker
         return subprocess.run([sys.executable, str(script), *args], capture_output=True,
                               text=True, env=env, timeout=300, check=False)  # fmt: skip
 
-    run = call(
-        "run", "chase_vision", "--set", "perception.detector=shifted",
-        "--set", "perception.detector_options={bias: 3}", "--set", "world.duration=3",
-        "--out", str(tmp_path / "run"),
-    )  # fmt: skip
-    assert run.returncode == 0, run.stderr
-    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
-    assert metrics["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
-    done = call("eval", str(_suite(tmp_path, "shifted")), "--workers", "2",
-                "--out", str(tmp_path / "eval"))  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    _check_eval(tmp_path / "eval")
+    _check_by_name(call, "shifted", tmp_path)
 
 
 PACKAGE_TOML = """\
@@ -224,7 +227,7 @@ def test_a_detector_installed_as_an_entry_point_package_runs_by_name(tmp_path):
         [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
         capture_output=True, text=True, check=True,
     ).stdout.strip()  # fmt: skip
-    ours = sysconfig_purelib()
+    ours = sysconfig.get_paths()["purelib"]
     Path(site_dir, "outer.pth").write_text(f"import site; site.addsitedir({ours!r})\n")
     home = tmp_path / "home"  # pip asks rustc its version, and rustup writes in the home
     home.mkdir()
@@ -241,21 +244,4 @@ def test_a_detector_installed_as_an_entry_point_package_runs_by_name(tmp_path):
         return subprocess.run([python, "-m", "pbtrack", *args], capture_output=True, text=True,
                               env=env, cwd=tmp_path, timeout=300, check=False)  # fmt: skip
 
-    run = call(
-        "run", "chase_vision", "--set", "perception.detector=red_plug",
-        "--set", "perception.detector_options={bias: 3}", "--set", "world.duration=3",
-        "--out", str(tmp_path / "run"),
-    )  # fmt: skip
-    assert run.returncode == 0, run.stderr
-    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
-    assert metrics["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
-    done = call("eval", str(_suite(tmp_path, "red_plug")), "--workers", "2",
-                "--out", str(tmp_path / "eval"))  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    _check_eval(tmp_path / "eval")
-
-
-def sysconfig_purelib():
-    import sysconfig
-
-    return sysconfig.get_paths()["purelib"]
+    _check_by_name(call, "red_plug", tmp_path)
