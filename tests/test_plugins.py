@@ -111,3 +111,21 @@ def test_an_installed_packages_entry_point_resolves(monkeypatch):
 def test_a_misspelt_name_gets_the_nearest_one():
     with pytest.raises(pbtrack.ScenarioError, match=r"'circel' \(did you mean 'circle'\?\)"):
         pbtrack.load_scenario("chase_vision", {"goal.motion": {"type": "circel", "speed": 1.0}})
+
+
+def test_eval_refuses_a_registration_no_worker_could_import_before_making_its_folder(
+    tmp_path, capsys
+):
+    from pbtrack.cli import main
+
+    def local(**options):
+        return Steady()
+
+    pbtrack.register("law", "local", local)
+    try:
+        assert main(["eval", "smoke", "--workers", "2", "--out", str(tmp_path / "out")]) == 2
+    finally:
+        plugins.unregister("law", "local")
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "'local'" in err and "cannot be imported in a worker" in err
+    assert not (tmp_path / "out").exists()

@@ -12,7 +12,7 @@ from typing import Any
 from tqdm import tqdm
 
 from pbtrack.errors import ScenarioError
-from pbtrack.eval.executors import ray_session, run_local, run_ray
+from pbtrack.eval.executors import ray_session, registered_plugins, run_local, run_ray
 from pbtrack.eval.report import write_reports
 from pbtrack.eval.results import LOCK_NAME, FolderLock, ResultsLog, read_manifest
 from pbtrack.eval.suite import Suite, bundled_suites, load_suite, resolve_suite_path
@@ -61,6 +61,7 @@ def evaluate(
         raise ScenarioError(
             str(out), None, "does not exist: there is nothing to resume (leave --resume out)"
         )
+    registered_plugins()  # one the workers could not import: said before the folder is made
     connected = ray_session(workers, address) if executor == "ray" else contextlib.nullcontext()
     with connected:
         make_folder(out)
