@@ -282,12 +282,7 @@ class Camera:
                 turned = pb.multiplyTransforms(
                     (0.0, 0.0, 0.0), _yaw_quaternion(-motion.yaw_rate * s), (0, 0, 0), orientation
                 )[1]
-                pb.resetBasePositionAndOrientation(
-                    world.robot_id,
-                    (x - vx * s, y - vy * s, z),
-                    turned,
-                    physicsClientId=world.client,
-                )
+                world.set_base_pose((x - vx * s, y - vy * s, z), turned)
                 self.set_pan(pan - motion.pan_rate * s)
                 world.set_goal_position(gx - gvx * s, gy - gvy * s)
                 self.tilt = tilt - motion.tilt_rate * s  # _scene_saved puts the head back
@@ -391,9 +386,9 @@ class Camera:
         if then is None:
             yield
             return
-        world, client = self._world, self._world.client
+        world = self._world
         with self._scene_saved():
-            pb.resetBasePositionAndOrientation(world.robot_id, *then.base, physicsClientId=client)
+            world.set_base_pose(*then.base)
             self.set_pan(then.pan)
             world.set_goal_position(*then.goal)
             yield

@@ -30,18 +30,23 @@ class Intrinsics:
     def from_config(cls, camera: CameraConfig) -> Intrinsics:
         fx = 0.5 * camera.width / math.tan(0.5 * camera.hfov)
         # Pixel coordinates are OpenCV's: a pixel's centre sits at its integer index. Where the
-        # optical axis falls depends on the renderer. TinyRenderer samples pixel j at j − W/2
-        # from the axis (measured: assuming OpenGL's (W − 1)/2 there biased every bearing by
-        # half a pixel, 0.09° at 320 px over 60°, and the LOS RMSE fell from 0.10° to 0.013°
-        # once corrected). OpenGL (the EGL renderer) samples pixel centres: (W − 1)/2.
-        offset = 0.0 if camera.renderer == "tiny" else 0.5
+        # optical axis falls depends on the renderer. TinyRenderer puts it at column W/2 and
+        # row H/2 − 1, at even and odd sizes alike (measured by rendering a small sphere at
+        # known points: tests/sensors/test_principal_point.py); a pinhole's (W − 1)/2 and
+        # (H − 1)/2 would bias every bearing by half a pixel and every elevation by half a
+        # pixel the other way. OpenGL (the EGL renderer) samples pixel centres: (W − 1)/2,
+        # (H − 1)/2.
+        if camera.renderer == "tiny":
+            cx, cy = 0.5 * camera.width, 0.5 * camera.height - 1.0
+        else:
+            cx, cy = 0.5 * (camera.width - 1), 0.5 * (camera.height - 1)
         return cls(
             camera.width,
             camera.height,
             fx,
             fx,
-            0.5 * camera.width - offset,
-            0.5 * camera.height - offset,
+            cx,
+            cy,
             tuple(camera.distortion) if camera.distortion and any(camera.distortion) else None,
         )
 

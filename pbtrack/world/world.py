@@ -70,6 +70,7 @@ class World(Closing):
         self._goal_z = GOAL_MODEL_RADIUS
         self.memo: dict[tuple[object, ...], object] = {}
         """Results worth keeping across episodes of this world (e.g. identified parameters)."""
+        self._com_offset: tuple[float, ...] = (0.0, 0.0, 0.0)
         self._quat_cache: tuple[float, tuple[float, float, float, float]] = (
             math.nan,
             (0.0, 0.0, 0.0, 1.0),
@@ -112,6 +113,8 @@ class World(Closing):
             flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_IMPLICIT_CYLINDER,
             physicsClientId=cid,
         )
+        # PyBullet's base pose is that of the base's centre of mass, not of base_link
+        self._com_offset = tuple(pb.getDynamicsInfo(self.robot_id, -1, physicsClientId=cid)[3])
         self.joints, self.links = {}, {"base_link": -1}
         for index in range(pb.getNumJoints(self.robot_id, physicsClientId=cid)):
             info = pb.getJointInfo(self.robot_id, index, physicsClientId=cid)
@@ -250,11 +253,17 @@ class World(Closing):
         return self._quat_cache[1]
 
     def set_robot_pose(self, x: float, y: float, yaw: float) -> None:
-        """Place the robot's base at (x, y) [m] with heading ``yaw`` [rad], wheels on the ground."""
+        """Place the robot's base_link at (x, y) [m] with heading ``yaw`` [rad], wheels on the
+        ground."""
+        self.set_base_pose((x, y, ROBOT_AXLE_HEIGHT), self._yaw_quaternion(yaw))
+
+    def set_base_pose(self, position: Sequence[float], orientation: Sequence[float]) -> None:
+        """Put base_link at ``position`` [m] with ``orientation`` (quaternion): the pose that
+        :meth:`base_pose` gives."""
         pb.resetBasePositionAndOrientation(
             self.robot_id,
-            (x, y, ROBOT_AXLE_HEIGHT),
-            self._yaw_quaternion(yaw),
+            _moved(position, orientation, self._com_offset, 1.0),
+            orientation,
             physicsClientId=self.client,
         )
 
@@ -266,17 +275,20 @@ class World(Closing):
 
     # -- queries -------------------------------------------------------------------------
     def base_pose(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """The robot base's position [m] and orientation (quaternion), as PyBullet holds them."""
+        """base_link's position [m] and orientation (quaternion) in the world.
+
+        PyBullet holds the pose of the base's centre of mass (the URDF's inertial origin,
+        6 cm above base_link); this and :meth:`set_base_pose` are where the offset is
+        applied, both ways.
+        """
         position, orientation = pb.getBasePositionAndOrientation(
             self.robot_id, physicsClientId=self.client
         )
-        return tuple(position), tuple(orientation)
+        return _moved(position, orientation, self._com_offset, -1.0), tuple(orientation)
 
     def robot_pose(self) -> tuple[float, float, float]:
-        """The robot's base position (x, y) [m] and yaw [rad, wrapped]."""
-        (x, y, _), (qx, qy, qz, qw) = pb.getBasePositionAndOrientation(
-            self.robot_id, physicsClientId=self.client
-        )
+        """base_link's position (x, y) [m] and yaw [rad, wrapped]."""
+        (x, y, _), (qx, qy, qz, qw) = self.base_pose()
         return x, y, yaw_from_quaternion(qx, qy, qz, qw)
 
     def robot_velocity(self) -> tuple[float, float]:
@@ -330,3 +342,22 @@ class World(Closing):
             if distance <= 0.0:
                 touching.add(int(index))
         return nearest, touching
+
+
+def _moved(
+    position: Sequence[float],
+    orientation: Sequence[float],
+    offset: Sequence[float],
+    sign: float,
+) -> tuple[float, ...]:
+    """``position`` [m] moved by ``sign`` times ``offset``, a vector in the frame of
+    ``orientation`` (quaternion x, y, z, w)."""
+    qx, qy, qz, qw = orientation
+    ox, oy, oz = offset
+    # the quaternion's rotation applied to the offset: o + 2w(q × o) + 2 q × (q × o)
+    tx, ty, tz = 2.0 * (qy * oz - qz * oy), 2.0 * (qz * ox - qx * oz), 2.0 * (qx * oy - qy * ox)
+    rx = ox + qw * tx + (qy * tz - qz * ty)
+    ry = oy + qw * ty + (qz * tx - qx * tz)
+    rz = oz + qw * tz + (qx * ty - qy * tx)
+    x, y, z = position
+    return (x + sign * rx, y + sign * ry, z + sign * rz)

@@ -47,6 +47,14 @@ def depth_of(root, image):
     return cv2.imread(str(root / image["depth_file"]), cv2.IMREAD_UNCHANGED)
 
 
+def _centroid(rle: dict) -> tuple[float, float]:
+    """The centroid (x, y) of a COCO uncompressed RLE mask, in COCO's pixels."""
+    height, width = rle["size"]
+    flat = np.repeat(np.arange(len(rle["counts"])) % 2, rle["counts"]).astype(bool)
+    rows, cols = np.nonzero(flat.reshape((height, width), order="F"))
+    return cols.mean() + 0.5, rows.mean() + 0.5
+
+
 def test_run_lengths_are_cocos_and_keep_a_one_pixel_sliver():
     from pbtrack.output.dataset import run_lengths
 
@@ -95,6 +103,10 @@ def test_boxes_are_the_projected_sphere_and_the_run_is_unchanged(tmp_path, world
         # rule for a pixel on an edge; measured up to 1.15 px here)
         for edge, expected in ((left, u0), (left + width, u1), (top, v0), (top + height, v1)):
             assert edge == pytest.approx(expected, abs=1.5)
+    # the true centre against the mask's centroid (COCO's pixels: a pixel's centre is at
+    # +0.5): a ball's image is a disc about its centre, so they agree on average
+    offsets = [np.subtract(a["centre"], _centroid(a["segmentation"])) for a in annotations]
+    assert np.all(np.abs(np.mean(offsets, axis=0)) <= 0.3), np.mean(offsets, axis=0)
     sky = depth_of(tmp_path, images[0])[0, :]  # the top row: the sky, nothing in view
     assert not sky.any()
     first = cv2.imread(str(tmp_path / images[0]["file_name"]))

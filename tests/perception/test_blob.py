@@ -35,7 +35,7 @@ def _disc(image, u, v, radius, color=(230, 0, 0)):
 def test_intrinsics_from_the_horizontal_field_of_view():
     assert INTRINSICS.fx == pytest.approx(160 / math.tan(math.radians(30)))
     assert INTRINSICS.fy == INTRINSICS.fx
-    assert (INTRINSICS.cx, INTRINSICS.cy) == (160.0, 120.0)  # TinyRenderer's principal point
+    assert (INTRINSICS.cx, INTRINSICS.cy) == (160.0, 119.0)  # TinyRenderer's (measured)
     egl = Intrinsics.from_config(CameraConfig(renderer="egl"))
     assert (egl.cx, egl.cy) == (159.5, 119.5)  # OpenGL samples pixel centres
     # the vertical field of view follows from the aspect ratio: 2 atan(tan 30° · 3/4)

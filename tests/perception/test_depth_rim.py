@@ -46,12 +46,12 @@ def _near_range_error(world, depth_from):
     return (frames["range_depth"] - frames["range_true"])[near]
 
 
-@pytest.mark.parametrize(("depth_from", "worst"), [("blob", -0.2), ("interior", -0.02)])
+@pytest.mark.parametrize(("depth_from", "worst"), [("blob", -0.04), ("interior", -0.02)])
 def test_the_rim_biases_the_range_short_near_the_goal_and_the_interior_does_not(
     world, depth_from, worst
 ):
     error = _near_range_error(world, depth_from)
     if depth_from == "blob":
-        assert error.min() < worst  # measured: −0.26 m at 0.96 m
+        assert error.min() < worst  # measured: −0.056 m near 1 m
     else:
         assert error.min() > worst  # measured: +0.008 m at worst
