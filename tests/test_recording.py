@@ -11,6 +11,7 @@ from conftest import run_cli
 
 from pbtrack.env.episode import scenario_obstacles
 from pbtrack.output import style
+from pbtrack.output.ending import held_frames
 from pbtrack.output.topview import FOOTER, HEADER
 from pbtrack.output.video import Recording
 from pbtrack.resolve import load_scenario
@@ -29,9 +30,10 @@ def _decoded(path):
 
 def test_every_video_of_a_run_with_obstacles_has_a_frame_for_each_camera_frame(tmp_path):
     """`clutter_random` (a random field of 14 obstacles): camera.mp4, topdown.mp4 and
-    replay.mp4 each decode to one frame per row of frames.csv, of the sizes the views have;
-    the replay is the onboard view (scaled to the top view's height) beside the top view,
-    over its strip of plots; the top view shows the field."""
+    replay.mp4 each decode to one frame per row of frames.csv (the run ends on a camera
+    frame), then the closing frame held 1.5 s, of the sizes the views have; the replay is
+    the onboard view (scaled to the top view's height) beside the top view, over its strip
+    of plots; the top view shows the field."""
     out = tmp_path / "run"
     done = run_cli(
         "run",
@@ -55,15 +57,15 @@ def test_every_video_of_a_run_with_obstacles_has_a_frame_for_each_camera_frame(t
         "topdown.mp4": (480, top_height),
         "replay.mp4": (onboard_width + 480, top_height + Recording.STRIP),
     }
-    decoded = {}
+    decoded, held = {}, held_frames(15)
     for name, size in sizes.items():
         decoded[name] = _decoded(out / name)
         assert decoded[name][0] == size, name
-        assert len(decoded[name][1]) == len(rows), name
+        assert len(decoded[name][1]) == len(rows) + held, name
     assert not list(out.glob(".*"))  # no partial files left
     assert (out / "los.png").is_file()
-    last_top = decoded["topdown.mp4"][1][-1].astype(int)
-    replay = decoded["replay.mp4"][1][-1].astype(int)
+    last_top = decoded["topdown.mp4"][1][-held - 1].astype(int)  # the last camera frame's
+    replay = decoded["replay.mp4"][1][-held - 1].astype(int)
     assert np.abs(replay[:top_height, onboard_width:] - last_top).mean() < 6  # H.264's loss
     field = scenario_obstacles(load_scenario("clutter_random"))
     painted = np.zeros(last_top.shape[:2], bool)
@@ -109,7 +111,8 @@ def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):
     large and off-centre, and the detection window touches the image's edges (17 frames
     render more than half the image but not all of it). Each frame of the video and each PNG
     must still be the whole 320 × 240 view, and the video's frames must be the PNGs' (a
-    frame of another size would shear every later one)."""
+    frame of another size would shear every later one), then the capture's own tick (between
+    camera frames) and the closing frame, held."""
     out = tmp_path / "run"
     near = ("--set", "robot.x=8", "--set", "robot.y=14", "--set", "robot.yaw=0.5")
     done = run_cli("run", "chase_vision", *near, "--video", "--frames", "--out", str(out))
@@ -121,8 +124,8 @@ def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):
     reader = imageio_ffmpeg.read_frames(str(out / "camera.mp4"))
     assert tuple(next(reader)["size"]) == (320, 240)
     decoded = [np.frombuffer(f, np.uint8).reshape(240, 320, 3) for f in reader]
-    assert len(decoded) == len(pngs)
-    for png, frame in zip(pngs, decoded, strict=True):
+    assert len(decoded) == len(pngs) + 1 + held_frames(15)
+    for png, frame in zip(pngs, decoded[: len(pngs)], strict=True):
         image = cv2.cvtColor(cv2.imread(str(png)), cv2.COLOR_BGR2RGB)
         assert image.shape == (240, 320, 3), png.name
         assert np.abs(image.astype(int) - frame).mean() < 8.0, png.name  # H.264's loss only

@@ -35,6 +35,16 @@ MODE_COLORS = {
 }
 """A colour per guidance mode, in figures and in the videos alike."""
 
+OUTCOME_COLORS = {
+    "captured": ESTIMATE,
+    "false_capture": "#d62728",
+    "collision": "#d62728",
+    "lost": "#ff7f0e",
+    "escaped": "#ff7f0e",
+    "timeout": "#7f7f7f",
+}
+"""A colour per way a run ends (``end_reason``), on the videos' closing frames."""
+
 PERCEPTION_COLORS = {"oracle": TRUTH, "vision": ESTIMATE}
 """A suite's lines under the oracle and under vision, in every plot as in the videos."""
 
@@ -81,6 +91,12 @@ def mode_rgb(mode: str, light: bool = False) -> tuple[int, int, int]:
     if light:
         return tuple(round(c + 0.45 * (255 - c)) for c in (r, g, b))  # type: ignore[return-value]
     return r, g, b
+
+
+def outcome_rgb(outcome: str) -> tuple[int, int, int]:
+    """An outcome's colour lifted towards white, to read as text on a dark band."""
+    r, g, b = rgb(OUTCOME_COLORS.get(outcome, OUTCOME_COLORS["timeout"]))
+    return tuple(round(c + 0.35 * (255 - c)) for c in (r, g, b))  # type: ignore[return-value]
 
 
 def series(label: str) -> dict[str, Any]:

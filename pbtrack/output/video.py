@@ -36,6 +36,7 @@ from pbtrack.output.draw import (
     text,
     text_width,
 )
+from pbtrack.output.ending import closing_frame, held_frames
 from pbtrack.output.files import atomic_open
 from pbtrack.output.topview import TopDown, estimated_goal
 from pbtrack.perception.estimate import LosEstimate
@@ -44,7 +45,7 @@ if TYPE_CHECKING:
     from pbtrack.perception.blob import Blob
     from pbtrack.sensors.frame import Frame, Window
     from pbtrack.sensors.intrinsics import Intrinsics
-    from pbtrack.sim.runner import FrameContext
+    from pbtrack.sim.sinks import Ending, FrameContext
 
 ESTIMATE, TRUTH = style.rgb(style.ESTIMATE), style.rgb(style.TRUTH)
 WINDOW, LIGHT = style.rgb(style.WINDOW), (235, 235, 235)
@@ -399,8 +400,10 @@ class Recording:
         self._frames_dir = out_dir / "frames" if frames else None
         self._view = (scenario.camera.height, scenario.camera.width, 3)
         self._count = 0
+        fps = scenario.camera.rate_hz
+        self._held = held_frames(fps)  # how many times each video writes its closing frame
+        self._last: tuple[np.ndarray, ...] = ()  # each video's last frame
         if video:
-            fps = scenario.camera.rate_hz
             size = (scenario.camera.width, scenario.camera.height)
             self._topdown = top = TopDown(scenario)
             height, top_width = top.shape[:2]
@@ -421,6 +424,30 @@ class Recording:
             self._frames_dir.mkdir(parents=True, exist_ok=True)
 
     def write(self, frame: FrameContext) -> None:
+        annotated = self._draw(frame)
+        if self._frames_dir is not None:
+            if annotated.shape != self._view:
+                raise ValueError(f"frame {self._count}: {annotated.shape}, not {self._view}")
+            encoded, png = cv2.imencode(".png", cv2.cvtColor(annotated, cv2.COLOR_RGB2BGR))
+            if not encoded:
+                raise ValueError(f"frame {self._count} could not be encoded as PNG")
+            with atomic_open(self._frames_dir / f"{self._count:06d}.png", "wb") as f:
+                f.write(png.tobytes())
+        self._count += 1
+
+    def finish(self, ending: Ending) -> None:
+        """Each video's end: the final tick where no camera frame showed it, then its last
+        frame held (:data:`~pbtrack.output.ending.HOLD`), darkened, under how the run ended."""
+        if ending.final is not None and self._writers:
+            self._draw(ending.final)
+        for writer, last in zip(self._writers, self._last, strict=False):
+            closing = closing_frame(last, ending)
+            for _ in range(self._held):
+                writer.write(closing)
+
+    def _draw(self, frame: FrameContext) -> np.ndarray:
+        """The onboard view of ``frame``, annotated; with videos, it goes to camera.mp4, and
+        the top view and the replay are drawn and written beside it."""
         view, state, goal, estimate = frame.camera, frame.state, frame.goal, frame.estimate
         distance = math.hypot(goal.x - state.x, goal.y - state.y)
         los = math.atan2(goal.y - state.y, goal.x - state.x)
@@ -444,16 +471,10 @@ class Recording:
                 frame.mode == "search",
             )
             onboard = annotate_camera(view, estimate, frame.t, frame.mode, truth, self._onboard)
-            replay.write(np.vstack((np.hstack((onboard, top)), self._strip.draw())))
-        if self._frames_dir is not None:
-            if annotated.shape != self._view:
-                raise ValueError(f"frame {self._count}: {annotated.shape}, not {self._view}")
-            encoded, png = cv2.imencode(".png", cv2.cvtColor(annotated, cv2.COLOR_RGB2BGR))
-            if not encoded:
-                raise ValueError(f"frame {self._count} could not be encoded as PNG")
-            with atomic_open(self._frames_dir / f"{self._count:06d}.png", "wb") as f:
-                f.write(png.tobytes())
-        self._count += 1
+            both = np.vstack((np.hstack((onboard, top)), self._strip.draw()))
+            replay.write(both)
+            self._last = (annotated, top, both)
+        return annotated
 
     def __enter__(self) -> Recording:
         return self

@@ -220,6 +220,16 @@ class Camera:
             )
         return frame
 
+    def render_now(self) -> Frame:
+        """The whole image from where the camera is now, in the scene as it is now (not a
+        late frame's), labelled with the true pose: a video's view of a run's final tick.
+        Like a second render of a frame, it does not act on the camera (no metering)."""
+        view, self._view = self._view, None
+        try:
+            return self.render(None, self.pose(), meter=False)
+        finally:
+            self._view = view
+
     def _through_lens(self, window: Window, pose: Pose | None) -> Frame:
         """``window`` of the distorted image: the ideal pixels it samples rendered, then
         remapped (bilinear for colour, nearest for depth; black and far outside the view)."""

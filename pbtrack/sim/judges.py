@@ -61,9 +61,11 @@ class FrameJudge:
         goal: GoalState,
         state: BaseState,
         camera_pose: tuple[np.ndarray, np.ndarray],
+        keep: bool = True,
     ) -> FrameRecord:
         """The frame ``seen``, against the goal, the robot's true state and the camera's true
-        pose when it was taken (``seen`` holds the pose the robot believed)."""
+        pose when it was taken (``seen`` holds the pose the robot believed); ``keep``: one of
+        the run's frames, kept in :attr:`records` (False: a video's view, not the run's)."""
         truth_u, truth_v, visible, truth_radius = self._truth_in_image(camera_pose, goal)
         false_detection = False
         if seen.accepted:  # a blob taken that is not on the goal (a partly hidden goal counts)
@@ -88,7 +90,8 @@ class FrameJudge:
             seen.pan,
             seen.rendered,
         )
-        self.records.append(record)
+        if keep:
+            self.records.append(record)
         return record
 
     def _truth_in_image(

@@ -14,7 +14,7 @@ import logging
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import SimpleNamespace
 from typing import Any, Protocol
 
@@ -27,46 +27,21 @@ from pbtrack.env.episode import Episode
 from pbtrack.env.types import Command, Observation
 from pbtrack.errors import PluginError
 from pbtrack.goal.factory import make_goal_motion
-from pbtrack.goal.motion import GoalState
 from pbtrack.guidance.avoidance import Engagement, Switch
 from pbtrack.guidance.controller import Mode
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.obstacles import Circle
-from pbtrack.sim.judges import FitJudge, FrameJudge, FrameRecord, frame_columns, in_true_world
+from pbtrack.sim.judges import FitJudge, FrameJudge, frame_columns, in_true_world
 from pbtrack.sim.metrics import compute_metrics
 from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder
+from pbtrack.sim.sinks import Ending, FrameSink, frame_context
 from pbtrack.sim.tick import CameraView, Observer, ObstacleModelView, Tick
 from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.tracker import Decision, Tracker
+from pbtrack.tracker.vision import FrameSeen
 from pbtrack.world import World
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class FrameContext:
-    """What a frame sink is given at each camera frame: the frame as the tracker took it,
-    and the truth beside it."""
-
-    t: float  # [s]
-    camera: CameraView  # the frame, its blob and window, judged against the truth
-    state: BaseState  # the robot's true pose
-    goal: GoalState  # the goal's true state
-    estimate: LosEstimate | None  # the tracker's σ̂ and r̂ (None while it has none)
-    mode: str  # the guidance mode
-    odometry: BaseState  # the robot's pose as it believes it (σ̂ is taken from it)
-    circles: tuple[Circle, ...] = ()  # obstacle circles fitted to lidar, in the true world
-
-    @property
-    def record(self) -> FrameRecord:
-        """The frame against the truth (``frames.csv``'s row)."""
-        return self.camera.record
-
-
-class FrameSink(Protocol):
-    """Receives each camera frame of a vision run (a video or PNG writer)."""
-
-    def write(self, frame: FrameContext) -> None: ...
 
 
 LogFactory = Callable[[Episode], Observer]
@@ -215,6 +190,7 @@ class Run(Closing):
         if own is None and callable(getattr(self.tracker, "reset", None)):
             self.tracker.reset()  # type: ignore[attr-defined]
         self._judge = _TickJudge(self.episode, own) if self._record else None
+        self._finished = False  # the frame sinks are told how the run ended once
         self.observers = [make(self.episode) for make in self._logs]
         if own is not None and own.vision is not None and self._wants_whole_frames():
             own.vision.whole_frames = True
@@ -260,7 +236,7 @@ class Run(Closing):
         watch = self.watch
         if tick.camera is not None and tick.camera.image is not None and self._sinks:
             watch.lap("perception")
-            context = _frame_context(tick)
+            context = frame_context(tick)
             for sink in self._sinks:
                 sink.write(context)
         watch.lap("video")
@@ -275,9 +251,14 @@ class Run(Closing):
 
     def result(self, end_reason: str | None = None) -> RunResult:
         """The run's result; ``end_reason`` when something other than the episode ended it
-        (the episode's own reason by default)."""
+        (the episode's own reason by default). The frame sinks are told how it ended first
+        (once)."""
         assert self._judge is not None, "a Run made with record=False has no result"
-        result = self._judge.result(self.wall_start, end_reason)
+        outcome = end_reason or self.episode.end_reason or "timeout"
+        if not self._finished:
+            self._finished = True
+            self._finish_sinks(outcome)
+        result = self._judge.result(self.wall_start, outcome)
         m, episode = result.metrics, self.episode
         log.info(
             "%s: %s at t = %.2f s after %d ticks, in %.2f s of wall time",
@@ -289,21 +270,18 @@ class Run(Closing):
         )
         return result
 
-
-def _frame_context(tick: Tick) -> FrameContext:
-    assert tick.camera is not None and tick.decision is not None
-    obstacles = tick.obstacles
-    circles = () if obstacles is None or obstacles.scan is None else obstacles.circles_in_world
-    return FrameContext(
-        tick.t,
-        tick.camera,
-        tick.truth.base,
-        tick.truth.goal,
-        tick.decision.estimate,
-        tick.decision.mode.value,
-        tick.observation.odometry,
-        circles,
-    )
+    def _finish_sinks(self, outcome: str) -> None:
+        """Tell each frame sink that has ``finish`` how the run ended, and show it the final
+        tick where the last frame it was given is not of that tick."""
+        finishing = [getattr(sink, "finish", None) for sink in self._sinks]
+        if self._judge is None or self.last_tick is None or not any(map(callable, finishing)):
+            return
+        self.watch.lap("record")
+        ending = self._judge.ending(self.last_tick, outcome)
+        for finish in finishing:
+            if callable(finish):
+                finish(ending)
+        self.watch.lap("video")
 
 
 def fitted_circles(
@@ -399,14 +377,37 @@ class _TickJudge:
             *extra,
         )
 
-    def result(self, wall_start: float, end_reason: str | None = None) -> RunResult:
+    def ending(self, tick: Tick, outcome: str) -> Ending:
+        """How the run ended, with ``tick``, the final one: its view rendered now where the
+        last camera frame is not of it (between camera frames, or a frame that came late)."""
+        episode, observation = self._episode, tick.observation
+        fresh = tick.camera is not None and observation.frame_tick in (None, observation.tick)
+        final = None
+        if not fresh and tick.decision is not None and episode.camera is not None:
+            final = frame_context(replace(tick, camera=self._view_now(tick)))
+        radius = episode.scenario.world.capture_radius
+        return Ending(outcome, tick.t, tick.truth.target.range, radius, final)
+
+    def _view_now(self, tick: Tick) -> CameraView:
+        """The camera's whole view at ``tick`` (the world as it is now, the run over), judged
+        against the truth as a frame that no perception looked at."""
+        camera, vision = self._episode.camera, self._own.vision if self._own else None
+        assert camera is not None and vision is not None
+        frame, pose = camera.render_now(), camera.pose()
+        nan, pan = math.nan, tick.observation.pan
+        seen = FrameSeen(tick.t, 0, False, False, nan, nan, 0.0, nan, nan, nan, pan, 1.0, *pose)
+        record = self._frames.judge(seen, tick.truth.goal, tick.truth.base, pose, keep=False)
+        intrinsics = vision.intrinsics
+        return CameraView(frame, seen, None, None, intrinsics, tick.command.pan, record)
+
+    def result(self, wall_start: float, end_reason: str) -> RunResult:
         episode, own = self._episode, self._own
         tracker = own if own is not None else _BLIND
         trajectory = self._recorder.columns()
         frames = frame_columns(self._frames.records) if tracker.vision is not None else None
         metrics = compute_metrics(
             trajectory,
-            end_reason=end_reason or episode.end_reason or "timeout",
+            end_reason=end_reason,
             collisions=episode.collisions,
             wall_time=time.perf_counter() - wall_start,
             pn_start_time=tracker.guidance.pn_start_time,
