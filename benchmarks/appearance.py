@@ -72,7 +72,7 @@ def run_costs(world: World) -> dict[str, dict[str, Any]]:
             "render_ms_per_frame": 1e3 * metrics["stage_seconds"]["render"] / metrics["frames"],
             "render_fraction": metrics["render_fraction"],
             "realtime_factor": metrics["realtime_factor"],
-            "los_rmse_deg": metrics["los_rmse_deg"],
+            "los_rmse_in_view_deg": metrics["los_rmse_in_view_deg"],
         }
     return rows
 
@@ -95,7 +95,7 @@ def main() -> None:
         print(
             f"  {label:12s} render {row['render_ms_per_frame']:5.2f} ms/frame, rendered share "
             f"{row['render_fraction']:.3f}, {row['realtime_factor']:.2f}× real time, "
-            f"LOS RMSE {row['los_rmse_deg']:.4f}°"
+            f"LOS RMSE {row['los_rmse_in_view_deg']:.4f}°"
         )
     if args.out is not None:
         write_json(args.out, {"frames": frames, "runs": runs})

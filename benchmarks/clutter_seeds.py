@@ -27,7 +27,7 @@ KEYS = (
     "time_in_avoidance",
     "back_offs",
     "longest_loss_s",
-    "los_rmse_deg",
+    "los_rmse_in_view_deg",
     "detection_rate",
     "circle_fit_centre_rmse",
     "circle_fit_radius_rmse",

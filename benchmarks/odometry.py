@@ -20,7 +20,7 @@ LEVELS = {"off": None, "typical": TYPICAL, "5x": {k: 5 * v for k, v in TYPICAL.i
 KEYS = (
     "captured",
     "capture_time",
-    "los_rmse_deg",
+    "los_rmse_in_view_deg",
     "bearing_rmse_deg",
     "odometry_yaw_rmse_deg",
     "odometry_final_position_error",

@@ -53,7 +53,7 @@ def main() -> None:
                 caught = f"{m['capture_time']:.2f}" if m["captured"] else "—"
                 print(
                     f"| {source} | {seed} | {'yes' if m['captured'] else 'no'} | {caught} | "
-                    f"{m['los_rmse_deg']:.3f} / {m['los_rmse_all_deg']:.3f} | "
+                    f"{m['los_rmse_in_view_deg']:.3f} / {m['los_rmse_all_deg']:.3f} | "
                     f"{m['false_detections']} | {100 * relative:.1f} | "
                     f"{m['realtime_factor']:.1f} |",
                     flush=True,

@@ -44,8 +44,10 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             "failed": len(group) - len(ok),
             "caught": sum(bool(x["captured"]) for x in m),
             "capture_time_median": _median([x["capture_time"] for x in m]),
-            "los_rmse_deg_median": _median([x["los_rmse_deg"] for x in m]),
-            "los_rmse_deg_max": max((x["los_rmse_deg"] or 0.0) for x in m) if m else None,
+            "los_rmse_in_view_deg_median": _median([x["los_rmse_in_view_deg"] for x in m]),
+            "los_rmse_in_view_deg_max": max((x["los_rmse_in_view_deg"] or 0.0) for x in m)
+            if m
+            else None,
             "detection_rate_median": _median([x["detection_rate"] for x in m]),
             "false_detections": sum(x["false_detections"] or 0 for x in m),
             "episodes_with_collision": sum(bool(x["collisions"]) for x in m),
@@ -78,7 +80,8 @@ def main() -> None:
     for key, r in rows.items():
         print(
             f"| {key} | {r['caught']}/{r['episodes']} | {_cell(r['capture_time_median'], 2)} | "
-            f"{_cell(r['los_rmse_deg_median'], 4)} / {_cell(r['los_rmse_deg_max'], 4)} | "
+            f"{_cell(r['los_rmse_in_view_deg_median'], 4)} / "
+            f"{_cell(r['los_rmse_in_view_deg_max'], 4)} | "
             f"{_cell(r['detection_rate_median'], 3)} | {r['false_detections']} | "
             f"{r['episodes_with_collision']} | {_cell(r['min_clearance'], 3)} | "
             f"{_cell(r['render_fraction_median'], 3)} | {_cell(r['realtime_factor_median'], 1)} | "

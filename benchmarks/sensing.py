@@ -77,7 +77,7 @@ def main() -> None:
             caught = f"{m['capture_time']:.2f}" if m["captured"] else "—"
             print(
                 f"| {label} | {'yes' if m['captured'] else 'no'} | {caught} | "
-                f"{m['los_rmse_deg']:.3f} / {m['los_rmse_all_deg']:.3f} | "
+                f"{m['los_rmse_in_view_deg']:.3f} / {m['los_rmse_all_deg']:.3f} | "
                 f"{m.get('frames_dropped', 0)} | {1000 * statistics.median(walls) / frames:.2f} | "
                 f"{m['sim_time'] / statistics.median(walls):.1f} |",
                 flush=True,

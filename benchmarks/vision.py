@@ -77,7 +77,7 @@ def accuracy_table(world: World) -> None:
         capture = "—" if m["capture_time"] is None else f"{m['capture_time']:.2f}"
         print(
             f"| {name} | {'yes' if m['captured'] else 'NO'} | {capture} | "
-            f"{m['los_rmse_deg']:.3f} | {m['los_p95_deg']:.3f} | "
+            f"{m['los_rmse_in_view_deg']:.3f} | {m['los_p95_deg']:.3f} | "
             f"{m['los_rate_rmse_deg_s']:.3f} | {m['detection_rate']:.4f} | "
             f"{m['false_detections']} | {m['longest_loss_s']:.2f} |",
             flush=True,

@@ -14,6 +14,7 @@ than the schema happens here, after it:
 
 from __future__ import annotations
 
+import colorsys
 import functools
 import inspect
 import math
@@ -70,6 +71,7 @@ def resolve(scenario: Scenario) -> Scenario:
     if scenario.world.appearance == "randomize":
         scenario = Scenario.model_validate(randomized(scenario))
     _check_motion(scenario)
+    _check_goal_seen(scenario)
     _check_law(scenario)
     _check_detector(scenario)
     _check_through_point(scenario)
@@ -83,6 +85,36 @@ def _check_motion(scenario: Scenario) -> None:
             build_motion(motion.type, (scenario.goal.x, scenario.goal.y), motion.options)
         except ValueError as exc:
             raise KeyedError("goal.motion.type", str(exc)) from None
+
+
+def _check_goal_seen(scenario: Scenario) -> None:
+    """Under ``vision``: pbtrack's own detector can see the goal's colour (saturated and
+    bright enough for its thresholds), and the goal moves no faster than the tracker
+    expects."""
+    perception, goal = scenario.perception, scenario.goal
+    if perception.mode != "vision":
+        return
+    speed = getattr(goal.motion, "speed", None)
+    if isinstance(speed, float) and speed > perception.goal_max_speed:
+        raise KeyedError(
+            "perception.goal_max_speed",
+            f"the goal moves at {speed:g} m/s (goal.motion.speed), faster than this "
+            f"{perception.goal_max_speed:g} m/s: raise it",
+        )
+    if perception.detector != "hsv_blob":
+        return
+    _, saturation, value = colorsys.rgb_to_hsv(*goal.color)  # OpenCV's S and V, over 255
+    options = perception.detector_options
+    least_saturation = options.get("min_saturation", perception.min_saturation)
+    least_value = options.get("min_value", perception.min_value)
+    if round(255 * saturation) < least_saturation or round(255 * value) < least_value:
+        raise KeyedError(
+            "goal.color",
+            f"hsv_blob cannot see {list(goal.color)}: its saturation "
+            f"{round(255 * saturation)} and value {round(255 * value)} (of 255) must reach "
+            f"perception.min_saturation {least_saturation} and min_value {least_value}; "
+            "give the goal a saturated colour, or a detector of your own",
+        )
 
 
 def _check_law(scenario: Scenario) -> None:

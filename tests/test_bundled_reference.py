@@ -41,7 +41,16 @@ PIXEL_TOLERANCE = 1e-3
 """Largest difference in a detection's image position [px]."""
 PIXEL_COLUMNS = ("u", "v", "u_true", "v_true")
 FRAME_COLUMNS = ("detected", "accepted", "u", "v", "u_true", "v_true", "range_depth", "pan")
-METRICS = ("min_range", "final_range", "final_los", "path_length", "los_rmse_deg", "collisions")
+METRICS = (
+    "min_range",
+    "final_range",
+    "final_los",
+    "path_length",
+    "los_rmse_all_deg",
+    "los_rmse_in_view_deg",
+    "wrong_target_fraction",
+    "collisions",
+)
 
 
 def _number(value: Any) -> Any:

@@ -875,7 +875,7 @@ HUNT_CASES: list[Case] = [
          ["eval", "suite.yaml", "--out", "r", "--resume"], 2, ("regular file",),
          {"suite.yaml": SUITE, "r/results.jsonl": ""}, fault=_fifo("r/suite.json")),
     Case("a metric that is not a number", "output", ["report", "r"], 2, ("not a number",),
-         {"r/results.jsonl": _record(los_rmse_deg="abc")}),
+         {"r/results.jsonl": _record(los_rmse_in_view_deg="abc")}),
     Case("a metric that is not finite", "output", ["report", "r"], 2, ("not finite",),
          {"r/results.jsonl": _record(min_clearance=float("nan"))}),
     Case("--video at an odd image size", "cross",

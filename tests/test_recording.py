@@ -103,7 +103,7 @@ def test_egl_renderer_sees_the_goal_or_says_why_not(tmp_path):
     assert done.stdout.count("\n") == 2
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["detection_rate"] >= 0.98
-    assert metrics["los_rmse_deg"] <= 0.5
+    assert metrics["los_rmse_in_view_deg"] <= 0.5
 
 
 def test_every_frame_is_the_whole_view_when_windows_touch_the_edges(tmp_path):

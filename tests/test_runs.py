@@ -39,7 +39,7 @@ REQUIRED_METRICS = [
     "path_length",
     "collisions",
     "min_clearance",
-    "los_rmse_deg",
+    "los_rmse_in_view_deg",
     "detection_rate",
     "final_los",
     "wall_time_s",

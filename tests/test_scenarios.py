@@ -103,7 +103,9 @@ def test_rendering_only_the_window_sees_what_the_whole_image_sees(world):
     assert 0.03 < narrow.metrics["render_fraction"] < 0.1
     assert narrow.metrics["detection_rate"] == whole.metrics["detection_rate"] == 1.0
     assert narrow.metrics["false_detections"] == whole.metrics["false_detections"] == 0
-    assert narrow.metrics["los_rmse_deg"] == pytest.approx(whole.metrics["los_rmse_deg"], rel=0.1)
+    assert narrow.metrics["los_rmse_in_view_deg"] == pytest.approx(
+        whole.metrics["los_rmse_in_view_deg"], rel=0.1
+    )
     a, b = whole.trajectory, narrow.trajectory
     assert np.max(np.hypot(a["robot_x"] - b["robot_x"], a["robot_y"] - b["robot_y"])) < 0.01
     assert np.max(np.abs(a["los_est"] - b["los_est"])) < math.radians(0.2)

@@ -36,7 +36,7 @@ def test_vision_sees_the_goal_accurately(vision_runs, name):
     assert (camera.width, camera.height) == (320, 240)
     assert np.degrees(camera.hfov) == pytest.approx(60.0)
     metrics = result.metrics
-    assert metrics["los_rmse_deg"] <= 0.5
+    assert metrics["los_rmse_in_view_deg"] <= 0.5
     assert metrics["detection_rate"] >= 0.98
     assert metrics["false_detections"] == 0
 

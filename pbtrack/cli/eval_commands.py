@@ -8,7 +8,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from pbtrack.cli.exits import EXIT_INTERRUPTED, EXIT_OK
+from pbtrack.cli.exits import EXIT_ENVIRONMENT, EXIT_INTERRUPTED, EXIT_OK, fail
 
 MAX_WORKERS = 1024
 """The most worker processes ``pbtrack eval`` starts on one machine."""
@@ -64,7 +64,24 @@ def cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         + f", {outcome.failed} failed of {total}, in {time.perf_counter() - started:.1f} s "
         f"with {args.workers} {args.executor} worker(s)\nreport: {out / 'summary.md'}"
     )
-    return EXIT_OK
+    from pbtrack.eval.results import ResultsLog
+
+    return _capture_check(ResultsLog(out / "results.jsonl").read())
+
+
+def _capture_check(records: Sequence[dict]) -> int:
+    """Exit 1, saying so, where an episode is scored captured that never came within its
+    capture radius (capture is the truth's: such a record is not to be trusted)."""
+    from pbtrack.eval.report import captures_outside_the_radius
+
+    outside = captures_outside_the_radius(records)
+    if not outside:
+        return EXIT_OK
+    return fail(
+        f"{len(outside)} episode(s) scored captured never came within the capture radius "
+        f"(true minimum range above it): {', '.join(outside[:5])}",
+        EXIT_ENVIRONMENT,
+    )
 
 
 def _interrupted(args: argparse.Namespace, out: Path) -> int:
@@ -111,7 +128,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         str(meta.get("command", "")),
     )
     print(f"{len(records)} episodes; wrote " + ", ".join(p.name for p in written))
-    return EXIT_OK
+    return _capture_check(records)
 
 
 def cmd_suites(args: argparse.Namespace) -> int:

@@ -76,9 +76,10 @@ class CameraConfig(Section):
     image's. Needs ``perception.detection_window``."""
     pan_rate: TurnRate = 3.0
     """Fastest pan-joint rate [rad/s]."""
-    tilt_rate: _real(ge=0.0, le=MAX_TURN_RATE) = 0.0
+    tilt_rate: _real(ge=0.0, le=MAX_TURN_RATE) = 1.0
     """Fastest tilt rate of the pan-tilt head [rad/s]; the tracker tilts the camera to keep
-    the goal centred vertically. 0: the tilt is fixed at the mount's 15° down."""
+    the goal centred vertically (a far goal under a narrow field of view stays in it). 0:
+    the tilt is fixed at the mount's 15° down."""
     tilt_limits: Annotated[
         tuple[angle(ge=-1.5, le=1.5), angle(ge=-1.5, le=1.5)], Field(strict=False)
     ] = (-0.35, 0.8)

@@ -41,15 +41,18 @@ class PerceptionConfig(Section):
     """Where the range comes from: ``depth``, the camera's depth image (RGB-D); ``size``,
     the blob's apparent size against the goal's known radius (monocular: no depth is read,
     detectors get None)."""
-    depth_from: Literal["blob", "interior"] = "blob"
-    """Which of the blob's pixels give its nearest depth: ``blob``, all of them; ``interior``,
-    those off its rim (the rim's anti-aliased pixels can show the ground in front of the
-    ball, which biased the range short by up to 0.26 m within 1.5 m of the goal)."""
-    consistency_gate: StrictBool = False
+    depth_from: Literal["blob", "interior"] = "interior"
+    """Which of the detection's pixels give its nearest depth: ``interior``, those off its
+    rim (the rim's anti-aliased pixels can show the ground in front of the ball and bias the
+    range short near the goal); ``blob``, all of them (the behaviour before the default
+    changed)."""
+    consistency_gate: StrictBool = True
     """Take only blobs that could be the goal's ball: not elongated, not filling their box
     (a disc fills π/4 of it), of the size a ball of its radius has at the blob's depth (the
     range estimate when monocular), and at a range the range filter admits; on a first
-    sighting or a reacquisition, prefer the blob nearest where the goal should be."""
+    sighting or a reacquisition, prefer the blob nearest where the goal should be. False:
+    the best-scoring blob the LOS filter admits (a same-hue look-alike can take the
+    track)."""
     undistort: StrictBool = True
     """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
     pixels as a pinhole's (an uncalibrated lens)."""
@@ -59,6 +62,11 @@ class PerceptionConfig(Section):
     detection_window: StrictBool = True
     """Look for the goal first in a window around its predicted pixel (4× its predicted
     radius each way, at least 24 px), and in the whole image only if it is not there."""
+    goal_max_speed: _real(gt=0.0, le=100.0) = 2.0
+    """The fastest the tracker expects the goal to move [m/s]: the range filter's rate is
+    held within ``robot.speed`` plus this (a range cannot close faster than both can move,
+    so one wrong depth cannot set it coasting into a capture that is not there). A goal
+    whose own motion is faster is refused at load."""
     search_after: Duration = 1.5
     """After this long without a detection the robot searches [s]."""
     lost_after: Duration = 30.0

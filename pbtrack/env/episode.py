@@ -89,12 +89,6 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
     return tuple(obstacles)
 
 
-FALSE_CAPTURE_FACTOR = 1.5
-"""A capture claimed with the goal truly farther than this times the capture radius is a
-false capture (a range estimate gone wrong, or something else taken for the goal): the
-episode ends, not caught."""
-
-
 @dataclass(frozen=True)
 class _Capture:
     """A frame in flight from the camera to the tracker."""
@@ -386,12 +380,12 @@ class Episode(Closing):
     def _end_reason(self, command: Command) -> str | None:
         if self.end_on_collision and self.new_collision:
             return "collision"
-        if command.claim == "captured":  # ... where the goal truly is, or a false capture
-            within = (
-                self._truth.target.range
-                <= FALSE_CAPTURE_FACTOR * self.scenario.world.capture_radius
-            )
-            return "captured" if within else "false_capture"
+        # Capture is the truth's: the true range within the capture radius, claimed or not;
+        # a claim with the goal farther (a range gone wrong, a look-alike) is a false one.
+        if self._truth.target.range <= self.scenario.world.capture_radius:
+            return "captured"
+        if command.claim == "captured":
+            return "false_capture"
         if self._truth.target.range > self.scenario.world.escape_range:
             return "escaped"
         if command.claim == "lost":

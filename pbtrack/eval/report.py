@@ -49,13 +49,16 @@ class CellRow:
     ci_high: float | None
     capture_time_median: float | None  # [s]
     capture_time_p90: float | None  # [s]
-    los_rmse_deg: float | None  # median over the episodes, over camera frames
+    los_rmse_in_view_deg: float | None  # median over the episodes, over camera frames
     detection_rate: float | None  # mean over the episodes
     collisions: int  # contact events, all episodes together
     episodes_with_collision: int
     min_clearance: float | None  # [m], smallest over the episodes
     los_rmse_all_deg: float | None = None  # median over the episodes, over every tick
     false_captures: int = 0  # episodes that claimed a capture where the goal was not
+    tracking_rate: float | None = None  # mean over the episodes
+    wrong_target_fraction: float | None = None  # mean over the episodes
+    collision_rate: float | None = None  # share of the episodes with a collision
 
 
 def summarise(records: Sequence[dict[str, Any]]) -> list[CellRow]:
@@ -70,10 +73,14 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
     ok = [r["metrics"] for r in group if r["status"] == "ok"]
     n, caught = len(ok), sum(bool(m["captured"]) for m in ok)
     times = np.array([m["capture_time"] for m in ok if m["captured"]], dtype=float)
-    rmse = [m["los_rmse_deg"] for m in ok if m.get("los_rmse_deg") is not None]
-    rmse_all = [m["los_rmse_all_deg"] for m in ok if m.get("los_rmse_all_deg") is not None]
-    detection = [m["detection_rate"] for m in ok if m.get("detection_rate") is not None]
-    clearances = [m["min_clearance"] for m in ok if m.get("min_clearance") is not None]
+
+    def present(key: str) -> list[float]:
+        return [m[key] for m in ok if m.get(key) is not None]
+
+    rmse, rmse_all = present("los_rmse_in_view_deg"), present("los_rmse_all_deg")
+    detection, clearances = present("detection_rate"), present("min_clearance")
+    tracking, wrong = present("tracking_rate"), present("wrong_target_fraction")
+    with_collision = sum(bool(m.get("collisions")) for m in ok)
     low = high = None
     if n:
         interval = binomtest(caught, n).proportion_ci(confidence_level=0.95, method="wilson")
@@ -89,14 +96,30 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
         ci_high=high,
         capture_time_median=float(np.median(times)) if len(times) else None,
         capture_time_p90=float(np.percentile(times, 90)) if len(times) else None,
-        los_rmse_deg=float(np.median(rmse)) if rmse else None,
+        los_rmse_in_view_deg=float(np.median(rmse)) if rmse else None,
         detection_rate=float(np.mean(detection)) if detection else None,
         collisions=int(sum(m.get("collisions") or 0 for m in ok)),
-        episodes_with_collision=sum(bool(m.get("collisions")) for m in ok),
+        episodes_with_collision=with_collision,
         min_clearance=min(clearances) if clearances else None,
         los_rmse_all_deg=float(np.median(rmse_all)) if rmse_all else None,
         false_captures=sum(m.get("end_reason") == "false_capture" for m in ok),
+        tracking_rate=float(np.mean(tracking)) if tracking else None,
+        wrong_target_fraction=float(np.mean(wrong)) if wrong else None,
+        collision_rate=with_collision / n if n else None,
     )
+
+
+def captures_outside_the_radius(records: Sequence[dict[str, Any]]) -> list[str]:
+    """The episodes scored ``captured`` whose true minimum range never reached their capture
+    radius (an inconsistency: capture is the truth's); their ids."""
+    return [
+        r["id"]
+        for r in records
+        if r.get("status") == "ok"
+        and r["metrics"].get("captured")
+        and r["metrics"].get("capture_radius") is not None
+        and r["metrics"]["min_range"] > r["metrics"]["capture_radius"]
+    ]
 
 
 def factor_names(rows: Sequence[CellRow]) -> list[str]:
@@ -160,21 +183,28 @@ def summary_markdown(
         f"{seconds / 60:.1f} episode-minutes of compute.",
         "",
         "| block | " + " | ".join(factors) + " | episodes | caught | capture rate (95 % CI) "
-        "| capture time median / p90 [s] | LOS RMSE frames / every tick [°] | detection rate "
-        "| collisions "
+        "| capture time median / p90 [s] | LOS RMSE every tick / in view [°] | tracking rate "
+        "| wrong target | collision rate "
         "| min clearance [m] |",
-        "|---" * (len(factors) + 9) + "|",
+        "|---" * (len(factors) + 10) + "|",
     ]
     lines += [_summary_row(row, factors) for row in rows]
+    outside = captures_outside_the_radius(records)
     lines += [
         "",
-        "Capture rate: caught / episodes that ran, with a Wilson 95 % interval. Capture "
-        "times over the episodes that caught the goal. LOS RMSE (median over episodes) and "
-        "detection rate (mean) are measured against ground truth while the goal is visible "
-        "and more than 2 m away; under `oracle` they are 0 and 1 by construction. "
-        'Collisions: contact events, and in how many episodes. "(n false)": episodes that '
-        "claimed a capture with the goal truly farther than 1.5 × the capture radius (not "
-        "caught).",
+        "Capture is the truth's: the true range within the capture radius. Capture rate: "
+        "caught / episodes that ran, with a Wilson 95 % interval; capture times over the "
+        'episodes that caught the goal; "(n false)": episodes that claimed a capture with the '
+        "goal truly farther (not caught). LOS RMSE, median over episodes, while the goal is "
+        "more than 2 m away: at every control tick from the first sighting on, the goal in "
+        "view or not, and over the frames with the goal in view. Tracking rate (mean): the "
+        "share of frames with the goal in view and the accepted detection on it; wrong "
+        "target (mean): the share of accepted detections not on the goal. Under `oracle` "
+        "they are 0, 1 and 0 by construction. Collision rate: the share of episodes with a "
+        "contact, and the contact events in all.",
+        "",
+        f"Check: every captured episode came within its capture radius ({len(outside)} did "
+        "not" + (": " + ", ".join(f"`{i}`" for i in outside[:20]) if outside else "") + ").",
     ]
     failures = [r for r in records if r["status"] != "ok"]
     if failures:
@@ -195,11 +225,13 @@ def _summary_row(row: CellRow, factors: Sequence[str]) -> str:
     episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
     caught = f"{row.captured}" + (f" ({row.false_captures} false)" if row.false_captures else "")
     times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
-    collisions = f"{row.collisions} in {row.episodes_with_collision}" if row.collisions else "0"
+    collisions = _fmt(row.collision_rate, percent=True) + (
+        f" ({row.collisions})" if row.collisions else ""
+    )
     return (
         f"| {row.block} | " + " | ".join(levels) + f" | {episodes} | {caught} | {rate} | {times} | "
-        f"{_fmt(row.los_rmse_deg, 3)} / {_fmt(row.los_rmse_all_deg, 3)} | "
-        f"{_fmt(row.detection_rate, 3)} | {collisions} | "
+        f"{_fmt(row.los_rmse_all_deg, 3)} / {_fmt(row.los_rmse_in_view_deg, 3)} | "
+        f"{_fmt(row.tracking_rate, 3)} | {_fmt(row.wrong_target_fraction, 3)} | {collisions} | "
         f"{_fmt(row.min_clearance, 2)} |"
     )
 
@@ -414,12 +446,14 @@ def factor_sweeps_figure(rows: Sequence[CellRow]) -> Any:
 
 
 def _los_panel(ax: Any, x: np.ndarray, members: Sequence[CellRow]) -> None:
-    """LOS RMSE over frames and over every tick on a log axis; an exact 0 (the oracle's)
-    is drawn as ▼ on the axis' floor, and no line runs down to it."""
+    """LOS RMSE over every tick and over the frames in view on a log axis; an exact 0 (the
+    oracle's) is drawn as ▼ on the axis' floor, and no line runs down to it."""
     series = {
-        "frames": np.array([np.nan if r.los_rmse_deg is None else r.los_rmse_deg for r in members]),
         "every tick": np.array(
             [np.nan if r.los_rmse_all_deg is None else r.los_rmse_all_deg for r in members]
+        ),
+        "in view": np.array(
+            [np.nan if r.los_rmse_in_view_deg is None else r.los_rmse_in_view_deg for r in members]
         ),
     }
     positive = np.concatenate([v[v > 0] for v in series.values()])

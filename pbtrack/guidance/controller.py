@@ -70,7 +70,7 @@ class PNGuidance:
         built_in = plugins.is_built_in("law", config.law)
         options = {"heading_gain": config.heading_gain} if built_in else config.law_options
         self._law = plugins.build("law", config.law, options, "yaw_rate")
-        self._user_law = None if built_in else self._law  # a user's steers from the start
+        self._user_law = None if built_in else self._law  # its errors are the user's
         self.nav_constant = config.N
         self.c = 0.0 if config.c is None else config.c
         self.mode = Mode.NAVIGATE
@@ -93,9 +93,6 @@ class PNGuidance:
         """Begin at time ``t`` [s] with LOS angle σ(t0) and heading θR(t0) [rad]; with
         ``c_from_start`` (the goal first seen late, after a search) c is taken from (23)
         even where the scenario asks for one: that c was meant for the start's geometry."""
-        if self._user_law is not None:  # a user's law steers from the first tick
-            self._begin_pn(t, los, heading)
-            return
         if self._config.c is None or c_from_start:
             self.c = c_from_initial_state(heading, self.nav_constant, los)  # (23)
         error = wrap_to_pi(pn_heading(self.nav_constant, los, self.c) - heading)
@@ -143,17 +140,6 @@ class PNGuidance:
         """The command for this tick from σ̂, σ̂̇, the measured heading θR, (for ``apn``)
         the goal's acceleration across the LOS [m/s²] and (for a user's law) the range [m]."""
         n, c = self.nav_constant, self.c
-        if self._user_law is not None:
-            law_input = LawInput(
-                t, los, los_rate, range_, heading, self._cruise_speed, n, c, accel_across
-            )
-            try:
-                yaw_rate = plugins.real(plugins.call(self._user_law.yaw_rate, law_input))
-            except Exception as exc:
-                raise PluginError.of("guidance.law", self._config.law, exc) from exc
-            if not math.isfinite(yaw_rate):
-                raise PluginError("guidance.law", self._config.law, f"yaw_rate() gave {yaw_rate}")
-            return GuidanceCommand(self._cruise_speed, yaw_rate, math.nan, Mode.NAVIGATE, n, c)
         heading_cmd = pn_heading(n, los, c)  # (24)
         if self.mode is Mode.REGULATE:
             error = wrap_to_pi(heading_cmd - heading)
@@ -168,8 +154,22 @@ class PNGuidance:
         law_input = LawInput(
             t, los, los_rate, range_, heading, self._cruise_speed, n, c, accel_across
         )
-        yaw_rate = self._law.yaw_rate(law_input)
+        yaw_rate = (
+            self._law.yaw_rate(law_input) if self._user_law is None else self._users(law_input)
+        )
         return GuidanceCommand(self._cruise_speed, yaw_rate, heading_cmd, Mode.NAVIGATE, n, c)
+
+    def _users(self, law_input: LawInput) -> float:
+        """A user's law's yaw rate [rad/s]; what goes wrong in it, or a rate that is not a
+        finite number, is a PluginError naming the law."""
+        assert self._user_law is not None
+        try:
+            yaw_rate = plugins.real(plugins.call(self._user_law.yaw_rate, law_input))
+        except Exception as exc:
+            raise PluginError.of("guidance.law", self._config.law, exc) from exc
+        if not math.isfinite(yaw_rate):
+            raise PluginError("guidance.law", self._config.law, f"yaw_rate() gave {yaw_rate}")
+        return yaw_rate
 
 
 def navigation_config(scenario: Scenario, range0: float, los0: float) -> GuidanceConfig:

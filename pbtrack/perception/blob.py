@@ -63,6 +63,8 @@ class Blob:
     rows: np.ndarray  # the blob's pixels
     cols: np.ndarray
     from_pixels: bool = True  # (u, v) is the pixels' mean (False: a detector's own centre)
+    own_pixels: bool = True  # the pixels are the goal's (False: a detector's disc or box)
+    range: float | None = None  # a detector's own range to the goal's centre [m]
 
     @property
     def radius(self) -> float:

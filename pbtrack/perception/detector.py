@@ -1,12 +1,27 @@
 """The detector plug-in contract, and pbtrack's own detector registered under it.
 
 A detector is made by ``factory(**perception.detector_options)`` and has
-``detect(image, depth) -> list`` of items with ``u``, ``v`` (the blob's centre in
-``image``'s pixels, OpenCV's convention: the top-left pixel's centre is (0, 0)), ``radius``
-[px] and ``score`` (higher is better). ``image`` is an H×W×3 uint8 RGB array, possibly a
-window of the whole image (pbtrack handles the offsets); ``depth`` an H×W float32 array of
-metres, or None. A detector whose ``detect`` also takes ``prior`` is given the predicted
-blob ``(u, v, radius)`` in ``image``'s pixels (None when there is none), to rank by.
+``detect(image, depth) -> list`` of items, each with a ``score`` (higher is better) and
+where the goal is, in ``image``'s pixels (OpenCV's convention: the top-left pixel's centre
+is (0, 0)), as one of:
+
+- ``u``, ``v``, ``radius`` [px]: a disc, its centre and radius;
+- ``box``: (x, y, width, height) [px], the disc inscribed in it;
+
+and, optionally:
+
+- ``mask``: an H×W boolean array of ``image``'s size, the goal's own pixels;
+- ``range``: the detector's own distance from the camera's optical centre to the goal's
+  centre [m]; then no depth is read.
+
+``image`` is an H×W×3 uint8 RGB array, possibly a window of the whole image (pbtrack
+handles the offsets); ``depth`` an H×W float32 array of metres, or None. Without a
+``range``, the range is the nearest depth on the detection's pixels (``mask``, else the
+disc's; off their rim with ``perception.depth_from: interior``) plus the goal's radius. A
+disc's or a box's pixels that fall on the robot's own body (its chassis and wheels, as its
+geometry puts them in the image) are left out. A detector whose ``detect`` also takes
+``prior`` is given the predicted blob ``(u, v, radius)`` in ``image``'s pixels (None when
+there is none), to rank by.
 """
 
 from __future__ import annotations
@@ -26,12 +41,14 @@ from pbtrack.plugins import build, call, real
 
 @dataclass(frozen=True, slots=True)
 class Detection:
-    """One candidate from a detector: what the contract asks for."""
+    """One candidate from a detector: what the contract asks for (see the module)."""
 
     u: float  # centre column [px]
     v: float  # centre row [px]
     radius: float  # [px]
     score: float  # higher is better
+    mask: np.ndarray | None = None  # the goal's own pixels: H×W bool, image's size
+    range: float | None = None  # to the goal's centre from the optical centre [m]
 
 
 class HsvBlobDetector:
@@ -109,26 +126,65 @@ class ScenarioDetector:
 
 
 def _as_blob(item: Any, shape: tuple[int, ...]) -> Blob:
-    """A contract item as a blob: the pixels of its disc, inside the image."""
-    u, v, radius, score = (real(getattr(item, name)) for name in ("u", "v", "radius", "score"))
+    """A contract item as a blob: its mask's pixels, or its disc's, inside the image."""
+    height, width = shape[:2]
+    u, v, radius = _where(item)
+    score = real(item.score)
+    range_ = getattr(item, "range", None)
+    if range_ is not None and not (math.isfinite(range_ := real(range_)) and range_ > 0.0):
+        raise ValueError(f"a detection's range must be a positive number of metres: {item!r}")
     if not all(map(math.isfinite, (u, v, radius, score))):
         raise ValueError(f"a detection with a non-finite field: {item!r}")
-    height, width = shape[:2]
     size = max(height, width)
     if not (0.0 <= radius <= size and -size <= u <= 2 * size and -size <= v <= 2 * size):
         raise ValueError(
             f"a detection out of bounds for a {width}×{height} image (u, v within one image "
             f"of it, 0 ≤ radius ≤ {size}): {item!r}"
         )
+    mask = getattr(item, "mask", None)
+    if mask is not None:
+        mask = np.asarray(mask)
+        if mask.shape != (height, width) or mask.dtype != bool or not mask.any():
+            raise ValueError(
+                f"a detection's mask must be a {height}×{width} boolean array with the goal's "
+                f"pixels set (got {mask.dtype} {mask.shape})"
+            )
+        rows, cols = np.nonzero(mask)
+    else:
+        rows, cols = _disc(u, v, radius, height, width)
+    x, y = int(cols.min()), int(rows.min())
+    box = (x, y, int(cols.max()) - x + 1, int(rows.max()) - y + 1)
+    return Blob(
+        u, v, int(rows.size), box, 1.0, score, rows, cols,
+        from_pixels=False, own_pixels=mask is not None, range=range_,
+    )  # fmt: skip
+
+
+def _where(item: Any) -> tuple[float, float, float]:
+    """(u, v, radius) [px] of an item: its own, or its box's inscribed disc's."""
+    if all(hasattr(item, name) for name in ("u", "v", "radius")):
+        return real(item.u), real(item.v), real(item.radius)
+    box = getattr(item, "box", None)
+    if box is None:
+        raise ValueError(f"a detection needs u, v and radius, or a box (x, y, w, h): {item!r}")
+    x, y, w, h = (real(value) for value in box)
+    if not (w > 0.0 and h > 0.0):
+        raise ValueError(f"a detection's box must have a positive width and height: {item!r}")
+    return x + 0.5 * w - 0.5, y + 0.5 * h - 0.5, 0.25 * (w + h)
+
+
+def _disc(
+    u: float, v: float, radius: float, height: int, width: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The pixels of the disc about (u, v), inside the image (its nearest pixel when the
+    centre is outside it)."""
     reach = max(radius, 0.5)
     top, bottom = max(0, math.floor(v - reach)), min(height, math.ceil(v + reach) + 1)
     left, right = max(0, math.floor(u - reach)), min(width, math.ceil(u + reach) + 1)
     rows, cols = np.mgrid[top : max(top, bottom), left : max(left, right)]
     inside = (rows - v) ** 2 + (cols - u) ** 2 <= reach**2
     rows, cols = rows[inside], cols[inside]
-    if rows.size == 0:  # a centre outside the image: its nearest pixel
+    if rows.size == 0:
         rows = np.array([min(height - 1, max(0, round(v)))])
         cols = np.array([min(width - 1, max(0, round(u)))])
-    x, y = int(cols.min()), int(rows.min())
-    box = (x, y, int(cols.max()) - x + 1, int(rows.max()) - y + 1)
-    return Blob(u, v, int(rows.size), box, 1.0, score, rows, cols, from_pixels=False)
+    return rows, cols

@@ -13,3 +13,4 @@ class LosEstimate:
     los_rate: float  # σ̂̇ [rad/s]
     range: float  # [m]
     detected: bool  # sensed this tick (False: coasting on a prediction)
+    range_std: float = 0.0  # the range's standard deviation as the filter has it [m]

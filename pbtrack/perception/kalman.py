@@ -20,10 +20,13 @@ class ConstantRateKalman:
 
     Args:
         accel_noise: process noise, the acceleration's spectral density [unit/s²/√Hz].
+        rate_limit: the fastest the value can change [unit/s]: an update that would put
+            the rate beyond it holds it there (None: unbounded).
     """
 
-    def __init__(self, accel_noise: float) -> None:
+    def __init__(self, accel_noise: float, rate_limit: float | None = None) -> None:
         self._q = accel_noise**2
+        self._rate_limit = rate_limit
         self.x = np.zeros(2)
         self.p = np.eye(2)
         self.t: float | None = None
@@ -64,6 +67,9 @@ class ConstantRateKalman:
         gain = self.p[:, 0] / s
         self.x = self.x + gain * (value - self.x[0])
         self.p = self.p - np.outer(gain, self.p[0, :])
+        limit = self._rate_limit
+        if limit is not None and abs(self.x[1]) > limit:  # a projection onto what can be
+            self.x[1] = math.copysign(limit, self.x[1])
 
     @property
     def value(self) -> float:

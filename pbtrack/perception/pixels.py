@@ -8,9 +8,13 @@ import math
 import cv2
 import numpy as np
 
+from pbtrack import footprint
 from pbtrack.perception.blob import Blob
-from pbtrack.sensors.frame import Window
+from pbtrack.sensors.frame import Frame, Window
 from pbtrack.sensors.intrinsics import Intrinsics
+
+BODY_MARGIN = 0.03
+"""How far beyond the robot's footprint and deck a depth is still taken for its body [m]."""
 
 
 def project(
@@ -65,3 +69,34 @@ def detection_window(intrinsics: Intrinsics, predicted: tuple[float, float, floa
         left,
         min(width, max(left + 1, int(u) + half + 1)),
     )
+
+
+def off_the_robot(
+    rows: np.ndarray,
+    cols: np.ndarray,
+    depths: np.ndarray,
+    frame: Frame,
+    intrinsics: Intrinsics,
+    base: tuple[float, float, float],
+) -> np.ndarray:
+    """Which of the pixels (``rows``, ``cols``) with depths ``depths`` [m] do not show the
+    robot's own body: their points, put in the world by the frame's pose, are outside the
+    box of its footprint up to its deck (:mod:`pbtrack.footprint`, and
+    :data:`BODY_MARGIN`) about the base at ``base`` (x, y [m], yaw [rad]). What the robot
+    knows of its own geometry, as a real one's self-mask."""
+    points = np.column_stack([cols, rows]).astype(np.float64)
+    if intrinsics.distortion is not None:
+        points = intrinsics.undistort_points(points)
+    x = (points[:, 0] - intrinsics.cx) / intrinsics.fx * depths
+    y = (points[:, 1] - intrinsics.cy) / intrinsics.fy * depths
+    world = frame.position + np.column_stack([x, y, depths]) @ frame.rotation.T
+    bx, by, yaw = base
+    dx, dy = world[:, 0] - bx, world[:, 1] - by
+    c, s = math.cos(yaw), math.sin(yaw)
+    along, across = c * dx + s * dy, -s * dx + c * dy
+    body = (
+        (np.abs(along) <= 0.5 * footprint.LENGTH + BODY_MARGIN)
+        & (np.abs(across) <= 0.5 * footprint.WIDTH + BODY_MARGIN)
+        & (world[:, 2] <= footprint.DECK_HEIGHT + BODY_MARGIN)
+    )
+    return ~body

@@ -54,7 +54,13 @@ def compute_metrics(
 
 
 def _oracle_perception() -> dict[str, Any]:
-    return {"los_rmse_deg": 0.0, "los_rmse_all_deg": 0.0, "detection_rate": 1.0}
+    return {
+        "los_rmse_all_deg": 0.0,
+        "los_rmse_in_view_deg": 0.0,
+        "detection_rate": 1.0,
+        "tracking_rate": 1.0,
+        "wrong_target_fraction": 0.0,
+    }
 
 
 VISION_MIN_RANGE = 2.0
@@ -66,31 +72,38 @@ def vision_metrics(
 ) -> dict[str, Any]:
     """How well vision saw the goal, against ground truth.
 
-    Over the camera frames in which the goal was visible (in the image and not hidden) and
-    more than :data:`VISION_MIN_RANGE` away: the LOS estimate's error (RMSE and 95th
-    percentile), the LOS-rate error, the range error, and the share of those frames with a
-    correct detection. Over all frames: false detections (a blob taken that was not the
-    goal), the longest time without a detection, and the mean share of the image rendered
-    for detection per frame (``camera.render_window``).
+    - ``los_rmse_all_deg``: the LOS estimate's error at every control tick from the first
+      sighting to the end, the goal in view or not (a tracker locked on a look-alike, or
+      lost, pays for it), while the goal is farther than :data:`VISION_MIN_RANGE`.
+    - ``los_rmse_in_view_deg``, ``los_p95_deg``, the LOS-rate and range errors and
+      ``detection_rate``: over the camera frames in which the goal was visible (in the image
+      and not hidden) and farther than :data:`VISION_MIN_RANGE`.
+    - ``tracking_rate``: the share of all frames with the goal visible and the accepted
+      detection on it (EVT-Bench's TR); ``wrong_target_fraction``: the share of accepted
+      detections not on the goal; ``false_detections``: their count.
+    - The longest time without a detection on the goal, and the mean share of the image
+      rendered for detection per frame (``camera.render_window``).
     """
     rows, visible, far, judged, los_error = _judged_frames(trajectory, frames)
     n = len(rows)
     good = frames["accepted"][:n] > 0.5
     false = frames["false_detection"][:n] > 0.5
+    on_goal = good & ~false
     rate_error = (trajectory["los_rate_est"] - trajectory["los_rate_true"])[rows]
     range_error = (trajectory["range_est"] - trajectory["range_true"])[rows]
 
     def rms(values: np.ndarray) -> float | None:
         return float(np.sqrt(np.mean(values**2))) if len(values) else None
 
-    detection_times = frames["t"][:n][good & ~false]
-    gaps = np.diff(np.concatenate([[0.0], detection_times, [trajectory["t"][-1]]]))
-    visible_far = visible & far
+    def share(part: np.ndarray, whole: np.ndarray) -> float | None:
+        return float(np.sum(part & whole) / np.sum(whole)) if whole.any() else None
+
+    gaps = np.diff(np.concatenate([[0.0], frames["t"][:n][on_goal], [trajectory["t"][-1]]]))
     los_rmse = rms(los_error[judged])
-    los_rmse_all = rms(_every_tick_los_error(trajectory, frames, visible))
+    los_rmse_all = rms(_every_tick_los_error(trajectory))
     return {
-        "los_rmse_deg": None if los_rmse is None else math.degrees(los_rmse),
         "los_rmse_all_deg": None if los_rmse_all is None else math.degrees(los_rmse_all),
+        "los_rmse_in_view_deg": None if los_rmse is None else math.degrees(los_rmse),
         "los_p95_deg": math.degrees(float(np.percentile(los_error[judged], 95)))
         if judged.any()
         else None,
@@ -98,9 +111,9 @@ def vision_metrics(
         if not judged.any()
         else math.degrees(rms(rate_error[judged]) or 0.0),
         "range_rmse": rms(range_error[judged]),
-        "detection_rate": float(np.mean((good & ~false)[visible_far]))
-        if visible_far.any()
-        else None,
+        "detection_rate": share(on_goal, visible & far),
+        "tracking_rate": share(on_goal & visible, np.ones(n, bool)),
+        "wrong_target_fraction": share(false, good),
         "false_detections": int(np.sum(false)),
         "frames": n,
         "frames_visible": int(np.sum(visible)),
@@ -115,8 +128,8 @@ def odometry_metrics(
     """How far the odometry drifted from the truth: its position error [m] and yaw error [°],
     RMS over the run and at its end; and, under vision, ``bearing_rmse_deg``: the LOS error
     relative to the robot's heading (the estimate against the odometry's yaw, the truth
-    against the true yaw) over the frames that ``los_rmse_deg`` judges. ``los_rmse_deg``
-    compares the estimate, made in the odometry's world, to the true LOS: it holds the
+    against the true yaw) over the frames that ``los_rmse_in_view_deg`` judges. The LOS
+    errors compare the estimate, made in the odometry's world, to the true LOS: they hold the
     odometry's heading error too; the bearing error is perception's alone."""
     position = np.hypot(
         trajectory["odom_x"] - trajectory["robot_x"], trajectory["odom_y"] - trajectory["robot_y"]
@@ -140,20 +153,19 @@ def odometry_metrics(
     return out
 
 
-def _every_tick_los_error(
-    trajectory: dict[str, np.ndarray], frames: dict[str, np.ndarray], visible: np.ndarray
-) -> np.ndarray:
-    """|LOS error| [rad] at every control tick at which the last frame saw the goal visible,
-    the goal is more than :data:`VISION_MIN_RANGE` away and there is an estimate: the error
-    PN flies on, between frames too."""
-    if not len(visible):  # no frame arrived
-        return np.empty(0)
-    t = trajectory["t"]
-    last_frame = np.searchsorted(frames["t"][: len(visible)], t, side="right") - 1
-    seen = (last_frame >= 0) & visible[np.maximum(last_frame, 0)]
+def _every_tick_los_error(trajectory: dict[str, np.ndarray]) -> np.ndarray:
+    """|LOS error| [rad] at every control tick from the first with an estimate on, while the
+    goal is more than :data:`VISION_MIN_RANGE` away: the error PN flies on, between frames
+    and out of view too."""
     estimate = trajectory["los_est"]
-    judged = seen & (trajectory["range_true"] > VISION_MIN_RANGE) & np.isfinite(estimate)
-    return np.abs(np.angle(np.exp(1j * (estimate - trajectory["los_true"])[judged])))
+    seen = np.isfinite(estimate)
+    if not seen.any():
+        return np.empty(0)
+    judged = (np.arange(len(estimate)) >= np.argmax(seen)) & (
+        trajectory["range_true"] > VISION_MIN_RANGE
+    )
+    error = np.abs(np.angle(np.exp(1j * (estimate - trajectory["los_true"])[judged])))
+    return np.where(np.isfinite(error), error, math.pi)  # no estimate any more: the worst
 
 
 def _judged_frames(

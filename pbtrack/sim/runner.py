@@ -414,6 +414,7 @@ class _TickJudge:
             c_at_pn_start=tracker.guidance.c_at_pn_start,
             frames=frames,
         )
+        metrics["capture_radius"] = episode.scenario.world.capture_radius
         episode.watch.lap("record")
         if episode.delays_frames:
             metrics["frames_dropped"] = episode.frames_dropped

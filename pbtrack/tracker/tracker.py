@@ -23,6 +23,10 @@ from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.obstacle_model import ObstacleModel
 from pbtrack.tracker.vision import VisionPerception
 
+CLAIM_SIGMAS = 2.0
+"""A capture is claimed when the range estimate this many standard deviations over is still
+within the capture radius: the claim is judged by the true range."""
+
 
 @dataclass(frozen=True, slots=True)
 class Decision:
@@ -201,15 +205,19 @@ class Tracker:
         return self._goal_accel.across(estimate.los)
 
     def _claim(self, estimate: LosEstimate | None, searching: bool, t: float) -> Claim | None:
-        """Caught when the estimated range is within the capture radius; lost when nothing
-        has been seen for ``perception.lost_after``."""
+        """Caught when the range, ``CLAIM_SIGMAS`` of its standard deviation added, is within
+        the capture radius and the last frame saw the goal (a prediction alone claims
+        nothing); lost when nothing has been seen for ``perception.lost_after``. The
+        episode judges a claim by the truth: with the goal farther, it is a false capture."""
+        vision, lost_after = self.vision, self.scenario.perception.lost_after
         if (
             estimate is not None
             and not searching
-            and estimate.range <= self.scenario.world.capture_radius
+            and estimate.range + CLAIM_SIGMAS * estimate.range_std
+            <= self.scenario.world.capture_radius
+            and (vision is None or (bool(vision.frames) and vision.frames[-1].accepted))
         ):
             return "captured"
-        vision, lost_after = self.vision, self.scenario.perception.lost_after
         if vision is not None and vision.time_since_detection(t) > lost_after:
             return "lost"
         return None

@@ -23,7 +23,13 @@ from pbtrack.perception.blob import Blob
 from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
-from pbtrack.perception.pixels import apparent_radius, blob_interior, detection_window, project
+from pbtrack.perception.pixels import (
+    apparent_radius,
+    blob_interior,
+    detection_window,
+    off_the_robot,
+    project,
+)
 from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
 from pbtrack.sensors.head import tilt_step, tilt_toward
 from pbtrack.stopwatch import Stopwatch
@@ -104,7 +110,7 @@ class VisionPerception:
         self._monocular = p.range == "size"
         self._frame_pan = 0.0
         self._los = ConstantRateKalman(p.los_accel_noise)
-        self._range = ConstantRateKalman(RANGE_ACCEL_NOISE)
+        self._range = ConstantRateKalman(RANGE_ACCEL_NOISE, scenario.robot.speed + p.goal_max_speed)
         self._dt = 1.0 / scenario.world.control_hz
         camera = scenario.camera
         longest = camera.latency + camera.jitter  # [s]
@@ -222,7 +228,8 @@ class VisionPerception:
                 accepted = self._frame(t, state, taken)
         if not self._los.initialised:
             return None
-        return LosEstimate(self._los.value, self._los.rate, max(self._range.value, 0.0), accepted)
+        range_ = max(self._range.value, 0.0)
+        return LosEstimate(self._los.value, self._los.rate, range_, accepted, self._range.value_std)
 
     def _frame(self, t: float, state: BaseState, taken: float) -> bool:
         """Render, detect and fuse the frame due now, taken at ``taken`` [s] from the robot's
@@ -300,7 +307,8 @@ class VisionPerception:
         measured_then = (math.nan, math.nan, math.nan)
         detection = candidates[0] if candidates else None
         for candidate in candidates:
-            if self._scenario.perception.consistency_gate and not self._plausible(candidate, frame):
+            gated = self._scenario.perception.consistency_gate
+            if gated and not self._plausible(candidate, frame, state):
                 continue
             measured = self._measure(candidate, frame, state)
             if self._fold_in(t, measured[0], measured[1], candidate.radius):
@@ -378,7 +386,7 @@ class VisionPerception:
             shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
         return shifted
 
-    def _nearest_depth(self, blob: Blob, frame: Frame) -> float | None:
+    def _nearest_depth(self, blob: Blob, frame: Frame, state: BaseState) -> float | None:
         """The nearest valid depth on the blob [m] (a real sensor's depth has holes); None
         when monocular (no depth is read) or when no pixel has one."""
         if self._monocular:
@@ -387,10 +395,13 @@ class VisionPerception:
         if self._scenario.perception.depth_from == "interior":
             rows, cols = blob_interior(blob)
         depths = frame.depth_at(rows, cols)
+        if not blob.own_pixels:  # a detector's disc or box: not what shows the robot itself
+            base = (state.x, state.y, state.yaw)
+            depths = depths[off_the_robot(rows, cols, depths, frame, self.intrinsics, base)]
         depths = depths[np.isfinite(depths)]
         return float(np.min(depths)) if depths.size else None
 
-    def _plausible(self, blob: Blob, frame: Frame) -> bool:
+    def _plausible(self, blob: Blob, frame: Frame, state: BaseState) -> bool:
         """Whether a blob could be the goal's ball: not much longer than wide, not filling its
         bounding box, and as big as a ball of the goal's radius at its distance (its depth,
         or the range estimate when monocular). A blob cut by the image's edge is not judged,
@@ -403,8 +414,8 @@ class VisionPerception:
             return False
         if min(w, h) >= 8 and blob.area > MAX_FILL * w * h:
             return False
-        distance = None
-        nearest = self._nearest_depth(blob, frame)
+        distance = blob.range
+        nearest = None if distance is not None else self._nearest_depth(blob, frame, state)
         if nearest is not None:
             distance = nearest + self._scenario.goal.radius
         elif self._monocular and self._range.initialised:
@@ -451,8 +462,12 @@ class VisionPerception:
         ray = frame.rotation @ optical
         direction = ray / np.linalg.norm(ray)
         range_size = intrinsics.fx * radius / max(detection.radius, 0.5)
-        nearest = self._nearest_depth(detection, frame)
-        if nearest is None:  # from the apparent size
+        nearest = (
+            None if detection.range is not None else self._nearest_depth(detection, frame, state)
+        )
+        if detection.range is not None:  # the detector's own
+            centre = frame.position + direction * detection.range
+        elif nearest is None:  # from the apparent size
             centre = frame.position + direction * (
                 intrinsics.fx * radius / max(apparent_radius(detection), 0.5)
             )

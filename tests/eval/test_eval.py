@@ -49,7 +49,9 @@ def test_smoke_on_two_local_workers(local_run):
     caught = sum(r["metrics"]["captured"] for r in records)
     assert caught == sum(int(row.split(",")[5]) for row in rows[1:])  # the "captured" column
     vision = [r for r in records if r["cell"]["perception.mode"] == "vision"]
-    assert all(r["metrics"]["los_rmse_deg"] < 0.1 for r in vision)  # the vision issue's bound
+    assert all(
+        r["metrics"]["los_rmse_in_view_deg"] < 0.1 for r in vision
+    )  # the vision issue's bound
 
 
 def test_a_local_ray_in_this_process_gives_each_episodes_own_metrics(tmp_path):

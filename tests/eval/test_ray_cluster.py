@@ -168,7 +168,7 @@ def _check_plugged(tmp_path, done):
     fx = 0.5 * scenario.camera.width / math.tan(0.5 * scenario.camera.hfov)
     bias = math.degrees(math.atan(3 / fx))  # the detector's 3 px, as an angle
     for record in records:
-        assert record["metrics"]["los_rmse_deg"] == pytest.approx(bias, rel=0.1)
+        assert record["metrics"]["los_rmse_in_view_deg"] == pytest.approx(bias, rel=0.1)
 
 
 PLUGINS = (ROOT / "examples", ROOT / "tests")

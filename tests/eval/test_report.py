@@ -13,7 +13,7 @@ def _record(seed, captured, time=None, cell=None, status="ok", collisions=0):
     metrics = {
         "captured": captured,
         "capture_time": time,
-        "los_rmse_deg": 0.01 * (seed + 1),
+        "los_rmse_in_view_deg": 0.01 * (seed + 1),
         "detection_rate": 1.0,
         "collisions": collisions,
         "min_clearance": 0.5 + seed,
@@ -52,7 +52,7 @@ def test_a_cell_row_counts_and_its_interval_matches_wilsons_formula():
     assert low == pytest.approx(0.2307, abs=1e-4) and high == pytest.approx(0.8824, abs=1e-4)
     assert row.capture_time_median == 20.0
     assert row.capture_time_p90 == pytest.approx(28.0)  # linear between 20 and 30
-    assert row.los_rmse_deg == pytest.approx(0.03)
+    assert row.los_rmse_in_view_deg == pytest.approx(0.03)
     assert (row.collisions, row.episodes_with_collision, row.min_clearance) == (2, 1, 0.5)
     csv_text = summary_csv([row])
     assert csv_text.splitlines()[0].startswith("block,x,episodes,failed,captured")
@@ -114,7 +114,7 @@ def test_a_sweep_where_nothing_is_caught_keeps_the_oracles_zero_and_says_no_capt
     ]
     for r in records:
         rmse = 0.0 if r["cell"]["perception.mode"] == "oracle" else 0.05
-        r["metrics"].update(los_rmse_deg=rmse, los_rmse_all_deg=rmse)
+        r["metrics"].update(los_rmse_in_view_deg=rmse, los_rmse_all_deg=rmse)
     figure = factor_sweeps_figure(summarise(records))
     _, los, times = figure.axes
     floor = los.get_ylim()[0]
@@ -125,5 +125,5 @@ def test_a_sweep_where_nothing_is_caught_keeps_the_oracles_zero_and_says_no_capt
     for line in drawn:
         ys = [y for y in line.get_ydata() if y == y]  # drawn points only (not NaN)
         assert all(y > floor for y in ys), line.get_label()
-    assert {line.get_label() for line in los.get_lines()} >= {"frames", "every tick", "0 (exact)"}
+    assert {line.get_label() for line in los.get_lines()} >= {"in view", "every tick", "0 (exact)"}
     assert [t.get_text() for t in times.texts] == ["no captures"]

@@ -21,6 +21,16 @@ def test_a_user_law_that_is_pn_rate_flies_as_pn_rate_bit_for_bit(world):
     assert user.metrics["capture_time"] == built_in.metrics["capture_time"]
 
 
+def test_a_user_law_gets_heading_regulation_and_c_as_the_built_in_laws_do(world):
+    overrides = {"guidance.law_options": {}, "guidance.c": 0.4, "robot.yaw": -0.8}
+    built_in, user = _run(world, "pn_rate", **overrides), _run(world, "user_law:make", **overrides)
+    assert built_in.metrics["pn_start_time"] > 0.5  # the start heading is regulated first
+    for key in ("pn_start_time", "c_at_pn_start", "capture_time"):
+        assert user.metrics[key] == built_in.metrics[key], key
+    for column in ("robot_x", "robot_yaw", "mode", "c"):
+        assert np.array_equal(built_in.trajectory[column], user.trajectory[column]), column
+
+
 def test_law_options_reach_the_factory(world):
     start = {"robot.yaw": 0.0}  # the same start heading for both, whatever their N
     doubled = _run(world, "user_law:make", **{"guidance.law_options": {"scale": 2.0}}, **start)

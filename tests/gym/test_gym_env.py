@@ -107,9 +107,9 @@ def test_the_spaces_follow_the_scenario():
     assert set(mono.observation_space.spaces) == {"image", "state", "estimate"}
     blind = TrackEnv("chase_vision", SMALL, image=False)
     assert set(blind.observation_space.spaces) == {"state", "estimate"}
-    head = TrackEnv("chase_vision", SMALL, control_head=True)
-    assert head.action_space.shape == (3,)
-    tilting = TrackEnv("chase_vision", {**SMALL, "camera.tilt_rate": 1.0}, control_head=True)
+    pan_only = TrackEnv("chase_vision", {**SMALL, "camera.tilt_rate": 0.0}, control_head=True)
+    assert pan_only.action_space.shape == (3,)
+    tilting = TrackEnv("chase_vision", SMALL, control_head=True)  # the tilt head by default
     assert tilting.action_space.shape == (4,)
     pillar = [{"type": "cylinder", "x": 3.0, "y": 3.0, "radius": 0.5, "height": 1.0}]
     oracle_obstacles = TrackEnv("paper/ex3_obstacle_los", {"obstacles": pillar})  # its own lidar
@@ -119,7 +119,7 @@ def test_the_spaces_follow_the_scenario():
     assert observation["lidar"].min() == pytest.approx(
         math.dist(origin, (3.0, 3.0)) - 0.5, abs=0.05
     )
-    for env in (vision, oracle, clutter, mono, blind, head, tilting, oracle_obstacles):
+    for env in (vision, oracle, clutter, mono, blind, pan_only, tilting, oracle_obstacles):
         env.close()
 
 
@@ -358,7 +358,11 @@ def test_actions_beyond_the_box_are_clipped_and_overrides_may_be_strings():
 
 # -- the head -------------------------------------------------------------------------------
 def test_the_policy_turns_the_head_at_the_pan_rate():
-    env = TrackEnv("chase_vision", {**SMALL, "camera.initial_pan": 0.0}, control_head=True)
+    env = TrackEnv(
+        "chase_vision",
+        {**SMALL, "camera.initial_pan": 0.0, "camera.tilt_rate": 0.0},  # the pan alone
+        control_head=True,
+    )
     observation, _info = env.reset()
     rate, dt = env.scenario.camera.pan_rate, env.dt
     for _ in range(10):

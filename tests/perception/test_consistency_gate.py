@@ -24,26 +24,38 @@ def _run(world, gate, duration=120.0):
     return pbtrack.run(scenario, world).metrics
 
 
-def test_without_the_gate_the_pillar_is_taken_for_the_goal(world):
-    metrics = _run(world, False, duration=12.0)
-    assert metrics["false_detections"] > 0.5 * metrics["frames"]  # 127 of 181
+def test_without_the_gate_the_pillar_is_taken_and_the_metrics_say_so(world):
+    locked, clean = _run(world, False, duration=12.0), _run(world, True, duration=12.0)
+    assert locked["false_detections"] > 0.5 * locked["frames"]
+    assert locked["wrong_target_fraction"] > 0.5 and clean["wrong_target_fraction"] < 0.01
+    assert locked["tracking_rate"] < 0.5 < clean["tracking_rate"]
+    # the true error over every tick: the lock-on's (measured 3.5°), over twice a clean
+    # run's (1.6°: it loses the goal behind the pillar for 3 s, and coasts)
+    assert locked["los_rmse_all_deg"] > 2.0 * clean["los_rmse_all_deg"]
 
 
 def test_with_the_gate_the_goal_is_caught_and_the_pillar_never_taken(world):
     metrics = _run(world, True)
     assert metrics["captured"]
     assert metrics["false_detections"] <= 0.01 * metrics["frames"]
+    assert metrics["wrong_target_fraction"] < 0.01
 
 
-def test_a_capture_claimed_far_from_the_goal_is_a_false_capture(world):
+def test_capture_is_the_truths_and_a_claim_farther_is_a_false_capture(world):
     from pbtrack import Command, Episode, load_scenario
 
-    for goal, reason in [((14.0, 8.0), "false_capture"), ((0.6, 0.0), "captured")]:
+    cases = [  # (goal, claim, outcome): the capture radius is 0.5 m
+        ((14.0, 8.0), "captured", "false_capture"),
+        ((0.51, 0.0), "captured", "false_capture"),  # just outside: no leniency
+        ((0.49, 0.0), None, "captured"),  # within, claimed or not
+        ((0.49, 0.0), "captured", "captured"),
+    ]
+    for goal, claim, reason in cases:
         scenario = load_scenario("chase_vision", {"goal.x": goal[0], "goal.y": goal[1]})
         episode = Episode(scenario, world)
         observation = episode.reset()
-        episode.step(Command(0.0, 0.0, observation.pan, claim="captured"))
-        assert episode.done and episode.end_reason == reason
+        episode.step(Command(0.0, 0.0, observation.pan, claim=claim))
+        assert episode.done and episode.end_reason == reason, (goal, claim)
 
 
 def _first_frames(world, gate):
@@ -51,11 +63,11 @@ def _first_frames(world, gate):
         "chase_vision",
         {
             "camera.preset": "realistic",
-            "world.appearance": "randomize",  # seed 7: two same-hue pillars, one in view
+            "world.appearance": "randomize",  # seed 47: a same-hue pillar in the first view
             "perception.consistency_gate": gate,
             "world.duration": 1.0,
         },
-        seed=7,
+        seed=47,
     )
     return pbtrack.run(scenario, world).frames
 
@@ -69,6 +81,7 @@ def test_with_the_gate_the_first_sighting_takes_the_blob_where_the_goal_was_anno
 def test_the_gate_rejects_a_blob_that_fills_its_box_and_a_range_that_jumps():
     import numpy as np
 
+    from pbtrack.actuation.base import BaseState
     from pbtrack.perception.blob import Blob
     from pbtrack.sensors.camera import Frame
     from pbtrack.tracker.vision import VisionPerception
@@ -84,8 +97,9 @@ def test_the_gate_rejects_a_blob_that_fills_its_box_and_a_range_that_jumps():
     ball = Blob(159.5, 109.5, int(disc.sum()), (150, 100, 20, 20), 0.8, 1.0, rows[disc], cols[disc])
     # a ball of radius 0.25 m at 8 m is fx · 0.25 / 8.25 ≈ 8.4 px across its radius: 10 px is
     # within the size band; the square is too, but fills its box
-    assert vision._plausible(ball, frame)
-    assert not vision._plausible(square, frame)
+    state = BaseState(-8.0, 0.0, 0.0, 0.0, 0.0)  # the robot far behind the camera's point
+    assert vision._plausible(ball, frame, state)
+    assert not vision._plausible(square, frame, state)
     assert vision._fold_in(0.0, 0.5, 15.0, 5.0)  # acquired at 15 m
     assert not vision._fold_in(0.1, 0.5, 4.4, 5.0)  # same bearing, 4.4 m: not the goal
     assert vision._fold_in(0.2, 0.5, 15.0, 5.0)

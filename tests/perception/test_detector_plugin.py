@@ -53,7 +53,7 @@ def test_a_biased_plugin_shows_its_bias_as_los_error_in_a_run(tmp_path):
         assert done.returncode == 0, done.stderr
         metrics = json.loads((out / "metrics.json").read_text())
         assert metrics["detection_rate"] == 1.0
-        errors[bias] = metrics["los_rmse_deg"]
+        errors[bias] = metrics["los_rmse_in_view_deg"]
     assert errors[0] < 0.05  # as good as pbtrack's own (0.012°)
     assert errors[3] == pytest.approx(_bias_angle(3), rel=0.05)  # 0.61° against 0.62°
 
@@ -72,7 +72,7 @@ def test_the_plugin_runs_in_eval_workers(tmp_path):
     records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
     assert len(records) == 2 and all(r["status"] == "ok" for r in records)
     for record in records:
-        assert record["metrics"]["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+        assert record["metrics"]["los_rmse_in_view_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
 
 
 @pytest.mark.parametrize(
@@ -176,14 +176,14 @@ def _check_by_name(call, name, tmp_path):
     )  # fmt: skip
     assert run.returncode == 0, run.stderr
     metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
-    assert metrics["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+    assert metrics["los_rmse_in_view_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
     out = tmp_path / "eval"
     done = call("eval", str(_suite(tmp_path, name)), "--workers", "2", "--out", str(out))
     assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
     assert len(records) == 2 and all(r["status"] == "ok" for r in records), records
     for record in records:
-        assert record["metrics"]["los_rmse_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
+        assert record["metrics"]["los_rmse_in_view_deg"] == pytest.approx(_bias_angle(3), rel=0.1)
 
 
 def test_a_detector_registered_in_process_runs_by_name_in_run_and_in_eval_workers(tmp_path):

@@ -39,3 +39,16 @@ def test_coasts_through_a_gap_of_ten_frames_with_bounded_error():
     assert kf.value_std > std_before  # the uncertainty grows honestly while coasting
     kf.predict(70 * dt)
     assert kf.innovation_sigmas(rate * 70 * dt, math.radians(0.1)) < 3  # and it re-locks
+
+
+def test_a_rate_limit_holds_the_rate_where_one_wild_measurement_would_throw_it():
+    free, bounded = ConstantRateKalman(1.0), ConstantRateKalman(1.0, rate_limit=3.0)
+    for kalman in (free, bounded):
+        kalman.reset(0.0, 14.0, 0.5, 0.0, 1.0)
+        for k in range(1, 10):  # a steady range at 1 m/s closing
+            kalman.predict(k / 15)
+            kalman.update(14.0 - k / 15, 0.5)
+        kalman.predict(10 / 15)
+        kalman.update(1.8, 0.5)  # a look-alike's depth, 12 m short
+    assert free.rate < -5.0  # unbounded, the filter would coast in at over 5 m/s
+    assert bounded.rate == -3.0

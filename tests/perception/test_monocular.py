@@ -59,7 +59,7 @@ def test_monocular_tracking_never_reads_the_depth(world, untouchable_depth):
     far = seen & (t["range_true"] > 2.0)
     relative = (t["range_est"][far] - t["range_true"][far]) / t["range_true"][far]
     assert np.sqrt(np.mean(relative**2)) < 0.10  # range from size, within 10 %
-    assert result.metrics["los_rmse_deg"] < 0.1
+    assert result.metrics["los_rmse_in_view_deg"] < 0.1
 
 
 def test_depth_with_holes_falls_back_on_the_apparent_size(world, poisoned_depth):

@@ -141,7 +141,7 @@ def test_a_run_with_exposure_tracks_and_repeats_bit_for_bit(world):
     for column, values in first.trajectory.items():
         np.testing.assert_array_equal(values, again.trajectory[column], err_msg=column)
     assert first.metrics["detection_rate"] == 1.0
-    assert first.metrics["los_rmse_deg"] < 0.1
+    assert first.metrics["los_rmse_in_view_deg"] < 0.1
     assert math.isfinite(first.metrics["los_rmse_all_deg"])
 
 

@@ -100,7 +100,7 @@ def test_a_run_in_which_no_frame_arrives_ends_cleanly(world):
     scenario = pbtrack.load_scenario("chase_vision", {"world.duration": 1.0, "camera.latency": 2.0})
     metrics = pbtrack.run(scenario, world).metrics
     assert metrics["end_reason"] == "timeout" and metrics["frames"] == 0
-    assert metrics["los_rmse_deg"] is None and metrics["los_rmse_all_deg"] is None
+    assert metrics["los_rmse_in_view_deg"] is None and metrics["los_rmse_all_deg"] is None
 
 
 class _Sink:

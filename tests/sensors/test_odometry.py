@@ -268,7 +268,9 @@ def test_the_trajectory_keeps_the_true_pose_and_adds_the_odometrys(world):
     assert drift[0] == 0.0 and abs(drift[-1]) > 1e-3
     assert np.allclose(drift, drift[-1] * trajectory["t"] / trajectory["t"][-1], atol=1e-9)
     assert metrics["odometry_final_yaw_error_deg"] == pytest.approx(math.degrees(drift[-1]))
-    assert metrics["bearing_rmse_deg"] < metrics["los_rmse_deg"]  # the drift is not perception's
+    assert (
+        metrics["bearing_rmse_deg"] < metrics["los_rmse_in_view_deg"]
+    )  # the drift is not perception's
     assert metrics["false_detections"] == 0  # judged from the true camera
 
 

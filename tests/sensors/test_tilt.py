@@ -38,17 +38,12 @@ def test_the_tilt_is_the_optical_axis_pitch_down(world, tilt):
     assert right[2] == pytest.approx(0.0, abs=1e-6)  # no roll
 
 
-def _far_goal(hfov, tilt_rate, duration=60.0):
-    return load_scenario(
-        "chase_vision",
-        {
-            "goal.x": 30.0,
-            "goal.y": 0.0,
-            "camera.hfov": hfov,
-            "camera.tilt_rate": tilt_rate,
-            "world.duration": duration,
-        },
-    )
+def _far_goal(hfov, tilt_rate=None, duration=60.0):
+    """A goal 30 m away; the tilt head at ``tilt_rate`` (None: the default's, 1 rad/s)."""
+    overrides = {"goal.x": 30.0, "goal.y": 0.0, "camera.hfov": hfov, "world.duration": duration}
+    if tilt_rate is not None:
+        overrides["camera.tilt_rate"] = tilt_rate
+    return load_scenario("chase_vision", overrides)
 
 
 def test_a_narrow_view_never_sees_a_far_goal_without_the_tilt_head(world):
@@ -57,15 +52,16 @@ def test_a_narrow_view_never_sees_a_far_goal_without_the_tilt_head(world):
 
 
 @pytest.mark.parametrize("hfov", ["20deg", "40deg"])
-def test_the_tilt_head_acquires_and_catches_a_goal_30_m_away(world, hfov):
-    result = run_scenario(_far_goal(hfov, 1.0), world)
+def test_by_default_the_tilt_head_acquires_and_catches_a_goal_30_m_away(world, hfov):
+    assert _far_goal(hfov).camera.tilt_rate == 1.0
+    result = run_scenario(_far_goal(hfov), world)
     assert result.metrics["captured"]
-    assert result.metrics["los_rmse_deg"] < 0.1
+    assert result.metrics["los_rmse_in_view_deg"] < 0.1
     frames = result.frames
     taken = frames["accepted"].astype(bool)
     assert taken[0]  # seen in the first frame: the head starts pointed at the goal
     height = load_scenario("chase_vision").camera.height
-    off_centre = np.abs(frames["v"][taken] - 0.5 * height)
+    off_centre = np.abs(frames["v"][taken] - (0.5 * height - 1.0))  # the principal point
     assert np.median(off_centre) < 5.0  # [px]: centred vertically
 
 
