@@ -27,6 +27,18 @@ CASES = {
         ["guidence", "unknown key", "guidance"],
     ),
     "wrong type": (GOOD.replace("N: 3.0", "N: three"), [], ["guidance.N", "number"]),
+    "a grey goal under vision": (
+        GOOD.replace("y: 5.0,", "y: 5.0, color: [0.5, 0.5, 0.5],")
+        + "perception: {mode: vision}\n",
+        [],
+        ["goal.color", "hsv_blob cannot see", "saturation 0"],
+    ),
+    "a goal faster than the tracker expects": (
+        GOOD.replace("{type: stationary}", "{type: line, heading: 0.0, speed: 3.0}")
+        + "perception: {mode: vision}\n",
+        [],
+        ["perception.goal_max_speed", "3 m/s"],
+    ),
     "quoted number": (GOOD.replace("x: 5.0", "x: '5.0'"), [], ["goal.x", "number"]),
     "N below one": (GOOD.replace("N: 3.0", "N: 0.5"), [], ["guidance.N", "≥ 1"]),
     "negative speed": (GOOD, ["--set", "robot.speed=-1"], ["robot.speed", "> 0", "command line"]),

@@ -64,3 +64,13 @@ def test_vision_capture_time_is_within_10_percent_of_oracle(vision_runs, world):
         oracle = run_scenario(load_scenario(name, {"perception.mode": "oracle"}), world)
         ratio = vision_runs[name].metrics["capture_time"] / oracle.metrics["capture_time"]
         assert ratio == pytest.approx(1.0, abs=0.10)
+
+
+def test_the_stationary_goal_of_ex1_is_caught_by_the_truth_on_the_dynamic_robot(world):
+    """It drives through the goal: a claim that came late would be scored false; the truth
+    ends it as the range reaches the capture radius."""
+    overrides = {"robot.actuation": "dynamic", "perception.mode": "vision"}
+    result = run_scenario(load_scenario("paper/ex1_stationary", overrides), world)
+    m = result.metrics
+    assert m["end_reason"] == "captured"
+    assert m["min_range"] <= m["capture_radius"] == 0.1

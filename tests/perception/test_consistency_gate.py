@@ -12,20 +12,16 @@ PILLAR = {"type": "cylinder", "x": 17.5, "y": 13.0, "radius": 0.3, "height": 1.5
 """Red like the goal, 1.5 m from the goal's line (x = 16), which passes in front of it."""
 
 
-def _run(world, gate, duration=120.0):
-    scenario = pbtrack.load_scenario(
-        "vision/distractor",
-        {
-            "obstacles": [{**PILLAR, "color": [1.0, 0.0, 0.0]}],
-            "perception.consistency_gate": gate,
-            "world.duration": duration,
-        },
-    )
-    return pbtrack.run(scenario, world).metrics
+def _run(world, gate=None, duration=120.0):
+    """The distractor scenario with a red pillar; the gate as asked (None: the default's)."""
+    overrides = {"obstacles": [{**PILLAR, "color": [1.0, 0.0, 0.0]}], "world.duration": duration}
+    if gate is not None:
+        overrides["perception.consistency_gate"] = gate
+    return pbtrack.run(pbtrack.load_scenario("vision/distractor", overrides), world).metrics
 
 
 def test_without_the_gate_the_pillar_is_taken_and_the_metrics_say_so(world):
-    locked, clean = _run(world, False, duration=12.0), _run(world, True, duration=12.0)
+    locked, clean = _run(world, False, duration=12.0), _run(world, duration=12.0)
     assert locked["false_detections"] > 0.5 * locked["frames"]
     assert locked["wrong_target_fraction"] > 0.5 and clean["wrong_target_fraction"] < 0.01
     assert locked["tracking_rate"] < 0.5 < clean["tracking_rate"]
@@ -34,8 +30,8 @@ def test_without_the_gate_the_pillar_is_taken_and_the_metrics_say_so(world):
     assert locked["los_rmse_all_deg"] > 2.0 * clean["los_rmse_all_deg"]
 
 
-def test_with_the_gate_the_goal_is_caught_and_the_pillar_never_taken(world):
-    metrics = _run(world, True)
+def test_by_default_the_goal_is_caught_and_the_pillar_never_taken(world):
+    metrics = _run(world)  # the gate is on by default
     assert metrics["captured"]
     assert metrics["false_detections"] <= 0.01 * metrics["frames"]
     assert metrics["wrong_target_fraction"] < 0.01
