@@ -255,7 +255,13 @@ class World(Closing):
     def set_robot_pose(self, x: float, y: float, yaw: float) -> None:
         """Place the robot's base_link at (x, y) [m] with heading ``yaw`` [rad], wheels on the
         ground."""
-        self.set_base_pose((x, y, ROBOT_AXLE_HEIGHT), self._yaw_quaternion(yaw))
+        quaternion = self._yaw_quaternion(yaw)
+        pb.resetBasePositionAndOrientation(
+            self.robot_id,
+            _moved((x, y, ROBOT_AXLE_HEIGHT), quaternion, self._com_offset, 1.0),
+            quaternion,
+            physicsClientId=self.client,
+        )
 
     def set_base_pose(self, position: Sequence[float], orientation: Sequence[float]) -> None:
         """Put base_link at ``position`` [m] with ``orientation`` (quaternion): the pose that
@@ -288,8 +294,11 @@ class World(Closing):
 
     def robot_pose(self) -> tuple[float, float, float]:
         """base_link's position (x, y) [m] and yaw [rad, wrapped]."""
-        (x, y, _), (qx, qy, qz, qw) = self.base_pose()
-        return x, y, yaw_from_quaternion(qx, qy, qz, qw)
+        position, orientation = pb.getBasePositionAndOrientation(
+            self.robot_id, physicsClientId=self.client
+        )
+        x, y, _ = _moved(position, orientation, self._com_offset, -1.0)
+        return x, y, yaw_from_quaternion(*orientation)
 
     def robot_velocity(self) -> tuple[float, float]:
         """The robot's forward speed [m/s] (along its heading) and yaw rate [rad/s]."""
@@ -354,10 +363,12 @@ def _moved(
     ``orientation`` (quaternion x, y, z, w)."""
     qx, qy, qz, qw = orientation
     ox, oy, oz = offset
+    x, y, z = position
+    if qx == 0.0 and qy == 0.0 and ox == 0.0 and oy == 0.0:  # upright: a vertical offset stays
+        return (x, y, z + sign * oz)
     # the quaternion's rotation applied to the offset: o + 2w(q × o) + 2 q × (q × o)
     tx, ty, tz = 2.0 * (qy * oz - qz * oy), 2.0 * (qz * ox - qx * oz), 2.0 * (qx * oy - qy * ox)
     rx = ox + qw * tx + (qy * tz - qz * ty)
     ry = oy + qw * ty + (qz * tx - qx * tz)
     rz = oz + qw * tz + (qx * ty - qy * tx)
-    x, y, z = position
     return (x + sign * rx, y + sign * ry, z + sign * rz)
