@@ -43,7 +43,7 @@ CASES: list[tuple[str, dict[str, Any]]] = [
     ("exposure 10 ms", {"camera.exposure": 0.01}),
     ("exposure 30 ms", {"camera.exposure": 0.03}),
     ("exposure 60 ms", {"camera.exposure": 0.06}),
-    ("tilt head 1 rad/s", {"camera.tilt_rate": 1.0}),
+    ("fixed head (no tilt servo)", {"camera.tilt_rate": 0.0}),
     (
         "odometry noise (speed 2 %, gyro 0.0005 rad/s/√Hz, bias 0.001 rad/s)",
         {"robot.odometry_noise": {"speed": 0.02, "yaw_rate": 0.0005, "yaw_rate_bias": 0.001}},

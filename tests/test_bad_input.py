@@ -28,8 +28,7 @@ CASES = {
     ),
     "wrong type": (GOOD.replace("N: 3.0", "N: three"), [], ["guidance.N", "number"]),
     "a grey goal under vision": (
-        GOOD.replace("y: 5.0,", "y: 5.0, color: [0.5, 0.5, 0.5],")
-        + "perception: {mode: vision}\n",
+        GOOD.replace("y: 5.0,", "y: 5.0, color: [0.5, 0.5, 0.5],") + "perception: {mode: vision}\n",
         [],
         ["goal.color", "hsv_blob cannot see", "saturation 0"],
     ),

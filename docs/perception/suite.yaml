@@ -54,8 +54,8 @@ blocks:
       hfov:
         60deg: {}
         40deg: {camera.hfov: 40deg}
-        20deg_tilt_head: {camera.hfov: 20deg, camera.tilt_rate: 1.0}
         20deg: {camera.hfov: 20deg}
+        20deg_fixed_head: {camera.hfov: 20deg, camera.tilt_rate: 0.0}
   - name: range
     base: chase_vision
     set: {world.duration: 150.0}  # time enough to close from 50 m at 0.5 m/s

@@ -103,11 +103,13 @@ class CameraConfig(Section):
     undistorts with it (its calibration). None: an ideal pinhole."""
     gain: _real(gt=0.0, le=100.0) = 1.0
     """Exposure times gain: scales the linear intensity before the noise (saturating at 1)."""
-    auto_exposure: StrictBool = False
+    auto_exposure: StrictBool = True
     """Adjust the gain frame by frame (on top of ``gain``) so that the middle of the image
-    (its central half each way, below a white sky) reads mid-grey (0.18 linear): metered on
-    each whole image rendered, applied from the next frame, at most ×2 or ÷2 a frame and
-    within 1/16–16."""
+    (its central half each way, less the pixels the scene clips, as a white sky) reads
+    mid-grey (0.18 linear): metered on each whole image rendered, applied from the next
+    frame, at most ×2 or ÷2 a frame and within 1/16–16. On by default, as on a real camera:
+    it rescues a dark scene and leaves the default light's runs as they are; false: the
+    gain is ``gain`` alone."""
     jpeg_quality: Annotated[int, Field(strict=True, ge=1, le=100)] | None = None
     """JPEG-compress each image at this quality (1–100), as a compressed stream; None: raw."""
     depth_noise: _real(ge=0.0, le=1.0) = 0.0

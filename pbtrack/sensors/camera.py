@@ -45,6 +45,18 @@ def _pitch(angle: float) -> np.ndarray:
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
+def _metered(rgb: np.ndarray, gain: float) -> float:
+    """What auto-exposure meters in a whole image: the mean linear intensity, after ``gain``,
+    of its middle (the central half each way), less the pixels the scene itself clips (the
+    sky, once the head tilts up to a far goal): they tell the exposure nothing. All of the
+    middle when every pixel there is clipped."""
+    height, width = rgb.shape[:2]
+    middle = rgb[height // 4 : 3 * height // 4, width // 4 : 3 * width // 4]
+    lit = middle[~np.all(middle == 255, axis=2)]
+    linear = to_linear(lit if lit.size else middle)
+    return float(np.mean(np.minimum(linear * np.float32(gain), 1.0)))
+
+
 def _yaw_quaternion(angle: float) -> tuple[float, float, float, float]:
     """Rotation about the world's vertical by ``angle`` [rad], as PyBullet's quaternion."""
     return (0.0, 0.0, math.sin(0.5 * angle), math.cos(0.5 * angle))
@@ -197,9 +209,7 @@ class Camera:
         rgb, depth = frame.rgb, frame.depth
         gain = c.gain * self.exposure_gain
         if c.auto_exposure and meter and frame.whole:
-            height, width = c.height, c.width
-            middle = rgb[height // 4 : 3 * height // 4, width // 4 : 3 * width // 4]
-            self._metered = float(np.mean(np.minimum(to_linear(middle) * np.float32(gain), 1.0)))
+            self._metered = _metered(rgb, gain)
         if self._noise is not None or gain != 1.0:
             z = None if self._noise is None else self._noise.normals(frame.window)
             rgb = sensed(rgb, gain, c.noise, z)

@@ -48,3 +48,29 @@ def test_the_middle_of_the_image_settles_at_mid_grey(world, light):
 def test_without_auto_exposure_the_gain_stays(world):
     _, camera = _frames(world, DARK, False)
     assert camera.exposure_gain == 1.0
+
+
+def test_the_clipped_sky_is_not_metered():
+    from pbtrack.sensors.camera import _metered
+
+    image = np.full((40, 40, 3), 100, np.uint8)
+    image[:20] = 255  # the sky: clipped in the scene itself
+    ground = float(to_linear(np.array([[[100, 100, 100]]], np.uint8))[0, 0, 0])
+    assert _metered(image, 2.0) == pytest.approx(2.0 * ground, rel=1e-6)
+    assert _metered(np.full((40, 40, 3), 255, np.uint8), 0.5) == pytest.approx(0.5)
+
+
+def test_with_the_head_tilted_up_at_the_sky_a_dark_ground_still_reads_mid_grey(world):
+    scenario = load_scenario("chase_vision", {"world.lighting": DARK})
+    assert scenario.camera.auto_exposure  # on by default
+    world.build(scenario)
+    camera = Camera(world, scenario.camera)
+    camera.set_tilt(0.0)  # level: the sky fills the top of the middle
+    for tick in range(12):
+        camera.begin_frame(tick)
+        rgb = camera.render().rgb
+    h, w = rgb.shape[:2]
+    middle = rgb[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
+    sky = np.all(middle == 255, axis=2)
+    assert 0.2 < sky.mean() < 0.8
+    assert float(np.mean(to_linear(middle[~sky]))) == pytest.approx(AE_TARGET, rel=0.2)

@@ -28,6 +28,7 @@ def _scene(world, exposure=EXPOSURE, goal=(40.0, 25.0)):
             "goal.y": goal[1],
             "goal.motion": {"type": "stationary"},
             "camera.exposure": exposure,
+            "camera.auto_exposure": False,  # the same gain in every render compared
             "obstacles": [
                 {"type": "box", "x": 6.0, "y": 0.0, "size": [0.3, 0.3, 3.0], "color": [1, 1, 1]}
             ],
