@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from pbtrack.sensors.intrinsics import Intrinsics
+
 GAIN = 2.0
 """Yaw rate per radian of bearing [1/s]."""
 
@@ -38,9 +40,8 @@ GAIN = 2.0
 def make_policy(env: Any) -> Any:
     if "image" not in env.observation_space.spaces:
         raise ValueError("this policy needs the camera image: a vision scenario, with --image")
-    camera = env.scenario.camera
-    fx = 0.5 * camera.width / math.tan(0.5 * camera.hfov)  # focal length [px]
-    cx = 0.5 * (camera.width - 1)
+    intrinsics = Intrinsics.from_config(env.scenario.camera)
+    fx, cx = intrinsics.fx, intrinsics.cx  # focal length, principal point's column [px]
     max_yaw_rate = env.scenario.robot.max_yaw_rate
 
     def policy(observation: dict[str, np.ndarray], info: dict[str, Any]) -> np.ndarray:

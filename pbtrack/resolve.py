@@ -22,12 +22,14 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from pbtrack import plugins
 from pbtrack.angles import los_angle
 from pbtrack.config import load
 from pbtrack.config.appearance import randomized
 from pbtrack.config.schema import KeyedError, Scenario, UserMotion
-from pbtrack.goal.factory import build_motion
+from pbtrack.goal.factory import build_motion, make_goal_motion
 from pbtrack.guidance.closed_form import through_point_n
 
 
@@ -71,9 +73,9 @@ def resolve(scenario: Scenario) -> Scenario:
     if scenario.world.appearance == "randomize":
         scenario = Scenario.model_validate(randomized(scenario))
     _check_motion(scenario)
-    _check_goal_seen(scenario)
     _check_law(scenario)
     _check_detector(scenario)
+    _check_goal_seen(scenario)
     _check_through_point(scenario)
     return scenario
 
@@ -94,27 +96,47 @@ def _check_goal_seen(scenario: Scenario) -> None:
     perception, goal = scenario.perception, scenario.goal
     if perception.mode != "vision":
         return
-    speed = getattr(goal.motion, "speed", None)
-    if isinstance(speed, float) and speed > perception.goal_max_speed:
+    speed = _top_speed(scenario)
+    if speed > perception.goal_max_speed:
         raise KeyedError(
             "perception.goal_max_speed",
-            f"the goal moves at {speed:g} m/s (goal.motion.speed), faster than this "
+            f"the goal moves at up to {speed:.3g} m/s (goal.motion), faster than this "
             f"{perception.goal_max_speed:g} m/s: raise it",
         )
     if perception.detector != "hsv_blob":
         return
     _, saturation, value = colorsys.rgb_to_hsv(*goal.color)  # OpenCV's S and V, over 255
-    options = perception.detector_options
-    least_saturation = options.get("min_saturation", perception.min_saturation)
-    least_value = options.get("min_value", perception.min_value)
-    if round(255 * saturation) < least_saturation or round(255 * value) < least_value:
-        raise KeyedError(
-            "goal.color",
-            f"hsv_blob cannot see {list(goal.color)}: its saturation "
-            f"{round(255 * saturation)} and value {round(255 * value)} (of 255) must reach "
-            f"perception.min_saturation {least_saturation} and min_value {least_value}; "
-            "give the goal a saturated colour, or a detector of your own",
-        )
+    least = {}
+    for name in ("min_saturation", "min_value"):
+        key, level = f"perception.{name}", getattr(perception, name)
+        if name in perception.detector_options:
+            key, level = f"perception.detector_options.{name}", perception.detector_options[name]
+            if isinstance(level, bool) or not isinstance(level, int) or not 0 <= level <= 255:
+                raise KeyedError(key, f"must be an integer from 0 to 255 (got {level!r})")
+        least[name] = (key, level)
+    seen = {"min_saturation": round(255 * saturation), "min_value": round(255 * value)}
+    for name, (key, level) in least.items():
+        if seen[name] < level:
+            raise KeyedError(
+                "goal.color",
+                f"hsv_blob cannot see {list(goal.color)}: its saturation {seen['min_saturation']}"
+                f" and value {seen['min_value']} (of 255) must reach {key} ({level}); give the "
+                "goal a saturated colour, or a detector of your own",
+            )
+
+
+def _top_speed(scenario: Scenario) -> float:
+    """The goal's fastest speed over the run [m/s], from its positions every 50 ms (a weave
+    moves faster than its mean speed; a user's motion is measured the same way)."""
+    motion = make_goal_motion(
+        scenario.goal, np.random.default_rng(scenario.seed), scenario.world.duration
+    )
+    dt = 0.05
+    path = np.array(
+        [motion.state(k * dt)[:2] for k in range(int(scenario.world.duration / dt) + 1)]
+    )
+    steps = np.hypot(*np.diff(path, axis=0).T) / dt
+    return float(np.max(steps)) if steps.size else 0.0
 
 
 def _check_law(scenario: Scenario) -> None:

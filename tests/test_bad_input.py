@@ -32,6 +32,20 @@ CASES = {
         [],
         ["goal.color", "hsv_blob cannot see", "saturation 0"],
     ),
+    "a weaving goal faster at its peak than the tracker expects": (
+        GOOD.replace(
+            "{type: stationary}",
+            "{type: sinusoid, heading: 0.0, speed: 1.9, amplitude: 3.0, period: 4.0}",
+        )
+        + "perception: {mode: vision}\n",
+        [],
+        ["perception.goal_max_speed", "up to 5.08 m/s"],
+    ),
+    "an hsv_blob threshold that is not a number": (
+        GOOD + "perception: {mode: vision, detector_options: {min_saturation: lots}}\n",
+        [],
+        ["perception.detector_options.min_saturation", "integer from 0 to 255"],
+    ),
     "a goal faster than the tracker expects": (
         GOOD.replace("{type: stationary}", "{type: line, heading: 0.0, speed: 3.0}")
         + "perception: {mode: vision}\n",

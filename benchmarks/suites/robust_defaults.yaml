@@ -2,7 +2,8 @@ description: >-
   The defaults under a realistic camera: chase_vision with camera.preset realistic and
   world.appearance randomize (a lighting, a ground and same-hue pillars drawn per seed) on
   seeds 100-109, never tuned on, with today's defaults and with the tracker as it was before
-  they changed (no consistency gate, depth from the whole blob, a fixed head)
+  they changed (no consistency gate, depth from the whole blob, a fixed head, no
+  auto-exposure)
 first_seed: 100
 seeds: 10
 blocks:
@@ -12,4 +13,8 @@ blocks:
     factors:
       tracker:
         defaults: {}
-        before: {perception.consistency_gate: false, perception.depth_from: blob, camera.tilt_rate: 0.0}
+        before:
+          perception.consistency_gate: false
+          perception.depth_from: blob
+          camera.tilt_rate: 0.0
+          camera.auto_exposure: false

@@ -64,9 +64,10 @@ class PerceptionConfig(Section):
     radius each way, at least 24 px), and in the whole image only if it is not there."""
     goal_max_speed: _real(gt=0.0, le=100.0) = 2.0
     """The fastest the tracker expects the goal to move [m/s]: the range filter's rate is
-    held within ``robot.speed`` plus this (a range cannot close faster than both can move,
-    so one wrong depth cannot set it coasting into a capture that is not there). A goal
-    whose own motion is faster is refused at load."""
+    held within ``robot.max_speed`` plus this (a range cannot close faster than both can
+    move, so one wrong depth cannot set it coasting into a capture that is not there). A
+    goal whose motion is faster at any time of the run (measured from its positions) is
+    refused at load."""
     search_after: Duration = 1.5
     """After this long without a detection the robot searches [s]."""
     lost_after: Duration = 30.0

@@ -65,7 +65,8 @@ class Command:
     speed: float  # forward speed [m/s]
     yaw_rate: float  # [rad/s]
     pan: float  # pan-head angle [rad], taken at the next camera frame
-    claim: Claim | None = None  # ends the episode: the goal is caught, or given up
+    claim: Claim | None = None  # "captured": ends it (false_capture unless truly within the
+    # capture radius, where the truth has ended it already); "lost": gives the goal up
     tilt: float | None = None  # tilt-head angle, pitch down [rad] (None: held)
 
 

@@ -111,15 +111,17 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
 
 def captures_outside_the_radius(records: Sequence[dict[str, Any]]) -> list[str]:
     """The episodes scored ``captured`` whose true minimum range never reached their capture
-    radius (an inconsistency: capture is the truth's); their ids."""
-    return [
-        r["id"]
-        for r in records
-        if r.get("status") == "ok"
-        and r["metrics"].get("captured")
-        and r["metrics"].get("capture_radius") is not None
-        and r["metrics"]["min_range"] > r["metrics"]["capture_radius"]
-    ]
+    radius (an inconsistency: capture is the truth's), and those that cannot be checked (an
+    older pbtrack's records, without ``capture_radius``); their ids."""
+    failed = []
+    for r in records:
+        m = r.get("metrics") or {}
+        if r.get("status") != "ok" or not m.get("captured"):
+            continue
+        radius = m.get("capture_radius")
+        if radius is None or m.get("min_range") is None or m["min_range"] > radius:
+            failed.append(r["id"])
+    return failed
 
 
 def factor_names(rows: Sequence[CellRow]) -> list[str]:
@@ -225,8 +227,11 @@ def _summary_row(row: CellRow, factors: Sequence[str]) -> str:
     episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
     caught = f"{row.captured}" + (f" ({row.false_captures} false)" if row.false_captures else "")
     times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
-    collisions = _fmt(row.collision_rate, percent=True) + (
-        f" ({row.collisions})" if row.collisions else ""
+    rate = row.collision_rate
+    collisions = (
+        _fmt(rate, percent=True)
+        if not rate
+        else f"{100 * rate:.{1 if rate < 0.1 else 0}f} % ({row.collisions})"
     )
     return (
         f"| {row.block} | " + " | ".join(levels) + f" | {episodes} | {caught} | {rate} | {times} | "

@@ -103,7 +103,18 @@ def _check_regular(path: Path) -> None:
         raise ScenarioError(str(path), None, f"is larger than {MAX_RESULTS_BYTES >> 30} GiB")
 
 
-_NUMBERS = ("capture_time", "los_rmse_in_view_deg", "detection_rate", "min_clearance", "collisions")
+_NUMBERS = (
+    "capture_time",
+    "capture_radius",
+    "min_range",
+    "los_rmse_all_deg",
+    "los_rmse_in_view_deg",
+    "detection_rate",
+    "tracking_rate",
+    "wrong_target_fraction",
+    "min_clearance",
+    "collisions",
+)
 """Metrics the reports compute with: each a finite number or null."""
 
 _REQUIRED = {"id": str, "block": str, "cell": dict, "status": str}

@@ -47,7 +47,7 @@ def ending_lines(ending: Ending, narrow: bool = False) -> list[str]:
     radius = f"{ending.capture_radius:.2f} m"
     why = {
         "captured": f"the goal within the capture radius, {radius}",
-        "false_capture": f"claimed at an estimated range <= {radius}",
+        "false_capture": f"claimed with the goal truly farther than {radius}",
         "lost": "the tracker gave the goal up, out of sight too long",
         "escaped": "the goal got beyond the escape range",
         "timeout": "the run's time ran out",

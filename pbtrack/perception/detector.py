@@ -167,7 +167,10 @@ def _where(item: Any) -> tuple[float, float, float]:
     box = getattr(item, "box", None)
     if box is None:
         raise ValueError(f"a detection needs u, v and radius, or a box (x, y, w, h): {item!r}")
-    x, y, w, h = (real(value) for value in box)
+    try:
+        x, y, w, h = (real(value) for value in box)
+    except (TypeError, ValueError):
+        raise ValueError(f"a detection's box must be four numbers (x, y, w, h): {item!r}") from None
     if not (w > 0.0 and h > 0.0):
         raise ValueError(f"a detection's box must have a positive width and height: {item!r}")
     return x + 0.5 * w - 0.5, y + 0.5 * h - 0.5, 0.25 * (w + h)

@@ -83,7 +83,9 @@ def off_the_robot(
     robot's own body: their points, put in the world by the frame's pose, are outside the
     box of its footprint up to its deck (:mod:`pbtrack.footprint`, and
     :data:`BODY_MARGIN`) about the base at ``base`` (x, y [m], yaw [rad]). What the robot
-    knows of its own geometry, as a real one's self-mask."""
+    knows of its own geometry, as a real one's self-mask. The goal passes through the robot:
+    within about 0.8 m of the base the ball's own low pixels fall in the box too and are
+    left out, which biases a disc's range a few centimetres long there."""
     points = np.column_stack([cols, rows]).astype(np.float64)
     if intrinsics.distortion is not None:
         points = intrinsics.undistort_points(points)

@@ -25,7 +25,11 @@ from pbtrack.tracker.vision import VisionPerception
 
 CLAIM_SIGMAS = 2.0
 """A capture is claimed when the range estimate this many standard deviations over is still
-within the capture radius: the claim is judged by the true range."""
+within ``CLAIM_FRACTION`` of the capture radius ..."""
+CLAIM_FRACTION = 0.5
+"""... : the truth ends the run as caught at the radius itself, so a claim matters only where
+the estimate runs short of the truth, and then it is a false capture; it is made only deep
+inside the radius (near the goal a noisy image's depth ran 0.07–0.16 m short)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -206,15 +210,16 @@ class Tracker:
 
     def _claim(self, estimate: LosEstimate | None, searching: bool, t: float) -> Claim | None:
         """Caught when the range, ``CLAIM_SIGMAS`` of its standard deviation added, is within
-        the capture radius and the last frame saw the goal (a prediction alone claims
-        nothing); lost when nothing has been seen for ``perception.lost_after``. The
-        episode judges a claim by the truth: with the goal farther, it is a false capture."""
+        ``CLAIM_FRACTION`` of the capture radius and the last frame saw the goal (a
+        prediction alone claims nothing); lost when nothing has been seen for
+        ``perception.lost_after``. The episode judges a claim by the truth: with the goal
+        farther than the radius, it is a false capture."""
         vision, lost_after = self.vision, self.scenario.perception.lost_after
         if (
             estimate is not None
             and not searching
             and estimate.range + CLAIM_SIGMAS * estimate.range_std
-            <= self.scenario.world.capture_radius
+            <= CLAIM_FRACTION * self.scenario.world.capture_radius
             and (vision is None or (bool(vision.frames) and vision.frames[-1].accepted))
         ):
             return "captured"

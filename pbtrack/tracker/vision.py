@@ -110,7 +110,9 @@ class VisionPerception:
         self._monocular = p.range == "size"
         self._frame_pan = 0.0
         self._los = ConstantRateKalman(p.los_accel_noise)
-        self._range = ConstantRateKalman(RANGE_ACCEL_NOISE, scenario.robot.speed + p.goal_max_speed)
+        self._range = ConstantRateKalman(
+            RANGE_ACCEL_NOISE, scenario.robot.max_speed + p.goal_max_speed
+        )
         self._dt = 1.0 / scenario.world.control_hz
         camera = scenario.camera
         longest = camera.latency + camera.jitter  # [s]
@@ -418,7 +420,7 @@ class VisionPerception:
         nearest = None if distance is not None else self._nearest_depth(blob, frame, state)
         if nearest is not None:
             distance = nearest + self._scenario.goal.radius
-        elif self._monocular and self._range.initialised:
+        elif distance is None and self._monocular and self._range.initialised:
             distance = max(self._range.value, 0.5)
         if distance is None or blob.radius < 2.0:
             return True

@@ -74,3 +74,18 @@ def test_with_the_head_tilted_up_at_the_sky_a_dark_ground_still_reads_mid_grey(w
     sky = np.all(middle == 255, axis=2)
     assert 0.2 < sky.mean() < 0.8
     assert float(np.mean(to_linear(middle[~sky]))) == pytest.approx(AE_TARGET, rel=0.2)
+
+
+@pytest.mark.slow
+def test_under_the_default_light_auto_exposure_changes_no_run(world):
+    from pbtrack.sim.runner import run_scenario
+
+    runs = [
+        run_scenario(
+            load_scenario("chase_vision", {"camera.auto_exposure": auto, "world.duration": 8.0}),
+            world,
+        )
+        for auto in (True, False)
+    ]
+    for key, column in runs[0].trajectory.items():
+        assert np.array_equal(column, runs[1].trajectory[key], equal_nan=column.dtype.kind == "f")
