@@ -227,11 +227,11 @@ def _summary_row(row: CellRow, factors: Sequence[str]) -> str:
     episodes = f"{row.episodes}" + (f" (+{row.failed} failed)" if row.failed else "")
     caught = f"{row.captured}" + (f" ({row.false_captures} false)" if row.false_captures else "")
     times = f"{_fmt(row.capture_time_median, 1)} / {_fmt(row.capture_time_p90, 1)}"
-    rate = row.collision_rate
+    hit = row.collision_rate
     collisions = (
-        _fmt(rate, percent=True)
-        if not rate
-        else f"{100 * rate:.{1 if rate < 0.1 else 0}f} % ({row.collisions})"
+        _fmt(hit, percent=True)
+        if not hit
+        else f"{100 * hit:.{1 if hit < 0.1 else 0}f} % ({row.collisions})"
     )
     return (
         f"| {row.block} | " + " | ".join(levels) + f" | {episodes} | {caught} | {rate} | {times} | "

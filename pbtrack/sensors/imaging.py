@@ -41,12 +41,13 @@ def sensed(
     rgb: np.ndarray, gain: float, noise: CameraNoise | None, z: np.ndarray | None
 ) -> np.ndarray:
     """``rgb`` as the sensor reads it: linear intensity times ``gain`` (saturating at 1),
-    then shot and read noise (``z`` its standard normals)."""
+    then shot and read noise (``z`` its standard normals). Without noise each level maps to
+    one level: a table of the 256, the same pixels at a fraction of the cost (tested)."""
+    if noise is None or z is None:
+        return to_srgb(_LINEAR * np.float32(gain))[rgb]
     linear = to_linear(rgb) * np.float32(gain)
-    if noise is not None and z is not None:
-        sigma = np.sqrt(noise.shot**2 * np.minimum(linear, 1.0) + noise.read**2)
-        linear = linear + sigma * z
-    return to_srgb(linear)
+    sigma = np.sqrt(noise.shot**2 * np.minimum(linear, 1.0) + noise.read**2)
+    return to_srgb(linear + sigma * z)
 
 
 def jpeg(rgb: np.ndarray, quality: int) -> np.ndarray:

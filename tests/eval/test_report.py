@@ -127,3 +127,19 @@ def test_a_sweep_where_nothing_is_caught_keeps_the_oracles_zero_and_says_no_capt
         assert all(y > floor for y in ys), line.get_label()
     assert {line.get_label() for line in los.get_lines()} >= {"in view", "every tick", "0 (exact)"}
     assert [t.get_text() for t in times.texts] == ["no captures"]
+
+
+def test_the_summary_row_shows_the_capture_rate_and_the_collision_rate_and_the_check():
+    from pbtrack.eval.report import summary_markdown
+
+    records = [_record(k, k < 3, 10.0 + k, collisions=2 if k == 0 else 0) for k in range(4)]
+    for r in records:  # scored by today's rule: every capture came within 0.5 m but one
+        r["metrics"] |= {"capture_radius": 0.5, "min_range": 0.45}
+    records[2]["metrics"]["min_range"] = 0.7
+    rows = summarise(records)
+    text = summary_markdown(rows, records, "t", "", "")
+    row = next(line for line in text.splitlines() if line.startswith("| b |"))
+    low, high = wilson(3, 4)
+    assert f"| 3 | 75 % ({100 * low:.0f} %–{100 * high:.0f} %) |" in row
+    assert "| 25 % (2) |" in row  # one episode of four touched, twice
+    assert "1 did not: `b/x/seed=2`" in text

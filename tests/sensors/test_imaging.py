@@ -146,3 +146,14 @@ def test_the_realistic_preset_fills_the_defects_not_written():
     ).camera
     assert written.latency == 0.0 and written.jpeg_quality == 85
     assert load_scenario("chase_vision").camera.noise is None  # ideal by default
+
+
+def test_a_gain_without_noise_is_a_table_of_the_levels_with_the_same_pixels():
+    from pbtrack.sensors.imaging import _LINEAR, sensed, to_srgb
+
+    rng = np.random.default_rng(0)
+    image = rng.integers(0, 256, (61, 83, 3), dtype=np.uint8)
+    image.reshape(-1)[:256] = np.arange(256)  # every level
+    for gain in (1 / 16, 0.3, 0.93, 1.0, 1.7, 3.0, 16.0):
+        elementwise = to_srgb(_LINEAR[image] * np.float32(gain))
+        assert np.array_equal(sensed(image, gain, None, None), elementwise)
