@@ -82,9 +82,9 @@ blocks:
     factors:
       light:
         default: {}
-        dim: {world.lighting: {ambient: 0.3, diffuse: 0.2}}
         low_sun: {world.lighting: {direction: [-1.0, 0.3, 0.25], ambient: 0.25, diffuse: 0.6}}
         dark: {world.lighting: {ambient: 0.12, diffuse: 0.12}}
+        night: {world.lighting: {ambient: 0.03, diffuse: 0.03}}  # beyond auto-exposure's 16×
   - name: distractors
     base: chase_vision
     per_seed: *start
