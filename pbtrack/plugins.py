@@ -40,7 +40,10 @@ ENTRY_POINT_GROUP = {kind: f"pbtrack.{kind}s" for kind in KINDS}
 ``pbtrack.motions`` (``[project.entry-points."pbtrack.detectors"]`` in its pyproject.toml)."""
 
 _BUILT_IN: dict[str, dict[str, str]] = {
-    "detector": {"hsv_blob": "pbtrack.perception.detector:HsvBlobDetector"},
+    "detector": {
+        "hsv_blob": "pbtrack.perception.detector:HsvBlobDetector",
+        "threshold": "pbtrack.perception.threshold:ThresholdDetector",
+    },
     "law": {
         name: f"pbtrack.guidance.laws:{cls}"
         for name, cls in {

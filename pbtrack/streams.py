@@ -27,3 +27,5 @@ FIELD_COLORS = 1
 """... the sub-stream of ``APPEARANCE`` for a random field's colours."""
 GYM_LIDAR = 11
 """The Gymnasium env's own lidar, where the episode has none (under ``oracle``)."""
+DECOYS = 12
+"""The decoys' starts and headings; decoy k's own motion draws from ``[seed, 12, k + 1]``."""

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from pbtrack.env.episode import scenario_obstacles
+from pbtrack.env.placement import scenario_obstacles
 from pbtrack.output import style
 from pbtrack.output.ending import held_frames
 from pbtrack.output.topview import FOOTER, HEADER

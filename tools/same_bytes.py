@@ -5,6 +5,7 @@ compared byte for byte: the check that a refactor, or a feature that is off, cha
     python tools/same_bytes.py COMMIT                 # each scenario cut to 6 s
     python tools/same_bytes.py COMMIT --duration 0    # each at its full length
     python tools/same_bytes.py COMMIT --scenarios chase_vision clutter_random
+    python tools/same_bytes.py COMMIT --new-set perception.association=false  # a new key off
 
 The older commit is exported into a temporary folder (`git archive`) and run from there with
 this interpreter, so both sides use the same packages. Exit status 0 when every file is the
@@ -59,11 +60,14 @@ def _pbtrack(tree: Path, args: list[str], cwd: Path) -> subprocess.CompletedProc
     )
 
 
-def run(tree: Path, name: str, duration: float, out: Path) -> str | None:
-    """Run ``name`` from ``tree`` into ``out``; the error, if it failed."""
+def run(tree: Path, name: str, duration: float, out: Path, sets: list[str] = ()) -> str | None:
+    """Run ``name`` from ``tree`` into ``out`` with the overrides ``sets``; the error, if it
+    failed."""
     args = ["run", name, "--out", str(out)]
     if duration > 0:
         args += ["--set", f"world.duration={duration}"]
+    for item in sets:
+        args += ["--set", item]
     done = _pbtrack(tree, args, tree)
     return None if done.returncode == 0 else (done.stderr.strip().splitlines() or ["?"])[-1]
 
@@ -96,6 +100,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=6.0, help="[s]; 0: full length")
     parser.add_argument("--scenarios", nargs="*", help="only these (default: every one)")
     parser.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
+    parser.add_argument(
+        "--new-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an override for the working tree's runs only: a key the older commit lacks, "
+        "set to what it did (repeatable)",
+    )
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="same-bytes-") as folder:
         work = Path(folder)
@@ -111,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         def both(name: str) -> tuple[str, list[str]]:
             outs = {side: work / side / "out" / name.replace("/", "_") for side in ("o", "n")}
             errors = [run(old_tree, name, args.duration, outs["o"]), None]
-            errors[1] = run(ROOT, name, args.duration, outs["n"])
+            errors[1] = run(ROOT, name, args.duration, outs["n"], args.new_set)
             if any(errors):
                 return name, [f"run failed: old {errors[0]!r}, new {errors[1]!r}"]
             return name, compare(outs["o"], outs["n"])

@@ -17,7 +17,7 @@ log = logging.getLogger("pbtrack")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from pbtrack.env.episode import scenario_obstacles
+    from pbtrack.env.placement import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.output.folders import StagedFolder, default_folder
     from pbtrack.output.run_dir import write_run
@@ -98,10 +98,10 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from pbtrack.config.load import is_suite, read_scenario_mapping, resolve_scenario_path
-    from pbtrack.env.episode import scenario_obstacles
+    from pbtrack.env.placement import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.eval.suite import bundled_suites, load_suite
-    from pbtrack.output.dataset import Coco, DatasetLog
+    from pbtrack.output.dataset import CATEGORY, Coco, DatasetLog
     from pbtrack.output.folders import StagedFolder
     from pbtrack.resolve import load_scenario
     from pbtrack.sim.runner import run_scenario
@@ -141,9 +141,12 @@ def cmd_dataset(args: argparse.Namespace) -> int:
             logs = [lambda episode, label=label: DatasetLog(folder.staging, label, coco, episode)]
             run_scenario(scenario, world, logs=logs)
         coco.write(folder.staging / "annotations.json")
-    images, boxes = len(coco.data["images"]), len(coco.data["annotations"])
+    images = len(coco.data["images"])
+    boxes = sum(a["category_id"] == CATEGORY["id"] for a in coco.data["annotations"])
+    decoys = len(coco.data["annotations"]) - boxes
     episodes = f"{len(vision)} episode{'s' * (len(vision) > 1)}"
-    print(f"{images} frames, {boxes} with the goal's box, of {episodes}: {folder.path}")
+    also = f" ({decoys} decoy boxes)" if decoys else ""
+    print(f"{images} frames, {boxes} with the goal's box{also}, of {episodes}: {folder.path}")
     return EXIT_OK
 
 

@@ -53,6 +53,13 @@ class PerceptionConfig(Section):
     sighting or a reacquisition, prefer the blob nearest where the goal should be. False:
     the best-scoring blob the LOS filter admits (a same-hue look-alike can take the
     track)."""
+    association: StrictBool = True
+    """Keep the goal's identity among look-alikes (``consistency_gate`` on): a blob inside a
+    lidar circle that has stood still is not the goal, nor is that circle dropped from the
+    obstacles as the goal's; a reacquisition takes only a blob the goal could have reached
+    since it was last seen (at ``goal_max_speed``); a blob of the goal's colour that fails
+    the ball's shape is split by depth and its parts judged. False: none of these (a look-
+    alike can take the track, and the robot drives into it)."""
     undistort: StrictBool = True
     """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
     pixels as a pinhole's (an uncalibrated lens)."""

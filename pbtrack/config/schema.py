@@ -51,6 +51,7 @@ from pbtrack.config.primitives import (
 from pbtrack.config.robot import OdometryNoise, RobotConfig
 from pbtrack.config.world import (
     GROUND_COLOR,
+    DecoysConfig,
     DistractorsConfig,
     GroundConfig,
     LightingConfig,
@@ -92,8 +93,8 @@ class Scenario(Section):
 
     @property
     def has_obstacles(self) -> bool:
-        """Its episodes hold obstacles: listed ones or drawn ones."""
-        return bool(self.obstacles) or self.draws_obstacles
+        """Its episodes hold obstacles: listed ones, drawn ones, or decoys."""
+        return bool(self.obstacles) or self.draws_obstacles or self.world.decoys is not None
 
     @model_validator(mode="after")
     def _sections_agree(self) -> Scenario:
@@ -180,6 +181,7 @@ __all__ = [
     "CameraNoise",
     "CircleMotion",
     "CylinderObstacle",
+    "DecoysConfig",
     "DistractorsConfig",
     "ExperimentConfig",
     "GoalConfig",

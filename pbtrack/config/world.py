@@ -1,4 +1,5 @@
-"""The ``world`` section: rates, duration, ends, the light, the ground, distractors."""
+"""The ``world`` section: rates, duration, ends, the light, the ground, distractors and
+decoys."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from typing import Annotated, Literal
 from pydantic import (
     Field,
     StrictBool,
+    TypeAdapter,
     ValidationError,
     ValidationInfo,
     ValidatorFunctionWrapHandler,
@@ -15,8 +17,10 @@ from pydantic import (
     model_validator,
 )
 
+from pbtrack.config.goal import MOTION_TYPES, Motion
 from pbtrack.config.primitives import (
     MAX_TICKS,
+    Angle,
     Color,
     Duration,
     Finite,
@@ -73,6 +77,14 @@ class GroundConfig(Section):
     """Size of one texture tile [m]: a checker square, or a noise cell."""
 
 
+def _goal_or_rgb(color: object, handler: ValidatorFunctionWrapHandler) -> object:
+    """A look-alike's ``color``: ``goal`` or an RGB, said as one problem."""
+    try:
+        return handler(color)
+    except ValidationError:
+        raise ValueError("must be 'goal' or an RGB [r, g, b], each in [0, 1]") from None
+
+
 class DistractorsConfig(Section):
     """Upright cylinders of the goal's colour (or another), drawn from the seed: real
     obstacles that the robot can hit and the lidar sees."""
@@ -94,18 +106,74 @@ class DistractorsConfig(Section):
     goal's (none stands on either start, or hides the goal at the start) [m]; none overlaps
     another obstacle."""
 
-    @field_validator("x", "y", "radius", "height")
-    @classmethod
-    def _range_ordered(cls, bounds: tuple[float, float]) -> tuple[float, float]:
-        return _ordered(bounds)
+    _range_ordered = field_validator("x", "y", "radius", "height")(_ordered)
+    _color_named = field_validator("color", mode="wrap")(_goal_or_rgb)
 
-    @field_validator("color", mode="wrap")
+
+DEFAULT_DECOY_MOTION = {"type": "random", "speed": 0.5}
+"""A decoy's motion when none is written: the goal's random manoeuvres at 0.5 m/s."""
+_MOTION = TypeAdapter(Motion)
+_HEADED = ("line", "sinusoid", "zigzag", "random")
+"""Motions that start along a heading (drawn for each decoy unless written)."""
+
+
+class DecoysConfig(Section):
+    """Moving look-alikes: balls of the goal's colour and size (by default), each starting
+    at a point drawn from the seed and moving by ``motion`` (its random draws its own). They
+    are solid, seen by the lidar, to be avoided, and never caught; a detection on one is a
+    wrong target."""
+
+    count: Annotated[int, Field(strict=True, ge=1, le=20)]
+    """Decoys to place."""
+    x: Point
+    """[min, max] of their starts along x [m] (from ``around``)."""
+    y: Point
+    """[min, max] along y [m] (from ``around``)."""
+    around: Literal["origin", "goal"] = "origin"
+    """Where ``x`` and ``y`` are measured from: the world's origin, or the goal's start (a
+    look-alike beside the goal from t = 0)."""
+    motion: Motion = _MOTION.validate_python(DEFAULT_DECOY_MOTION)
+    """How each moves: any ``goal.motion`` (its ``type`` and keys); a ``heading`` not
+    written is drawn for each decoy, uniform in [−π, π)."""
+    heading: Literal["drawn"] | Angle = "drawn"
+    """Their start heading [rad] where ``motion`` has one: ``drawn`` (each its own, from the
+    seed) unless ``motion.heading`` is written (then every decoy's)."""
+    color: Literal["goal"] | Color = "goal"
+    """``goal``: the goal's colour; or an RGB in [0, 1]."""
+    radius: Literal["goal"] | _real(gt=0.0, le=5.0) = "goal"
+    """``goal``: the goal's radius; or a radius [m]."""
+    keep_clear: Length = 2.0
+    """No decoy starts nearer than this to the segment from the robot's start to the goal's
+    (nor on an obstacle) [m]; the goal is the one in front at t = 0."""
+
+    @model_validator(mode="before")
     @classmethod
-    def _color_named(cls, color: object, handler: ValidatorFunctionWrapHandler) -> object:
-        try:
-            return handler(color)
-        except ValidationError:
-            raise ValueError("must be 'goal' or an RGB [r, g, b], each in [0, 1]") from None
+    def _heading_of_motion(cls, data: object) -> object:
+        """A written ``motion.heading`` is every decoy's heading; a motion that needs one
+        and has none gets a placeholder that the draw replaces."""
+        if not isinstance(data, dict) or not isinstance(data.get("motion"), dict):
+            return data
+        motion = dict(data["motion"])
+        if motion.get("type") in _HEADED:
+            if "heading" in motion and "heading" not in data:
+                data = {**data, "heading": motion["heading"]}
+            motion["heading"] = 0.0
+        return {**data, "motion": motion}
+
+    @field_validator("motion")
+    @classmethod
+    def _pbtrack_motion(cls, motion: object) -> object:
+        if getattr(motion, "type", None) not in MOTION_TYPES:
+            raise ValueError(f"must be one of pbtrack's motions: {', '.join(MOTION_TYPES)}")
+        return motion
+
+    _range_ordered = field_validator("x", "y")(_ordered)
+    _color_named = field_validator("color", mode="wrap")(_goal_or_rgb)
+
+    @property
+    def heads(self) -> bool:
+        """The motion starts along a heading."""
+        return self.motion.type in _HEADED
 
 
 class WorldConfig(Section):
@@ -127,6 +195,8 @@ class WorldConfig(Section):
     distractors: DistractorsConfig | None = None
     """Cylinders drawn from the seed (stream ``[seed, 9]``), of the goal's colour by default,
     added to the obstacles."""
+    decoys: DecoysConfig | None = None
+    """Moving look-alikes of the goal, drawn from the seed (stream ``[seed, 12]``)."""
     appearance: Literal["fixed", "randomize"] = "fixed"
     """``randomize``: every appearance key the scenario does not write (the light, the
     ground, obstacle colours, distractors) is drawn from the seed (stream ``[seed, 10]``) and

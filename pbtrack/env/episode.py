@@ -15,10 +15,10 @@ from pbtrack.actuation.kinematic import KinematicBase
 from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
 from pbtrack.angles import wrap_to_pi
 from pbtrack.closing import Closing
-from pbtrack.config.appearance import APPEARANCE_STREAM, FIELD_COLOR_STREAM, obstacle_color
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
+from pbtrack.env.decoys import Decoy
+from pbtrack.env.placement import scenario_decoys, scenario_obstacles
 from pbtrack.env.types import Command, Observation, OracleView, Truth
-from pbtrack.errors import ScenarioError
 from pbtrack.goal.factory import make_goal_motion
 from pbtrack.goal.motion import GoalMotion, GoalState
 from pbtrack.guidance.controller import navigation_config, starts_navigating
@@ -30,9 +30,7 @@ from pbtrack.sensors.lidar import Lidar
 from pbtrack.sensors.odometry import DeadReckoning
 from pbtrack.stopwatch import Stopwatch
 from pbtrack.world import World
-from pbtrack.world.distractors import DISTRACTOR_STREAM, draw_distractors
 from pbtrack.world.egl import load_egl
-from pbtrack.world.obstacle_field import draw_obstacle_field
 
 
 def _check_command(command: Command) -> None:
@@ -47,46 +45,6 @@ def _check_command(command: Command) -> None:
             or not math.isfinite(value)
         ):
             raise ValueError(f"Command.{name} must be a finite number, got {value!r}")
-
-
-def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstacle, ...]:
-    """The scenario's obstacles, with its random field and its distractors drawn from the
-    seed: what every episode of it holds."""
-    robot, goal = scenario.robot, scenario.goal
-    starts = [(robot.x, robot.y), (goal.x, goal.y)]
-    obstacles = list(scenario.obstacles)
-    source = scenario.name or "scenario"
-    if scenario.obstacle_field is not None:
-        try:
-            field = draw_obstacle_field(
-                scenario.obstacle_field,
-                np.random.default_rng([scenario.seed, streams.OBSTACLE_FIELD]),
-                starts,
-            )
-        except ValueError as exc:
-            problem = str(exc).split(": ", 1)[-1]
-            raise ScenarioError(
-                source, "obstacle_field", f"{problem} (seed {scenario.seed})"
-            ) from None
-        if scenario.world.appearance == "randomize":  # a field's colours are never written
-            rng = np.random.default_rng([scenario.seed, APPEARANCE_STREAM, FIELD_COLOR_STREAM])
-            field = [o.model_copy(update={"color": obstacle_color(rng, goal.color)}) for o in field]
-        obstacles += field
-    if scenario.world.distractors is not None:
-        try:
-            obstacles += draw_distractors(
-                scenario.world.distractors,
-                np.random.default_rng([scenario.seed, DISTRACTOR_STREAM]),
-                *starts,
-                goal.color,
-                obstacles,
-            )
-        except ValueError as exc:
-            problem = str(exc).split(": ", 1)[-1]
-            raise ScenarioError(
-                source, "world.distractors", f"{problem} (seed {scenario.seed})"
-            ) from None
-    return tuple(obstacles)
 
 
 @dataclass(frozen=True)
@@ -139,6 +97,7 @@ class Episode(Closing):
         self.dt = 1.0 / scenario.world.control_hz  # [s]
         self.last_tick = round(scenario.world.duration * scenario.world.control_hz)
         self.obstacles: tuple[CylinderObstacle | BoxObstacle, ...] = ()
+        self.decoys: tuple[Decoy, ...] = ()
         self.camera: Camera | None = None
         self.lidar: Lidar | None = None
         self.dead_reckoning: DeadReckoning | None = None
@@ -174,10 +133,15 @@ class Episode(Closing):
             scenario.goal, rng, horizon=scenario.world.duration + 1.0
         )
         self.obstacles = scenario_obstacles(scenario)
+        self.decoys = scenario_decoys(scenario, self.obstacles)
         vision = scenario.perception.mode == "vision"
         if vision and scenario.camera.renderer == "egl":
             load_egl(world)  # before the bodies: the plugin draws only shapes made after it
-        world.build(scenario, obstacles=list(self.obstacles))
+        world.build(
+            scenario,
+            obstacles=list(self.obstacles),
+            decoys=[(d.radius, d.color) for d in self.decoys],
+        )
         self.base = self._make_base()
         self._oracle = OraclePerception()
         self.camera = Camera(world, scenario.camera, scenario.seed) if vision else None
@@ -256,7 +220,7 @@ class Episode(Closing):
         self.base.advance(command.speed, command.yaw_rate)
         if self.dead_reckoning is not None:
             self.dead_reckoning.advance(self.base.state())
-        if self.scenario.robot.actuation == "dynamic" and self.world.obstacle_ids:
+        if self.scenario.robot.actuation == "dynamic" and self.world.solid_ids:
             self._count_contacts(self.world.obstacles_in_contact())
         self.watch.lap("physics")
         self.tick += 1
@@ -276,8 +240,7 @@ class Episode(Closing):
             for sensor in (self.camera, self.lidar):
                 if sensor is not None:
                     sensor.set_odometry(odometry)
-        goal = self.goal_motion.state(t)
-        self.world.set_goal_position(goal.x, goal.y)
+        goal, decoys = self._move_goal_and_decoys(t)
         target = self._oracle.observe(state.x, state.y, state.yaw, state.speed, goal)
         frame_due = self.camera is not None and tick % self._every(scenario.camera.rate_hz) == 0
         motion = None
@@ -296,13 +259,18 @@ class Episode(Closing):
             frame_due = delivered is not None
         self.watch.lap("world")
         min_clearance = math.inf
-        if self.world.obstacle_ids:
+        if self.world.solid_ids:
             min_clearance, overlapping = self.world.clearance()
             if scenario.robot.actuation != "dynamic":  # no contact solver: touching is overlap
                 self._count_contacts(overlapping)
             self.watch.lap("evaluation")
-        self._truth = Truth(goal, target, min_clearance, state)
-        oracle = None if self.camera is not None else OracleView(target, self.obstacles)
+        self._truth = Truth(goal, target, min_clearance, state, decoys)
+        oracle = None
+        if self.camera is None:
+            obstacles = self.obstacles
+            if decoys:
+                obstacles += self._decoys_as_obstacles(decoys)
+            oracle = OracleView(target, obstacles)
         self._last = Observation(
             tick=tick,
             t=t,
@@ -320,6 +288,15 @@ class Episode(Closing):
             frame_pan=None if delivered is None else delivered.view.pan,
         )
         return self._last
+
+    def _move_goal_and_decoys(self, t: float) -> tuple[GoalState, tuple[GoalState, ...]]:
+        """Put the goal and the decoys where their motions have them at ``t`` [s]."""
+        goal = self.goal_motion.state(t)
+        self.world.set_goal_position(goal.x, goal.y)
+        decoys = tuple(d.state(t) for d in self.decoys)
+        if decoys:
+            self.world.set_decoy_positions([(d.x, d.y) for d in decoys])
+        return goal, decoys
 
     def _deliver(
         self,
@@ -393,6 +370,15 @@ class Episode(Closing):
         if self.tick == self.last_tick:
             return "timeout"
         return None
+
+    def _decoys_as_obstacles(self, states: tuple[GoalState, ...]) -> tuple[CylinderObstacle, ...]:
+        """The decoys where they are now, as the oracle grants obstacles: upright cylinders."""
+        return tuple(
+            CylinderObstacle(
+                type="cylinder", x=s.x, y=s.y, radius=d.radius, height=2 * d.radius, color=d.color
+            )
+            for d, s in zip(self.decoys, states, strict=True)
+        )
 
     def _every(self, rate_hz: int) -> int:
         return self.scenario.world.control_hz // rate_hz

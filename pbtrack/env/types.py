@@ -78,3 +78,4 @@ class Truth:
     target: LosEstimate  # the true LOS, its rate and the range from the robot
     min_clearance: float  # to the nearest obstacle surface [m]; inf without obstacles
     base: BaseState  # the robot base's true state (the odometry, unless it has noise)
+    decoys: tuple[GoalState, ...] = ()  # each decoy's state (``world.decoys``)

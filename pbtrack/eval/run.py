@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import shutil
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,15 +44,19 @@ def evaluate(
     progress: bool = False,
     command: str = "",
     log_format: str | None = None,
+    overrides: Sequence[str] = (),
+    row: tuple[str, dict[str, Any]] | None = None,
 ) -> EvalOutcome:
     """Run every episode of the suite not yet in ``out/results.jsonl``, then the reports;
     with ``log_format`` (``mcap`` or ``rerun``), each episode's log too, in ``out/logs/``.
+    ``overrides`` (``KEY=VALUE``) apply to every episode; ``row`` replaces the suite's
+    ``tracker`` factor (see :func:`~pbtrack.eval.suite.load_suite`).
 
     Raises:
         ScenarioError: a bad suite, or an ``out`` that holds another suite's results (or
             any results, without ``resume``).
     """
-    suite = load_suite(suite_name)
+    suite = load_suite(suite_name, overrides, row=row)
     source = resolve_suite_path(suite_name)
     if out.exists() and not out.is_dir():
         raise ScenarioError(str(out), None, "is a file, not a folder; choose another --out")

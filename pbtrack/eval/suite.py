@@ -23,12 +23,12 @@ import json
 import math
 import sys
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import ValidationError
 from tqdm import tqdm
 
 from pbtrack import streams
@@ -45,81 +45,19 @@ from pbtrack.config.load import (
 )
 from pbtrack.config.schema import Scenario
 from pbtrack.errors import ScenarioError
+from pbtrack.eval.suite_file import (
+    MAX_EPISODES,
+    Block,
+    Choice,
+    Levels,
+    Samples,
+    SuiteFile,
+    Uniform,
+)
 from pbtrack.resolve import build_scenario, load_scenario
 
-MAX_EPISODES = 100_000
-"""Most episodes in one suite."""
-SEED_LIMIT = 2**63
-"""Seeds stay below this (a scenario's ``seed``)."""
 PROGRESS_AFTER = 200
 """Cells to validate before a progress bar is worth showing."""
-
-Levels = list[Any] | dict[str, dict[str, Any]] | Literal["experiment"]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Uniform(_Strict):
-    uniform: Annotated[
-        list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)
-    ]
-    """Draw uniformly from [low, high]."""
-
-    @field_validator("uniform")
-    @classmethod
-    def _ordered(cls, bounds: list[float]) -> list[float]:
-        if bounds[0] > bounds[1]:
-            raise ValueError("must be [low, high] with low ≤ high")
-        return bounds
-
-
-class Choice(_Strict):
-    choice: Annotated[list[Any], Field(min_length=1)]
-    """Draw one of these values."""
-
-
-class Samples(_Strict):
-    count: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)]
-    """How many random draws of the factors below; each draw is a cell of its own."""
-    seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
-    factors: Annotated[dict[str, Uniform | Choice], Field(min_length=1)]
-    """Dotted scenario keys and how to draw them."""
-
-
-class Block(_Strict):
-    name: Annotated[str, Field(min_length=1, pattern=r"^[\w.+-]+$")]
-    base: str
-    """A bundled scenario name, or a path relative to the suite file."""
-    set: dict[str, Any] = {}
-    """Overrides applied to every cell of this block (after the suite's)."""
-    factors: dict[str, Levels] = {}
-    samples: Samples | None = None
-    seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)] | None = None
-    """Seeds per cell; the suite's when not given."""
-    per_seed: dict[str, Uniform | Choice] = {}
-    """Keys drawn afresh for each seed (after the suite's own ``per_seed``), so that the
-    seeds of a cell differ in these too: the start geometry, say."""
-
-
-class SuiteFile(_Strict):
-    description: str = ""
-    seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)] = 1
-    """Seeds per cell: ``first_seed``, ``first_seed + 1``, …"""
-    first_seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
-    set: dict[str, Any] = {}
-    """Overrides applied to every episode."""
-    per_seed: dict[str, Uniform | Choice] = {}
-    """Keys drawn afresh for each seed of every cell, from ``[seed, 7]``."""
-    blocks: Annotated[list[Block], Field(min_length=1, max_length=1000)]
-
-    @model_validator(mode="after")
-    def _seeds_fit(self) -> SuiteFile:
-        most = max([self.seeds] + [block.seeds or 0 for block in self.blocks])
-        if self.first_seed + most > SEED_LIMIT:
-            raise ValueError(f"first_seed + seeds must be ≤ 2**63 (got {self.first_seed} + {most})")
-        return self
 
 
 @dataclass(frozen=True)
@@ -175,8 +113,16 @@ def resolve_suite_path(name_or_path: str) -> Path:
         raise
 
 
+ROW_FACTOR = "tracker"
+"""The factor whose levels are the rows of a leaderboard (``pbtrack eval --detector``,
+``--law``: one row of one's own in their place)."""
+
+
 def load_suite(
-    name_or_path: str, overrides: Iterable[str] = (), progress: bool | None = None
+    name_or_path: str,
+    overrides: Iterable[str] = (),
+    progress: bool | None = None,
+    row: tuple[str, dict[str, Any]] | None = None,
 ) -> Suite:
     """Read a suite, expand it into episodes and validate every cell's scenario.
 
@@ -185,6 +131,8 @@ def load_suite(
         overrides: ``KEY=VALUE`` strings applied to every episode, after the suite's own.
         progress: show a progress bar on stderr while validating many cells; by default
             when stderr is a terminal.
+        row: (label, overrides): the one level of the suite's :data:`ROW_FACTOR` factor,
+            in place of its own (a user's detector or law, scored beside the baselines).
 
     Raises:
         ScenarioError: naming the suite file, the key and the problem.
@@ -199,6 +147,8 @@ def load_suite(
     plans = [
         _plan_block(suite, block, index, path, source) for index, block in enumerate(suite.blocks)
     ]
+    if row is not None:
+        plans = _with_row(plans, row, source)
     total = sum(plan.episode_count for plan in plans)
     if total > MAX_EPISODES:
         raise ScenarioError(
@@ -224,6 +174,30 @@ def load_suite(
         json.dumps(definition, sort_keys=True, default=str).encode()
     ).hexdigest()[:16]
     return Suite(path.stem, source, suite.description, episodes, digest)
+
+
+def _with_row(
+    plans: list[_BlockPlan], row: tuple[str, dict[str, Any]], source: str
+) -> list[_BlockPlan]:
+    """The plans with their :data:`ROW_FACTOR` axis replaced by the one level ``row``."""
+    label, overrides = row
+    if not any(axis and axis[0][0] == ROW_FACTOR for plan in plans for axis in plan.axes):
+        raise ScenarioError(
+            source,
+            None,
+            f"has no `{ROW_FACTOR}` factor for --detector or --law to replace "
+            "(--set applies to every episode)",
+        )
+    return [
+        replace(
+            plan,
+            axes=[
+                [(ROW_FACTOR, label, overrides)] if axis and axis[0][0] == ROW_FACTOR else axis
+                for axis in plan.axes
+            ],
+        )
+        for plan in plans
+    ]
 
 
 def _read_suite_file(path: Path, source: str) -> SuiteFile:
@@ -368,10 +342,14 @@ class _CellChecker:
         name, data, stem = self._bases[base]
         try:
             scenario = build_scenario(copy.deepcopy(data), name, overrides, default_name=stem)
-            if scenario.draws_obstacles:
-                from pbtrack.env.episode import scenario_obstacles  # (PyBullet: only if needed)
+            if scenario.draws_obstacles or scenario.world.decoys is not None:
+                from pbtrack.env.placement import (  # (PyBullet: only if needed)
+                    scenario_decoys,
+                    scenario_obstacles,
+                )
 
-                scenario_obstacles(scenario)  # an area where they cannot be placed
+                # an area where they cannot be placed
+                scenario_decoys(scenario, scenario_obstacles(scenario))
         except ScenarioError as exc:
             problem = exc.problem.removesuffix(" (set on the command line)")
             label = ", ".join(f"{k}={v}" for k, v in cell.items()) or "the base"
@@ -464,9 +442,13 @@ def validate_file(name_or_path: str, overrides: Iterable[str] = ()) -> str:
             f"block{'s' if blocks != 1 else ''}"
         )
     scenario: Scenario = load_scenario(name_or_path, overrides)
-    from pbtrack.env.episode import scenario_obstacles  # (imports PyBullet: only here)
+    from pbtrack.env.placement import (  # (imports PyBullet: only here)
+        scenario_decoys,
+        scenario_obstacles,
+    )
 
-    scenario_obstacles(scenario)  # a random field that cannot be placed fails now, not later
+    # a random field or decoys that cannot be placed fail now, not later
+    scenario_decoys(scenario, scenario_obstacles(scenario))
     runs = len(scenario.experiment.variants) if scenario.experiment else 0
     return (
         f"{scenario.name}: valid scenario ({scenario.perception.mode}, "

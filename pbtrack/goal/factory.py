@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from pbtrack import plugins
-from pbtrack.config.schema import MAX_COORDINATE, MAX_SPEED, GoalConfig, UserMotion
+from pbtrack.config.schema import MAX_COORDINATE, MAX_SPEED, GoalConfig, Motion, UserMotion
 from pbtrack.errors import PluginError
 from pbtrack.goal.motion import (
     Circle,
@@ -28,8 +28,13 @@ Start = tuple[float, float]
 
 def make_goal_motion(goal: GoalConfig, rng: np.random.Generator, horizon: float) -> GoalMotion:
     """The goal's motion; random manoeuvres are drawn from ``rng`` up to ``horizon`` [s]."""
-    motion = goal.motion
-    start = (goal.x, goal.y)
+    return make_motion(goal.motion, (goal.x, goal.y), rng, horizon)
+
+
+def make_motion(
+    motion: Motion, start: Start, rng: np.random.Generator, horizon: float
+) -> GoalMotion:
+    """A ``goal.motion`` section's motion from ``start`` [m] (a goal's, or a decoy's)."""
     if isinstance(motion, UserMotion):
         return build_motion(motion.type, start, motion.options, rng)
     options = {key: getattr(motion, key) for key in type(motion).model_fields if key != "type"}

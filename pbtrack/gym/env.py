@@ -341,7 +341,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if self._topdown is not None:  # the top view's paths: every tick, drawn or not
             truth = self._episode.truth()
             mode = self._tracker.last.mode.value if self._tracker.last is not None else "navigate"
-            self._topdown.record(truth.base, truth.goal, mode)
+            self._topdown.record(truth.base, truth.goal, mode, truth.decoys)
         self._stack_command = command = tracker.act(observation)
         tilt = observation.tilt if command.tilt is None else command.tilt
         head = (command.pan - observation.pan, tilt - observation.tilt)

@@ -27,6 +27,9 @@ if TYPE_CHECKING:
     from pbtrack.sim.tick import Tick
 
 CATEGORY = {"id": 1, "name": "goal", "supercategory": "target"}
+DECOY_CATEGORY = {"id": 2, "name": "decoy", "supercategory": "look-alike"}
+"""A decoy's annotation (``world.decoys``): one per decoy in view, listed where any run has
+decoys."""
 DEPTH_SCALE = 1000.0
 """Depth PNG units per metre (millimetres)."""
 
@@ -61,22 +64,32 @@ class Coco:
         )
         return image_id
 
-    def add_goal(self, image_id: int, mask: np.ndarray, centre: tuple[float, float]) -> None:
+    def add_goal(
+        self,
+        image_id: int,
+        mask: np.ndarray,
+        centre: tuple[float, float] | None,
+        category: dict[str, Any] = CATEGORY,
+    ) -> None:
+        """An annotation of ``mask``'s pixels; ``centre``: the true centre's projection [px],
+        kept as the goal's ``centre`` (None: none kept)."""
+        if category not in self.data["categories"]:
+            self.data["categories"].append(category)
         rows, cols = np.nonzero(mask)
         top, left = int(rows.min()), int(cols.min())
         height, width = int(rows.max()) - top + 1, int(cols.max()) - left + 1
-        self.data["annotations"].append(
-            {
-                "id": len(self.data["annotations"]) + 1,
-                "image_id": image_id,
-                "category_id": CATEGORY["id"],
-                "bbox": [left, top, width, height],
-                "area": int(mask.sum()),
-                "segmentation": run_lengths(mask),
-                "iscrowd": 0,
-                "centre": [centre[0] + 0.5, centre[1] + 0.5],
-            }
-        )
+        annotation = {
+            "id": len(self.data["annotations"]) + 1,
+            "image_id": image_id,
+            "category_id": category["id"],
+            "bbox": [left, top, width, height],
+            "area": int(mask.sum()),
+            "segmentation": run_lengths(mask),
+            "iscrowd": 0,
+        }
+        if centre is not None:
+            annotation["centre"] = [centre[0] + 0.5, centre[1] + 0.5]
+        self.data["annotations"].append(annotation)
 
     def write(self, path: Path) -> None:
         import json
@@ -139,6 +152,10 @@ class DatasetLog:
         mask = bodies == self._episode.world.goal_id
         if mask.any() and math.isfinite(frame.u_true):
             self._coco.add_goal(image_id, mask, (frame.u_true, frame.v_true))
+        for decoy in self._episode.world.decoy_ids:
+            mask = bodies == decoy
+            if mask.any():
+                self._coco.add_goal(image_id, mask, None, DECOY_CATEGORY)
         self.frames += 1
 
     def close(self) -> None:

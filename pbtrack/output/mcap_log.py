@@ -5,8 +5,8 @@ Topics (``TOPICS`` names their schemas):
 
 - ``/tf``: ``world → base_link`` (the true base: ``trajectory.csv``'s pose),
   ``base_link → camera_head`` (the pan-tilt head: x forward, z up),
-  ``camera_head → camera_optical`` (x right, y down, z forward) and ``world → goal``, every
-  tick;
+  ``camera_head → camera_optical`` (x right, y down, z forward), ``world → goal`` and
+  ``world → decoyK`` for each decoy, every tick;
 - ``/odom``: the pose the robot believes (dead-reckoned under
   ``robot.odometry_noise``), every tick;
 - ``/tracker``: σ̂, σ̂̇, r̂, the mode, N, c, the commanded heading and twist; ``/truth``: the
@@ -17,8 +17,8 @@ Topics (``TOPICS`` names their schemas):
   published as what it is, a crop: its calibration's principal point is shifted by the
   window's offset, so that it projects as the whole camera does;
 - ``/lidar``: each scan, in the frame ``world`` at the scanner's believed pose;
-- ``/scene``: the obstacles, the goal and the robot's footprint at the start; at each scan
-  the circles fitted to it and the polar histogram H(γ) drawn around the robot.
+- ``/scene``: the obstacles, the goal, the decoys and the robot's footprint at the start; at
+  each scan the circles fitted to it and the polar histogram H(γ) drawn around the robot.
 """
 
 from __future__ import annotations
@@ -191,6 +191,24 @@ class McapLog:
                     )
                 ],
             ),
+            *(
+                m.SceneEntity(
+                    timestamp=self._stamp(0.0),
+                    frame_id=f"decoy{k}",
+                    id=f"decoy{k}",
+                    frame_locked=True,
+                    spheres=[
+                        m.SpherePrimitive(
+                            pose=self._pose((0, 0, 0), (0, 0, 0, 1)),
+                            size=m.Vector3(
+                                x=2 * decoy.radius, y=2 * decoy.radius, z=2 * decoy.radius
+                            ),
+                            color=self._color(*decoy.color),
+                        )
+                    ],
+                )
+                for k, decoy in enumerate(episode.decoys)
+            ),
             m.SceneEntity(
                 timestamp=self._stamp(0.0),
                 frame_id="base_link",
@@ -271,19 +289,20 @@ class McapLog:
         self._scene.log(m.SceneUpdate(entities=[entity]), log_time=ns)
 
     # -- each tick -------------------------------------------------------------------------
-    def on_tick(self, tick: Tick) -> None:
-        """Log the tick that the tracker has just acted on, with the command it is given and
-        the frame judged now (if one was delivered)."""
-        m, episode = self._m, self._episode
-        observation, command, t = tick.observation, tick.command, tick.t
-        ns = round(t * 1e9)
-        truth = tick.truth
-        base_position, base_quaternion = episode.world.base_pose()
+    def _log_transforms(
+        self, tick: Tick, base_position: Sequence[float], base_quaternion: Sequence[float]
+    ) -> None:
+        """``/tf``: the base, the goal, each decoy, the head and the optical frame now."""
+        episode, truth, t = self._episode, tick.truth, tick.t
         goal = truth.goal
         transforms = [
             self._transform(t, "world", "base_link", base_position, base_quaternion),
             self._transform(
                 t, "world", "goal", (goal.x, goal.y, episode.scenario.goal.radius), (0, 0, 0, 1)
+            ),
+            *(
+                self._transform(t, "world", f"decoy{k}", (s.x, s.y, d.radius), (0, 0, 0, 1))
+                for k, (d, s) in enumerate(zip(episode.decoys, truth.decoys, strict=True))
             ),
         ]
         if episode.camera is not None:
@@ -292,7 +311,17 @@ class McapLog:
             transforms.append(
                 self._transform(t, "camera_head", "camera_optical", (0, 0, 0), OPTICAL_IN_HEAD)
             )
-        self._tf.log(m.FrameTransforms(transforms=transforms), log_time=ns)
+        self._tf.log(self._m.FrameTransforms(transforms=transforms), log_time=round(t * 1e9))
+
+    def on_tick(self, tick: Tick) -> None:
+        """Log the tick that the tracker has just acted on, with the command it is given and
+        the frame judged now (if one was delivered)."""
+        m, episode = self._m, self._episode
+        observation, command, t = tick.observation, tick.command, tick.t
+        ns = round(t * 1e9)
+        truth = tick.truth
+        base_position, base_quaternion = episode.world.base_pose()
+        self._log_transforms(tick, base_position, base_quaternion)
         odometry = observation.odometry
         self._odom.log(
             m.PoseInFrame(

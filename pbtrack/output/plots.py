@@ -92,6 +92,18 @@ def draw_run(
         ax.plot(gx[-1], gy[-1], "o", color=goal_color or color, ms=5, zorder=4)
     ax.plot(rx[0], ry[0], "o", color=color, mfc="white", zorder=4)
     ax.plot(rx[-1], ry[-1], "x", color=color, ms=8, mew=2, zorder=4)
+    draw_decoys(ax, trajectory)
+
+
+def draw_decoys(ax: Axes, trajectory: dict[str, np.ndarray]) -> None:
+    """Each decoy's path (dotted), its start (○) and its end (●), in the decoys' colour."""
+    k = 0
+    while f"decoy{k}_x" in trajectory:
+        x, y = trajectory[f"decoy{k}_x"], trajectory[f"decoy{k}_y"]
+        ax.plot(x, y, color=style.DECOY, lw=1.0, ls=":", zorder=2)
+        ax.plot(x[0], y[0], "o", color=style.DECOY, mfc="white", ms=5, zorder=4)
+        ax.plot(x[-1], y[-1], "o", color=style.DECOY, ms=5, zorder=4)
+        k += 1
 
 
 def _obstacle_edges(
@@ -187,6 +199,8 @@ def _path_legend(
         zorder=5,
         label="goal's start",
     )
+    if "decoy0_x" in first:
+        ax.plot([], [], color=style.DECOY, lw=1.0, ls=":", label="decoy's path, ○ start, ● end")
     ax.plot([], [], "o", color=mark, mfc="white", label="robot's start")
     ax.plot([], [], "x", color=mark, ms=8, mew=2, label="robot's end")
     if obstacles:

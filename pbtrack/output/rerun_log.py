@@ -5,9 +5,10 @@ simulated time), with the content of the MCAP log as Rerun entities (``ENTITIES`
   optical frame: its pinhole and the frame's ``image``, JPEG, as rendered: a window is the
   crop it is, its principal point shifted; the accepted blob and the goal's true centre as
   2-D points in ``detections``), and the footprint;
-- ``world/goal`` (its pose every tick, a sphere), ``world/obstacles`` (static),
-  ``world/odometry`` (the believed position), ``world/paths`` (the robot's and the goal's
-  paths so far, every 0.5 s), ``world/lidar`` (each scan's hit points),
+- ``world/goal`` (its pose every tick, a sphere), ``world/decoys/K`` (each decoy's, the
+  same), ``world/obstacles`` (static), ``world/odometry`` (the believed position),
+  ``world/paths`` (the robot's and the goal's paths so far, every 0.5 s), ``world/lidar``
+  (each scan's hit points),
   ``world/obstacle_model`` (the fitted circles and the polar histogram H(γ) at each scan);
 - ``tracker/*`` (σ̂, σ̂̇, r̂, N, c as scalars; the mode as text) and ``truth/*`` (range, LOS),
   every tick.
@@ -155,6 +156,12 @@ def _log_scene(rec: Any, rr: Any, episode: Episode) -> None:
         rr.Ellipsoids3D(half_sizes=[[radius] * 3], colors=[_rgb(scenario.goal.color)]),
         static=True,
     )
+    for k, decoy in enumerate(episode.decoys):
+        rec.log(
+            f"world/decoys/{k}",
+            rr.Ellipsoids3D(half_sizes=[[decoy.radius] * 3], colors=[_rgb(decoy.color)]),
+            static=True,
+        )
     rec.log(
         "world/base/footprint",
         rr.Boxes3D(sizes=[[footprint.LENGTH, footprint.WIDTH, 0.3]], colors=[[230, 180, 20, 150]]),
@@ -209,6 +216,10 @@ class RerunLog:
         rec.log(
             "world/goal", rr.Transform3D(translation=[goal.x, goal.y, episode.scenario.goal.radius])
         )
+        for k, (decoy, state) in enumerate(zip(episode.decoys, truth.decoys, strict=True)):
+            rec.log(
+                f"world/decoys/{k}", rr.Transform3D(translation=[state.x, state.y, decoy.radius])
+            )
         odometry = observation.odometry
         rec.log("world/odometry", rr.Points3D([[odometry.x, odometry.y, 0.02]], radii=0.05))
         robot_path, goal_path = self._paths

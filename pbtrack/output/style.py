@@ -20,6 +20,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 ROBOT = "#1f77b4"
 GOAL = "#d62750"
+DECOY = "#ff7f0e"  # a decoy: a moving look-alike of the goal (drawn apart from it)
 ESTIMATE = "#2ca02c"  # what vision estimates: σ̂, r̂, the detection
 TRUTH = "#303030"  # σ, r: the truth beside an estimate
 OBSTACLE = "#8c8c8c"

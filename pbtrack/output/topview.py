@@ -20,7 +20,7 @@ import numpy as np
 from pbtrack import footprint
 from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
-from pbtrack.env.episode import scenario_obstacles
+from pbtrack.env.placement import scenario_obstacles
 from pbtrack.goal.motion import GoalState
 from pbtrack.output import style
 from pbtrack.output.draw import (
@@ -42,6 +42,7 @@ MIN_SPAN = 8.0  # [m] the narrowest view
 ROBOT, GOAL, TRUTH = style.rgb(style.ROBOT), style.rgb(style.GOAL), style.rgb(style.TRUTH)
 ESTIMATE, FITTED = style.rgb(style.ESTIMATE), style.rgb(style.FITTED)
 OBSTACLE, FOV = style.rgb(style.OBSTACLE), style.rgb(style.FIELD_OF_VIEW)
+DECOY = style.rgb(style.DECOY)
 PAPER, GRID, LABEL, BAND = (250, 250, 250), (226, 226, 226), (120, 120, 120), (44, 44, 48)
 
 
@@ -91,6 +92,15 @@ class TopDown:
             hi = np.maximum(hi, (o.x + extent + MARGIN, o.y + extent + MARGIN))
         self._robot: list[tuple[float, float]] = []
         self._goal: list[tuple[float, float]] = []
+        self._decoys: list[list[tuple[float, float]]] = []  # each decoy's path
+        decoys = scenario.world.decoys
+        self._has_decoys = decoys is not None
+        self._decoy_radius = scenario.goal.radius
+        if decoys is not None and decoys.radius != "goal":
+            self._decoy_radius = decoys.radius
+        self._decoy_color = self._goal_color
+        if decoys is not None and decoys.color != "goal":
+            self._decoy_color = style.rgb(tuple(decoys.color))
         self._modes: list[tuple[int, str]] = []  # (first index, mode) of each stretch
         self._frame(lo, hi)
 
@@ -130,14 +140,25 @@ class TopDown:
         return np.array(self._robot).reshape(-1, 2), np.array(self._goal).reshape(-1, 2)
 
     # -- recording and drawing ---------------------------------------------------------------
-    def record(self, state: BaseState, goal: GoalState, mode: str = "navigate") -> None:
-        """Add an instant to the robot's and the goal's paths, without drawing."""
+    def record(
+        self,
+        state: BaseState,
+        goal: GoalState,
+        mode: str = "navigate",
+        decoys: Sequence[GoalState] = (),
+    ) -> None:
+        """Add an instant to the robot's, the goal's and the decoys' paths, without drawing."""
         if not self._modes or self._modes[-1][1] != mode:
             self._modes.append((len(self._robot), mode))
         self._robot.append((state.x, state.y))
         self._goal.append((goal.x, goal.y))
         self._keep_in(state.x, state.y, MARGIN)
         self._keep_in(goal.x, goal.y, MARGIN)
+        if not self._decoys:
+            self._decoys = [[] for _ in decoys]
+        for path, decoy in zip(self._decoys, decoys, strict=True):
+            path.append((decoy.x, decoy.y))
+            self._keep_in(decoy.x, decoy.y, MARGIN)
 
     def draw(
         self,
@@ -172,6 +193,7 @@ class TopDown:
             guess = self._px(*estimate)
             dashed_line(world, robot, guess, ESTIMATE, 2)
             cv2.drawMarker(world, guess, ESTIMATE, cv2.MARKER_TILTED_CROSS, 12, 2, cv2.LINE_AA)
+        self._draw_decoys(world)
         radius = max(3, round(self._goal_radius * self.scale))
         cv2.circle(world, target, radius, self._goal_color, -1, cv2.LINE_AA)
         cv2.circle(world, target, radius, TRUTH, 1, cv2.LINE_AA)
@@ -198,6 +220,20 @@ class TopDown:
         overlay = under.copy()
         cv2.fillPoly(overlay, [wedge - (x0, y0)], FOV, cv2.LINE_AA)
         under[:] = cv2.addWeighted(overlay, 0.35, under, 0.65, 0)
+
+    def _draw_decoys(self, world: np.ndarray) -> None:
+        """Each decoy where it was last recorded, ringed in the decoys' colour (it has the
+        goal's own by default), and its path dotted."""
+        radius = max(3, round(self._decoy_radius * self.scale))
+        for path in self._decoys:
+            if not path:
+                continue
+            pixels = self.to_pixels(np.array(path))
+            for u, v in pixels[::4]:
+                cv2.circle(world, (round(u), round(v)), 1, DECOY, -1, cv2.LINE_AA)
+            where = self._px(*path[-1])
+            cv2.circle(world, where, radius, self._decoy_color, -1, cv2.LINE_AA)
+            cv2.circle(world, where, radius + 2, DECOY, 2, cv2.LINE_AA)
 
     def _draw_paths(self, world: np.ndarray) -> None:
         robot, goal = self.paths()
@@ -317,6 +353,10 @@ class TopDown:
         if self._believes:
             cv2.rectangle(band, (x, rows[1] - 8), (x + 12, rows[1] + 1), ROBOT, 2)
             x = text(band, "believed pose", (x + 16, rows[1]), scale) + 12
+        if self._has_decoys:
+            cv2.circle(band, (x + 5, rows[1] - 3), 5, self._decoy_color, -1, cv2.LINE_AA)
+            cv2.circle(band, (x + 5, rows[1] - 3), 6, DECOY, 1, cv2.LINE_AA)
+            x = text(band, "decoy", (x + 14, rows[1]), scale) + 12
         pieces = [("robot's path by mode:", WHITE)]
         pieces += [(f"  {mode}", style.mode_rgb(mode, light=True)) for mode in style.MODE_COLORS]
         spans(band, pieces, (8, rows[2]), scale)

@@ -456,7 +456,7 @@ class Recording:
         if self._topdown is not None:
             camera, topdown, replay = self._writers
             camera.write(annotated)
-            self._topdown.record(state, goal, frame.mode)
+            self._topdown.record(state, goal, frame.mode, frame.decoys)
             guess = estimated_goal(estimate, frame.odometry, state)
             top = self._topdown.draw(
                 state, goal, view.pan, guess, frame.t, frame.mode, frame.circles, frame.odometry

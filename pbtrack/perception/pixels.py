@@ -4,6 +4,7 @@ apparent radius, and the window a tracker looks in. Pure: no PyBullet."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -102,3 +103,27 @@ def off_the_robot(
         & (world[:, 2] <= footprint.DECK_HEIGHT + BODY_MARGIN)
     )
     return ~body
+
+
+def in_whole_image(found: list[Blob], window: tuple[int, int, int, int]) -> list[Blob]:
+    """Blobs found in ``window`` (top, bottom, left, right) [px], in the whole image's
+    coordinates; none when one is cut by the window's edge (it may be bigger than it looks:
+    the whole image is to be searched)."""
+    top, bottom, left, right = window
+    height, width = bottom - top, right - left
+    for d in found:
+        x, y, w, h = d.bbox
+        if x == 0 or y == 0 or x + w == width or y + h == height:
+            return []
+    shifted = []
+    for d in found:
+        in_rows, in_cols = d.rows + top, d.cols + left
+        bbox = (d.bbox[0] + left, d.bbox[1] + top, d.bbox[2], d.bbox[3])
+        # the centroid from the whole image's coordinates, as a whole-image search gives it
+        u, v = (
+            (float(in_cols.mean()), float(in_rows.mean()))
+            if d.from_pixels
+            else (d.u + left, d.v + top)
+        )
+        shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
+    return shifted

@@ -15,7 +15,7 @@ from pbtrack.goal.motion import GoalState
 from pbtrack.perception.obstacles import Circle
 from pbtrack.perception.pixels import project
 from pbtrack.sensors.camera import Intrinsics
-from pbtrack.tracker.vision import FrameSeen
+from pbtrack.tracker.frames import FrameSeen
 from pbtrack.world import World
 from pbtrack.world.bullet import pb
 

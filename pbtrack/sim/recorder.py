@@ -43,6 +43,12 @@ ODOMETRY_COLUMNS = (
 (``robot.odometry_noise``)."""
 
 
+def decoy_columns(count: int) -> tuple[str, ...]:
+    """Each decoy's position [m], after the others, where the world has decoys:
+    ``decoy0_x``, ``decoy0_y``, ``decoy1_x``, ..."""
+    return tuple(f"decoy{k}_{axis}" for k in range(count) for axis in "xy")
+
+
 @dataclass
 class Recorder:
     """Collects one row per control tick; cheap to append, turned into arrays at the end."""

@@ -33,12 +33,12 @@ from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.obstacles import Circle
 from pbtrack.sim.judges import FitJudge, FrameJudge, frame_columns, in_true_world
 from pbtrack.sim.metrics import compute_metrics
-from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder
+from pbtrack.sim.recorder import COLUMNS, ODOMETRY_COLUMNS, Recorder, decoy_columns
 from pbtrack.sim.sinks import Ending, FrameSink, frame_context
 from pbtrack.sim.tick import CameraView, Observer, ObstacleModelView, Tick
 from pbtrack.stopwatch import Stopwatch
+from pbtrack.tracker.frames import FrameSeen
 from pbtrack.tracker.tracker import Decision, Tracker
-from pbtrack.tracker.vision import FrameSeen
 from pbtrack.world import World
 
 log = logging.getLogger(__name__)
@@ -301,7 +301,8 @@ class _TickJudge:
     def __init__(self, episode: Episode, tracker: Tracker | None) -> None:
         self._episode, self._own = episode, tracker
         self._dead_reckoned = episode.dead_reckoning is not None
-        self._recorder = Recorder(COLUMNS + ODOMETRY_COLUMNS if self._dead_reckoned else COLUMNS)
+        names = COLUMNS + ODOMETRY_COLUMNS if self._dead_reckoned else COLUMNS
+        self._recorder = Recorder(names + decoy_columns(len(episode.decoys)))
         self._frames = FrameJudge(episode.world, episode.scenario)
         self._fits = FitJudge(episode.obstacles)  # the episode is reset: its obstacles drawn
 
@@ -332,7 +333,7 @@ class _TickJudge:
                 record,
             )
         obstacles = None
-        if episode.obstacles:
+        if episode.obstacles or episode.decoys:
             obstacles = ObstacleModelView(
                 model.fitted,
                 tuple(model.circles),
@@ -350,6 +351,7 @@ class _TickJudge:
         state, estimate, goal = truth.base, decision.estimate, truth.goal
         odometry = tick.observation.odometry
         extra = (odometry.x, odometry.y, odometry.yaw) if self._dead_reckoned else ()
+        decoys = tuple(value for decoy in truth.decoys for value in (decoy.x, decoy.y))
         self._recorder.append(
             tick.t,
             decision.mode.value,
@@ -375,6 +377,7 @@ class _TickJudge:
             _detected(estimate, decision.sensed),
             truth.min_clearance,
             *extra,
+            *decoys,
         )
 
     def ending(self, tick: Tick, outcome: str) -> Ending:

@@ -27,6 +27,7 @@ class FrameContext:
     mode: str  # the guidance mode
     odometry: BaseState  # the robot's pose as it believes it (σ̂ is taken from it)
     circles: tuple[Circle, ...] = ()  # obstacle circles fitted to lidar, in the true world
+    decoys: tuple[GoalState, ...] = ()  # each decoy's true state (``world.decoys``)
 
     @property
     def record(self) -> FrameRecord:
@@ -76,4 +77,5 @@ def frame_context(tick: Tick) -> FrameContext:
         tick.decision.mode.value,
         tick.observation.odometry,
         circles,
+        tick.truth.decoys,
     )

@@ -21,8 +21,8 @@ from pbtrack.sensors.frame import Frame, Window
 from pbtrack.sensors.intrinsics import Intrinsics
 from pbtrack.sensors.lidar import Scan
 from pbtrack.sim.judges import FrameRecord
+from pbtrack.tracker.frames import FrameSeen
 from pbtrack.tracker.tracker import Decision
-from pbtrack.tracker.vision import FrameSeen
 
 
 @dataclass(frozen=True, slots=True)

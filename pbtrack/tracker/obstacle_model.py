@@ -1,7 +1,8 @@
 """The obstacle model of a tracker: circles C_i and their views, rebuilt at every lidar scan.
 
 ``oracle`` takes the circles from the true geometry; ``vision`` fits them to lidar returns
-and drops the tracked goal's own returns. Either way the polar histogram (38)/(39) is
+and drops the tracked goal's own returns (not those of an object seen standing still, with
+``perception.association``). Either way the polar histogram (38)/(39) is
 rebuilt from them at each scan.
 """
 
@@ -25,6 +26,7 @@ from pbtrack.perception.obstacles import (
 )
 from pbtrack.sensors.lidar import Scan
 from pbtrack.stopwatch import Stopwatch
+from pbtrack.tracker.identity import StaticObjects
 
 ROBOT_RADIUS = footprint.RADIUS
 """Radius of the circle that encloses the robot's footprint [m]: C_i grow B_i by it."""
@@ -34,8 +36,14 @@ class ObstacleModel:
     """The tracker's model of the obstacles: circles B_i, their views C_i from the robot, and
     the polar histogram H(γ), rebuilt at each lidar scan."""
 
-    def __init__(self, scenario: Scenario, stopwatch: Stopwatch | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        stopwatch: Stopwatch | None = None,
+        static: StaticObjects | None = None,
+    ) -> None:
         self._watch = stopwatch or Stopwatch()
+        self._static = static
         self._scenario = scenario
         self._inflate = ROBOT_RADIUS + scenario.avoidance.margin
         self._oracle: tuple[Sequence[CylinderObstacle | BoxObstacle], list[Circle]] | None = None
@@ -69,11 +77,16 @@ class ObstacleModel:
                     y + estimate.range * math.sin(estimate.los),
                 )
             points = scan.points()
-            self.circles = without_goal(
-                circles_from_points(points, (float(scan.origin[0]), float(scan.origin[1]))),
-                goal,
-                self._scenario.goal.radius,
-            )
+            fitted = circles_from_points(points, (float(scan.origin[0]), float(scan.origin[1])))
+            self.circles = without_goal(fitted, goal, self._scenario.goal.radius)
+            static = self._static
+            if static is not None and goal is not None:
+                static.observe(observation.t, fitted, goal)
+            if static is not None and len(self.circles) < len(fitted):
+                # what stood still is no goal, wherever the estimate is: still an obstacle
+                self.circles += [
+                    c for c in fitted if c not in self.circles and static.holds(c.x, c.y)
+                ]
             self.fitted = True
             self._watch.lap("obstacles")
         view_range = self._scenario.lidar.range

@@ -20,6 +20,7 @@ from pbtrack.guidance.search import arrived, search_command
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.oracle import OraclePerception
 from pbtrack.stopwatch import Stopwatch
+from pbtrack.tracker.identity import StaticObjects
 from pbtrack.tracker.obstacle_model import ObstacleModel
 from pbtrack.tracker.vision import VisionPerception
 
@@ -65,7 +66,12 @@ class Tracker:
         self.vision = VisionPerception(scenario, self.watch) if vision else None
         if self.vision is not None:
             self.vision.cue = (goal.x, goal.y)  # searched for there until first seen
-        self.obstacles = ObstacleModel(scenario, self.watch)
+        static = None
+        if vision and scenario.perception.association and scenario.perception.consistency_gate:
+            static = StaticObjects(goal.radius)
+        if self.vision is not None:
+            self.vision.static = static
+        self.obstacles = ObstacleModel(scenario, self.watch, static)
         self._has_obstacles = scenario.has_obstacles
         dt = 1.0 / scenario.world.control_hz
         self.avoidance = (

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, replace
+from collections.abc import Iterator
+from dataclasses import replace
 
 import numpy as np
 
@@ -27,16 +28,22 @@ from pbtrack.perception.pixels import (
     apparent_radius,
     blob_interior,
     detection_window,
+    in_whole_image,
     off_the_robot,
     project,
 )
 from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
 from pbtrack.sensors.head import tilt_step, tilt_toward
 from pbtrack.stopwatch import Stopwatch
+from pbtrack.tracker.frames import FrameSeen, Shown
+from pbtrack.tracker.identity import StaticObjects, depth_apart, reachable, split_by_depth
 
 GATE_SIGMAS = 6.0
 """A detection whose LOS is farther than this many standard deviations from the filter's
 prediction is rejected (not the goal)."""
+RANGE_GATE_SIGMAS = 4.0
+"""... and, with ``perception.association``, one whose range is farther than this many from
+the range filter's (a look-alike nearer or farther along the same LOS)."""
 RANGE_ACCEL_NOISE = 0.5
 """Process noise of the range filter [m/s²/√Hz]."""
 RELATIVE_ACCEL_NOISE = 1.0
@@ -61,37 +68,6 @@ def range_noise(range_: float) -> float:
 def size_range_noise(range_: float, radius_px: float) -> float:
     """... from the apparent size [m]: a quarter of a pixel on the blob's radius."""
     return 0.05 + range_ * 0.25 / max(radius_px, 0.5)
-
-
-@dataclass(frozen=True, slots=True)
-class FrameSeen:
-    """What perception made of one camera frame (no truth: evaluation adds it)."""
-
-    t: float
-    candidates: int  # blobs of the goal's colour found
-    detected: bool  # a blob was found
-    accepted: bool  # ... and taken as a measurement of the goal
-    u: float  # blob centroid [px] (nan if none)
-    v: float
-    area: float  # [px]
-    range_depth: float  # range from the depth buffer [m]
-    range_size: float  # range from the blob's apparent size [m]
-    los_measured: float  # [rad]
-    pan: float  # pan-joint angle [rad]
-    rendered: float  # pixels rendered for detection, over the whole image's
-    position: np.ndarray  # the camera's optical centre when the frame was taken [m], believed
-    rotation: np.ndarray  # world-from-optical rotation then, believed (from the odometry)
-
-
-@dataclass(frozen=True, slots=True)
-class Shown:
-    """The frame taken last, as a video draws it: its pixels, the blob taken for the goal,
-    the window looked in first, and the calibration."""
-
-    image: Frame | None
-    detection: Blob | None
-    window: Window | None
-    intrinsics: Intrinsics
 
 
 class VisionPerception:
@@ -131,6 +107,12 @@ class VisionPerception:
         self.cue: tuple[float, float] | None = None
         """Where the goal is said to start [m], searched for until it is first seen."""
         self._sightings: deque[tuple[float, float, float]] = deque()
+        self.static: StaticObjects | None = None
+        """The fixed objects the lidar has seen (``perception.association``; None: not
+        kept), handed over by the tracker."""
+        self._associates = p.association and p.consistency_gate
+        self._range_gate = RANGE_GATE_SIGMAS if self._associates else GATE_SIGMAS
+        self._depth_noise = scenario.camera.depth_noise
         self._measured_centre = (math.nan, math.nan)
         self.frames: list[FrameSeen] = []
         self.last_frame: Frame | None = None
@@ -308,11 +290,10 @@ class VisionPerception:
         accepted = False
         measured_then = (math.nan, math.nan, math.nan)
         detection = candidates[0] if candidates else None
-        for candidate in candidates:
-            gated = self._scenario.perception.consistency_gate
-            if gated and not self._plausible(candidate, frame, state):
-                continue
+        for candidate in self._judged(candidates, frame, state):
             measured = self._measure(candidate, frame, state)
+            if self._associates and not self._may_be_goal(t):
+                continue
             if self._fold_in(t, measured[0], measured[1], candidate.radius):
                 detection, accepted = candidate, True
                 measured_then = measured
@@ -320,6 +301,41 @@ class VisionPerception:
                 self._remember(t, *self._measured_centre)
                 break
         return detection, accepted, measured_then
+
+    def _judged(self, candidates: list[Blob], frame: Frame, state: BaseState) -> Iterator[Blob]:
+        """The candidates that could be the goal's ball (all of them without
+        ``perception.consistency_gate``), best first; with ``perception.association``, a
+        blob of its own pixels whose depths fall in two classes apart is two things, and
+        its parts are judged in its place."""
+        if not self._scenario.perception.consistency_gate:
+            yield from candidates
+            return
+        for candidate in candidates:
+            parts = [candidate]
+            if self._associates and candidate.own_pixels and not self._monocular:
+                values = frame.depth_at(candidate.rows, candidate.cols)
+                inside = frame.depth_at(*blob_interior(candidate))
+                apart = depth_apart(inside, self._scenario.goal.radius, self._depth_noise)
+                parts = split_by_depth(candidate, values, inside, apart) or parts
+            yield from (part for part in parts if self._plausible(part, frame, state))
+
+    def _may_be_goal(self, t: float) -> bool:
+        """Whether the centre just measured may be the goal's: not inside a fixed object,
+        and, on a (re)acquisition, where the goal could have gone since it was last seen
+        (or since the start, from its cue)."""
+        x, y = self._measured_centre
+        if self.static is not None and self.static.holds(x, y):
+            return False
+        p = self._scenario.perception
+        if self._los.initialised and self.time_since_detection(t) <= p.search_after:
+            return True  # tracking: the filter's gates judge it
+        if self._sightings:
+            seen_t, *seen = self._sightings[-1]
+        elif self.cue is not None:
+            seen_t, seen = 0.0, list(self.cue)
+        else:
+            return True
+        return reachable((x, y), (seen[0], seen[1]), t - seen_t, p.goal_max_speed)
 
     def _search_prior(
         self,
@@ -369,24 +385,7 @@ class VisionPerception:
         found = self._detector.detect(frame.rgb[rows, cols], depth, prior)
         if window is None:  # a whole frame: its coordinates are the whole image's
             return found
-        # a blob cut by the window's edge may be bigger than it looks: look at the whole image
-        height, width = bottom - top, right - left
-        for d in found:
-            x, y, w, h = d.bbox
-            if x == 0 or y == 0 or x + w == width or y + h == height:
-                return []
-        shifted = []
-        for d in found:
-            in_rows, in_cols = d.rows + top, d.cols + left
-            bbox = (d.bbox[0] + left, d.bbox[1] + top, d.bbox[2], d.bbox[3])
-            # the centroid from the whole image's coordinates, as a whole-image search gives it
-            u, v = (
-                (float(in_cols.mean()), float(in_rows.mean()))
-                if d.from_pixels
-                else (d.u + left, d.v + top)
-            )
-            shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
-        return shifted
+        return in_whole_image(found, (top, bottom, left, right))
 
     def _nearest_depth(self, blob: Blob, frame: Frame, state: BaseState) -> float | None:
         """The nearest valid depth on the blob [m] (a real sensor's depth has holes); None
@@ -447,7 +446,7 @@ class VisionPerception:
             return False
         if (  # with the consistency gate, the range must agree too: a pillar in front is not it
             self._scenario.perception.consistency_gate
-            and self._range.innovation_sigmas(range_measured, range_std) > GATE_SIGMAS
+            and self._range.innovation_sigmas(range_measured, range_std) > self._range_gate
         ):
             return False
         self._los.update(los_measured, noise)

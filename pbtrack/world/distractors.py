@@ -42,7 +42,7 @@ def draw_distractors(
             x, y = float(rng.uniform(*config.x)), float(rng.uniform(*config.y))
             radius = float(rng.uniform(*config.radius))
             height = float(rng.uniform(*config.height))
-            if _segment_distance((x, y), robot, goal) < config.keep_clear + radius:
+            if segment_distance((x, y), robot, goal) < config.keep_clear + radius:
                 continue
             if any(
                 math.hypot(x - other.x, y - other.y) < radius + GAP + footprint_radius(other)
@@ -63,7 +63,7 @@ def draw_distractors(
     return placed
 
 
-def _segment_distance(
+def segment_distance(
     point: tuple[float, float], a: tuple[float, float], b: tuple[float, float]
 ) -> float:
     """Distance from ``point`` to the segment from ``a`` to ``b`` [m]."""

@@ -19,6 +19,7 @@ from pbtrack.config.schema import (
     GROUND_COLOR,
     BoxObstacle,
     CylinderObstacle,
+    GoalConfig,
     GroundConfig,
     LightingConfig,
     Scenario,
@@ -60,6 +61,7 @@ class World(Closing):
         self.goal_id = -1
         self.ground_id = -1
         self.obstacle_ids: list[int] = []
+        self.decoy_ids: list[int] = []
         self.light_arguments: dict[str, object] = {}
         """The build's lighting, as ``getCameraImage``'s keyword arguments."""
         self.shadows = False
@@ -90,10 +92,13 @@ class World(Closing):
         scenario: Scenario,
         physics_hz: int | None = None,
         obstacles: Sequence[CylinderObstacle | BoxObstacle] | None = None,
+        decoys: Sequence[tuple[float, tuple[float, float, float]]] = (),
     ) -> None:
         """Reset the simulation and load the scenario's bodies at their start poses.
 
-        ``obstacles`` replaces the scenario's list (a drawn obstacle field included).
+        ``obstacles`` replaces the scenario's list (a drawn obstacle field included);
+        ``decoys``: a ball of each (radius [m], RGB), solid, placed by
+        :meth:`set_decoy_positions`.
         """
         cid = self.client
         pb.resetSimulation(physicsClientId=cid)
@@ -120,7 +125,21 @@ class World(Closing):
             info = pb.getJointInfo(self.robot_id, index, physicsClientId=cid)
             self.joints[info[1].decode()] = index
             self.links[info[12].decode()] = index
-        goal = scenario.goal
+        self._load_goal(scenario.goal)
+        obstacles = scenario.obstacles if obstacles is None else obstacles
+        self.obstacle_ids = [self._load_obstacle(k, o) for k, o in enumerate(obstacles)]
+        # for culling clearance queries: each obstacle's footprint circle, the robot's reach
+        self._obstacle_circles = np.array(
+            [(o.x, o.y, footprint_radius(o)) for o in obstacles]
+        ).reshape(-1, 3)
+        self._robot_reach = self._reach()
+        self.decoy_ids = [self._load_ball(radius, color) for radius, color in decoys]
+        self._decoy_z = [radius for radius, _ in decoys]
+
+    def _load_goal(self, goal: GoalConfig) -> None:
+        """The goal's ball at its start: a target, not a solid (the robot passes through
+        it; rays still see it)."""
+        cid = self.client
         self._goal_z = goal.radius
         self.goal_id = pb.loadURDF(
             str(urdf_path("goal_ball.urdf")),
@@ -130,18 +149,23 @@ class World(Closing):
             physicsClientId=cid,
         )
         pb.changeVisualShape(self.goal_id, -1, rgbaColor=(*goal.color, 1.0), physicsClientId=cid)
-        # The goal is a target, not a solid: the robot passes through it (rays still see it).
         for link in self.links.values():
             pb.setCollisionFilterPair(
                 self.robot_id, self.goal_id, link, -1, enableCollision=0, physicsClientId=cid
             )
-        obstacles = scenario.obstacles if obstacles is None else obstacles
-        self.obstacle_ids = [self._load_obstacle(k, o) for k, o in enumerate(obstacles)]
-        # for culling clearance queries: each obstacle's footprint circle, the robot's reach
-        self._obstacle_circles = np.array(
-            [(o.x, o.y, footprint_radius(o)) for o in obstacles]
-        ).reshape(-1, 3)
-        self._robot_reach = self._reach()
+
+    def _load_ball(self, radius: float, color: tuple[float, float, float]) -> int:
+        """A solid ball of ``radius`` [m] and ``color`` (a decoy), below the ground until it
+        is placed."""
+        body = pb.loadURDF(
+            str(urdf_path("goal_ball.urdf")),
+            basePosition=(0.0, 0.0, -10.0 - radius),
+            globalScaling=radius / GOAL_MODEL_RADIUS,
+            useFixedBase=True,
+            physicsClientId=self.client,
+        )
+        pb.changeVisualShape(body, -1, rgbaColor=(*color, 1.0), physicsClientId=self.client)
+        return body
 
     def _reach(self) -> float:
         """The radius of a sphere about the base that holds the robot's geometry however it
@@ -279,7 +303,20 @@ class World(Closing):
             self.goal_id, (x, y, self._goal_z), (0.0, 0.0, 0.0, 1.0), physicsClientId=self.client
         )
 
+    def set_decoy_positions(self, positions: Sequence[tuple[float, float]]) -> None:
+        """Place each decoy ball's centre above its (x, y) [m]."""
+        for body, z, (x, y) in zip(self.decoy_ids, self._decoy_z, positions, strict=True):
+            pb.resetBasePositionAndOrientation(
+                body, (x, y, z), (0.0, 0.0, 0.0, 1.0), physicsClientId=self.client
+            )
+
     # -- queries -------------------------------------------------------------------------
+    @property
+    def solid_ids(self) -> list[int]:
+        """The bodies the robot can hit: the obstacles, then the decoys (their indices in
+        :meth:`obstacles_in_contact` and :meth:`clearance`)."""
+        return self.obstacle_ids + self.decoy_ids
+
     def base_pose(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """base_link's position [m] and orientation (quaternion) in the world.
 
@@ -310,7 +347,8 @@ class World(Closing):
         return vx * math.cos(yaw) + vy * math.sin(yaw), wz
 
     def obstacles_in_contact(self) -> set[int]:
-        """Indices (into the scenario's obstacle list) of obstacles touching the robot now.
+        """Indices (into :attr:`solid_ids`: the obstacles, then the decoys) of the bodies
+        touching the robot now.
 
         PyBullet also reports contact points a little apart (within its contact threshold,
         for the solver's sake); only those at zero distance or less are touching.
@@ -320,23 +358,23 @@ class World(Closing):
             for p in pb.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client)
             if p[8] <= 0.0
         }
-        return {i for i, body in enumerate(self.obstacle_ids) if body in touching}
+        return {i for i, body in enumerate(self.solid_ids) if body in touching}
 
     def clearance(self) -> tuple[float, set[int]]:
-        """Distance from the robot's geometry to the nearest obstacle's surface [m], negative
-        inside (``inf`` when none is within :data:`CLEARANCE_HORIZON`), and the indices of
-        the obstacles at zero distance or less.
+        """Distance from the robot's geometry to the nearest obstacle's or decoy's surface
+        [m], negative inside (``inf`` when none is within :data:`CLEARANCE_HORIZON`), and
+        the indices (into :attr:`solid_ids`) of those at zero distance or less.
 
         PyBullet is asked only about obstacles that could be the nearest or touching: in
         order of a lower bound (centre distance less the obstacle's footprint radius and the
         robot's reach), until the bound passes the nearest distance found.
         """
+        nearest, touching = self._decoy_clearance()
         if not self.obstacle_ids:
-            return math.inf, set()
+            return nearest, touching
         x, y = pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=self.client)[0][:2]
         circles = self._obstacle_circles
         bounds = np.hypot(circles[:, 0] - x, circles[:, 1] - y) - circles[:, 2] - self._robot_reach
-        nearest, touching = math.inf, set()
         for index in np.argsort(bounds, kind="stable"):
             if bounds[index] > max(nearest, 0.0) or bounds[index] > CLEARANCE_HORIZON:
                 break
@@ -350,6 +388,19 @@ class World(Closing):
             nearest = min(nearest, distance)
             if distance <= 0.0:
                 touching.add(int(index))
+        return nearest, touching
+
+    def _decoy_clearance(self) -> tuple[float, set[int]]:
+        """The nearest decoy's distance [m] and the indices of those touching."""
+        nearest, touching = math.inf, set()
+        for k, body in enumerate(self.decoy_ids):
+            points = pb.getClosestPoints(
+                self.robot_id, body, CLEARANCE_HORIZON, physicsClientId=self.client
+            )
+            distance = min((p[8] for p in points), default=math.inf)
+            nearest = min(nearest, distance)
+            if distance <= 0.0:
+                touching.add(len(self.obstacle_ids) + k)
         return nearest, touching
 
 

@@ -26,7 +26,8 @@ def test_without_the_gate_the_pillar_is_taken_and_the_metrics_say_so(world):
     assert locked["wrong_target_fraction"] > 0.5 and clean["wrong_target_fraction"] < 0.01
     assert locked["tracking_rate"] < 0.5 < clean["tracking_rate"]
     # the true error over every tick: the lock-on's (measured 3.5°), over twice a clean
-    # run's (1.6°: it loses the goal behind the pillar for 3 s, and coasts)
+    # run's (0.02°: where the goal's blob merges with the pillar's, it is split by depth;
+    # 1.6° with perception.association off, which coasts those 3 s)
     assert locked["los_rmse_all_deg"] > 2.0 * clean["los_rmse_all_deg"]
 
 

@@ -11,13 +11,14 @@ import pytest
 
 from pbtrack.assets import urdf_path
 from pbtrack.config.schema import GROUND_COLOR, footprint_radius
-from pbtrack.env.episode import Episode, scenario_obstacles
+from pbtrack.env.episode import Episode
+from pbtrack.env.placement import scenario_obstacles
 from pbtrack.perception.blob import HsvThresholds
 from pbtrack.resolve import load_scenario
 from pbtrack.sensors.camera import Camera
 from pbtrack.sim.runner import run_scenario
 from pbtrack.world import World
-from pbtrack.world.distractors import _segment_distance
+from pbtrack.world.distractors import segment_distance
 from pbtrack.world.ground import CHECKER_DARK, GROUND_HALF_SIZE, NOISE_RANGE, texture_image
 
 GROUND = (slice(100, 160), slice(0, 100))
@@ -179,7 +180,7 @@ def test_distractors_are_drawn_from_the_seed_in_the_area_clear_of_the_starts():
         assert d.type == "cylinder" and d.color == scenario.goal.color
         assert 4.0 <= d.x <= 7.5 and -2.0 <= d.y <= 2.0
         assert 0.15 <= d.radius <= 0.35 and 0.5 <= d.height <= 1.2
-        assert _segment_distance((d.x, d.y), robot, goal) >= 1.0 + d.radius
+        assert segment_distance((d.x, d.y), robot, goal) >= 1.0 + d.radius
         for other in drawn:
             if other is not d:
                 reach = d.radius + footprint_radius(other) + 0.5

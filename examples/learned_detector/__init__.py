@@ -1,0 +1,1 @@
+"""A detector learned from `pbtrack dataset` output (see README.md)."""

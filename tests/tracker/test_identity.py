@@ -1,0 +1,149 @@
+"""Keeping the goal's identity among look-alikes (``perception.association``): the pieces on
+synthetic input, then the tracker on a bundled scenario where a ball passes in front of a
+pillar of its own colour."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pbtrack.perception.blob import Blob
+from pbtrack.perception.obstacles import Circle
+from pbtrack.resolve import load_scenario
+from pbtrack.sim.runner import run_scenario
+from pbtrack.tracker.identity import (
+    REACH_SLACK,
+    STATIC_AFTER,
+    STATIC_DRIFT,
+    StaticObjects,
+    depth_apart,
+    depth_classes,
+    reachable,
+    split_by_depth,
+)
+
+
+def _blob(mask: np.ndarray) -> Blob:
+    rows, cols = np.nonzero(mask)
+    x, y = int(cols.min()), int(rows.min())
+    w, h = int(cols.max()) - x + 1, int(rows.max()) - y + 1
+    return Blob(float(cols.mean()), float(rows.mean()), int(rows.size), (x, y, w, h), 1.0, 1.0,
+                rows, cols)  # fmt: skip
+
+
+def test_a_circle_that_stands_still_becomes_fixed_and_a_moving_one_never():
+    static = StaticObjects(goal_radius=0.25)
+    goal = (0.0, 0.0)
+    for k in range(30):  # 3 s of scans at 10 Hz
+        t = 0.1 * k
+        pillar = Circle(5.0 + 0.01 * (-1) ** k, 2.0, 0.3)  # a fit's jitter
+        decoy = Circle(-5.0 + 0.3 * t, 3.0, 0.21)  # 0.3 m/s
+        static.observe(t, [pillar, decoy], goal)
+        if t < STATIC_AFTER - 1e-9:
+            assert not static.fixed
+    fixed = static.fixed
+    assert len(fixed) == 1 and fixed[0].x == pytest.approx(5.0, abs=0.02)
+    assert static.holds(5.0, 2.0 + 0.3 + 0.05)  # inside, with the slack
+    assert not static.holds(5.0, 2.0 + 0.3 + 0.2)
+    assert not static.holds(-5.0 + 0.3 * 2.9, 3.0)  # where the decoy is now
+
+
+def test_a_circle_by_the_goal_is_not_judged():
+    static = StaticObjects(goal_radius=0.25)
+    for k in range(30):
+        static.observe(0.1 * k, [Circle(1.0, 0.0, 0.21)], goal=(0.0, 0.0))
+    assert not static.fixed  # within both radii and CLEAR_OF_GOAL of the estimate: maybe it
+
+
+def test_the_fixed_drift_bound():
+    static = StaticObjects(goal_radius=0.25)
+    speed = 1.5 * STATIC_DRIFT / STATIC_AFTER  # it leaves the drift bound before it is fixed
+    for k in range(40):
+        static.observe(0.1 * k, [Circle(5.0 + speed * 0.1 * k, 0.0, 0.3)], goal=(-5.0, 0.0))
+    assert not static.fixed
+
+
+def test_reachable_is_the_top_speed_disc():
+    assert reachable((3.0, 0.0), (0.0, 0.0), age=1.0, top_speed=2.0)  # 3 ≤ 1 + 2
+    assert not reachable((3.1, 0.0), (0.0, 0.0), age=1.0, top_speed=2.0)
+    assert reachable((REACH_SLACK, 0.0), (0.0, 0.0), age=0.0, top_speed=2.0)
+
+
+def test_depth_classes_are_otsus():
+    values = np.array([10.0] * 20 + [14.0] * 10)
+    threshold, near, far = depth_classes(values)
+    assert (near, far) == (10.0, 14.0)
+    assert 10.0 <= threshold < 14.0
+    assert depth_classes(np.array([1.0, 2.0, np.nan])) is None
+
+
+def test_a_ball_in_front_of_a_pillar_is_split_at_the_depth_gap():
+    rows, cols = np.mgrid[0:60, 0:60]
+    pillar = (cols >= 20) & (cols < 40) & (rows < 55)
+    ball = (rows - 40) ** 2 + (cols - 45) ** 2 <= 8**2
+    depth = np.where(
+        ball,
+        6.0 - 0.2 * np.sqrt(np.clip(1 - ((rows - 40) ** 2 + (cols - 45) ** 2) / 64, 0, 1)),
+        9.0,
+    )
+    merged = _blob(pillar | ball)
+    values = depth[merged.rows, merged.cols]
+    parts = split_by_depth(merged, values, values, depth_apart(values, 0.25, 0.0))
+    assert len(parts) == 2
+    near, far = parts
+    assert near.area == int(ball.sum())
+    assert (near.u, near.v) == pytest.approx((45.0, 40.0), abs=0.05)  # the ball's centre
+    assert far.area == int((pillar & ~ball).sum())
+
+
+def test_one_ball_is_not_split_however_noisy_its_depth():
+    rng = np.random.default_rng(0)
+    rows, cols = np.mgrid[0:40, 0:40]
+    ball = (rows - 20) ** 2 + (cols - 20) ** 2 <= 10**2
+    blob = _blob(ball)
+    noise = 0.0015  # realistic: σ = 0.0015 d², 0.6 m at 20 m
+    values = 20.0 + rng.normal(0.0, noise * 20.0**2, blob.area)
+    assert split_by_depth(blob, values, values, depth_apart(values, 0.25, noise)) == []
+    _, near, far = depth_classes(values)
+    assert far - near > depth_apart(values, 0.25, 0.0)  # the noise alone would part them
+
+
+# -- the tracker ------------------------------------------------------------------------
+
+
+def _pass_frames(result) -> tuple[int, int, float]:
+    """The frames in which the goal's image lies on the pillar's, and how many of them had
+    the goal detected (accepted, and on it); the LOS error then [°, RMS]."""
+    scenario, trajectory, frames = result.scenario, result.trajectory, result.frames
+    pillar = scenario.obstacles[0]
+    rows = np.searchsorted(trajectory["t"], frames["t"] - 1e-9)
+    rx, ry = trajectory["robot_x"][rows], trajectory["robot_y"][rows]
+    gx, gy = trajectory["goal_x"][rows], trajectory["goal_y"][rows]
+    apart = np.abs(
+        np.angle(
+            np.exp(1j * (np.arctan2(gy - ry, gx - rx) - np.arctan2(pillar.y - ry, pillar.x - rx)))
+        )
+    )
+    reach = np.arcsin(np.minimum(1, scenario.goal.radius / np.hypot(gx - rx, gy - ry)))
+    reach += np.arcsin(np.minimum(1, pillar.radius / np.hypot(pillar.x - rx, pillar.y - ry)))
+    on = apart < reach
+    seen = (frames["accepted"] > 0.5) & (frames["false_detection"] < 0.5)
+    error = np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])[rows][on]))
+    return int(on.sum()), int((on & seen).sum()), math.degrees(float(np.sqrt(np.mean(error**2))))
+
+
+@pytest.mark.parametrize("association", [True, False])
+def test_a_ball_passing_in_front_of_a_same_hue_pillar_keeps_its_detection(world, association):
+    scenario = load_scenario(
+        "vision/lookalike_pass", {"world.duration": 11.0, "perception.association": association}
+    )
+    result = run_scenario(scenario, world)
+    passing, detected, los_rms = _pass_frames(result)
+    assert passing >= 30  # the pass: 3 s at 15 frames/s, a few lost on the way
+    if association:
+        assert detected / passing >= 0.95
+        assert los_rms < 0.1
+    else:  # the merged blob fails the ball's shape: every frame of the pass is coasted
+        assert detected / passing < 0.5
