@@ -31,7 +31,7 @@ from learned_detector.features import goal_hue, pixel_features
 HOLD_OUT_EVERY = 5
 """One frame in this many is held out to score the classifier."""
 MOST_EXAMPLES = 400_000
-"""Training pixels drawn at most (all the goal's, the rest of the look-alikes')."""
+"""Training pixels drawn at most (half the goal's, where there are more)."""
 
 
 def decode_rle(segmentation: dict) -> np.ndarray:
@@ -92,9 +92,11 @@ def main() -> int:
     read = time.perf_counter() - started
     rng = np.random.default_rng(args.seed)
     train = np.flatnonzero(~held)
-    if train.size > MOST_EXAMPLES:  # every goal pixel, and look-alikes' drawn to fill up
+    if train.size > MOST_EXAMPLES:  # as many of the goal's as of the others', at most
         goal, other = train[y[train]], train[~y[train]]
-        other = rng.choice(other, max(0, MOST_EXAMPLES - goal.size), replace=False)
+        half = MOST_EXAMPLES // 2
+        goal = rng.choice(goal, min(half, goal.size), replace=False)
+        other = rng.choice(other, min(MOST_EXAMPLES - goal.size, other.size), replace=False)
         train = np.concatenate([goal, other])
     classifier = HistGradientBoostingClassifier(
         max_iter=200, learning_rate=0.1, class_weight="balanced", random_state=args.seed

@@ -9,7 +9,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from pbtrack.cli.eval_commands import cmd_eval, cmd_report, cmd_suites
+from pbtrack.cli.eval_commands import cmd_eval, cmd_leaderboard, cmd_report, cmd_suites
 from pbtrack.cli.exits import (
     EXIT_BAD_INPUT,
     EXIT_ENVIRONMENT,
@@ -47,6 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "dataset": cmd_dataset,
         "eval": lambda a: cmd_eval(a, argv),
         "report": cmd_report,
+        "leaderboard": cmd_leaderboard,
         "suites": cmd_suites,
     }
     previous = _stop_on_signals()

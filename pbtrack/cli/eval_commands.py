@@ -54,6 +54,8 @@ def cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
             progress=sys.stderr.isatty(),
             command=command,
             log_format=args.log,
+            overrides=args.overrides,
+            row=_row(args),
         )
     except KeyboardInterrupt:
         return _interrupted(args, out)
@@ -67,6 +69,27 @@ def cmd_eval(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
     from pbtrack.eval.results import ResultsLog
 
     return _capture_check(ResultsLog(out / "results.jsonl").read())
+
+
+def _row(args: argparse.Namespace) -> tuple[str, dict] | None:
+    """``--detector`` and ``--law`` as the one level of the suite's ``tracker`` factor."""
+    from pbtrack.errors import ScenarioError
+
+    overrides = {}
+    if args.detector is not None:
+        overrides["perception.detector"] = args.detector
+    if args.law is not None:
+        overrides["guidance.law"] = args.law
+    if not overrides:
+        if args.row is not None:
+            raise ScenarioError("--row", None, "names the row of --detector or --law: give one")
+        return None
+    label = args.row or "mine"
+    if not label.replace("_", "").replace("-", "").replace(".", "").isalnum():
+        raise ScenarioError(
+            "--row", None, f"letters, digits, '_', '-' and '.' only (got {label!r})"
+        )
+    return label, overrides
 
 
 def _capture_check(records: Sequence[dict]) -> int:
@@ -92,10 +115,18 @@ def _interrupted(args: argparse.Namespace, out: Path) -> int:
         if results.is_file() and results.stat().st_size
         else "no episode had finished"
     )
+    import shlex
+
+    again = ["--log", args.log] if args.log else []
+    for item in args.overrides:
+        again += ["--set", item]
+    for flag in ("detector", "law", "row"):
+        if getattr(args, flag) is not None:
+            again += [f"--{flag}", getattr(args, flag)]
     print(
         f"pbtrack: interrupted; {kept}; "
         f"`pbtrack eval {args.suite} --out {out} --resume"
-        + (f" --log {args.log}" if args.log else "")
+        + "".join(f" {shlex.quote(word)}" for word in again)
         + "` finishes the suite",
         file=sys.stderr,
     )
@@ -129,6 +160,37 @@ def cmd_report(args: argparse.Namespace) -> int:
     )
     print(f"{len(records)} episodes; wrote " + ", ".join(p.name for p in written))
     return _capture_check(records)
+
+
+def cmd_leaderboard(args: argparse.Namespace) -> int:
+    from pbtrack.errors import ScenarioError
+    from pbtrack.eval.leaderboard import entries, markdown, plot, to_csv
+    from pbtrack.eval.results import ResultsLog
+    from pbtrack.output.files import write_text
+
+    records = []
+    for folder in args.folders:
+        results = ResultsLog(folder / "results.jsonl")
+        if not results.path.is_file():
+            raise ScenarioError(
+                str(folder), None, "holds no results.jsonl (not a `pbtrack eval` folder?)"
+            )
+        records += results.read()
+    table = entries(records)
+    if not table:
+        raise ScenarioError(
+            str(args.folders[0]), None, "has no finished episode with a `tracker` factor to rank"
+        )
+    out = args.out or args.folders[0]
+    out.mkdir(parents=True, exist_ok=True)
+    sources = ", ".join(f"`{folder}`" for folder in args.folders)
+    write_text(out / "leaderboard.md", f"# Leaderboard\n\nFrom {sources}.\n\n" + markdown(table))
+    write_text(out / "leaderboard.csv", to_csv(table))
+    plot(out / "leaderboard.png", table)
+    rows = len({e.row for e in table})
+    splits = len({e.split for e in table})
+    print(f"{rows} rows × {splits} splits; wrote {out / 'leaderboard.md'}, .csv and .png")
+    return EXIT_OK
 
 
 def cmd_suites(args: argparse.Namespace) -> int:

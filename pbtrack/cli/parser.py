@@ -147,7 +147,7 @@ def _add_dataset_command(commands: argparse._SubParsersAction) -> None:
 
 
 def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
-    """``eval``, ``report`` and ``suites``."""
+    """``eval``, ``report``, ``leaderboard`` and ``suites``."""
     evaluate = _command(
         commands,
         "eval",
@@ -175,6 +175,32 @@ def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
         "--log",
         choices=("mcap", "rerun"),
         help="also keep each episode's log in logs/ (as `pbtrack run --log`); off by default",
+    )
+    _add_set(evaluate)
+    evaluate.add_argument(
+        "--detector",
+        help="score this detector (perception.detector: a registered name or module:attribute) "
+        "as the one row of the suite's `tracker` factor, as `pbtrack leaderboard` ranks it",
+    )
+    evaluate.add_argument(
+        "--law", help="... this guidance law (guidance.law), likewise (with --detector: both)"
+    )
+    evaluate.add_argument(
+        "--row", help="the row's name with --detector or --law (default: mine)", default=None
+    )
+
+    board = _command(
+        commands,
+        "leaderboard",
+        "rank a benchmark's rows across its splits",
+        "Rank the rows (the `tracker` factor) of one or more `pbtrack eval` folders of a "
+        "benchmark across its splits (the blocks): success (caught with no collision) with its "
+        "95 % interval, capture, tracking and collision rates, wrong-target fraction, capture "
+        "time. Writes leaderboard.md, leaderboard.csv and leaderboard.png.",
+    )
+    board.add_argument("folders", type=Path, nargs="+", help="folders that `pbtrack eval` wrote")
+    board.add_argument(
+        "--out", type=Path, help="where the leaderboard goes (default: the first folder)"
     )
 
     report = _command(

@@ -143,7 +143,7 @@ def plot(path: Path, table: Sequence[Entry]) -> None:
     """Success rate per split, a marker per row, with its 95 % interval."""
     splits = list(dict.fromkeys(e.split for e in table))
     rows = list(dict.fromkeys(e.row for e in table))
-    fig, ax = plt.subplots(figsize=(7.2, 3.8))
+    fig, ax = plt.subplots(figsize=(7.2, 4.2))
     width = 0.8 / max(1, len(rows))
     colors = plt.get_cmap("tab10").colors
     for k, row in enumerate(rows):
@@ -164,7 +164,7 @@ def plot(path: Path, table: Sequence[Entry]) -> None:
     ax.set_xticks(range(len(splits)), splits)
     ax.set_ylabel("success [%] (95 % interval)")
     ax.set_ylim(-3, 103)
-    ax.legend(loc="lower left", ncols=2)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=min(len(rows), 5))
     ax.set_title("caught with no collision, per split")
     fig.tight_layout()
     save_figure(path, fig)
