@@ -1,5 +1,6 @@
 """Single vision runs that the docs quote: the LOS error against the frame rate, auto-exposure
-under a dark light, a same-hue pillar with and without the consistency gate, the occlusion
+under a dark light, a same-hue pillar with and without the consistency gate and the goal's
+identity kept (``perception.association``), the occlusion
 scenario with and without it, and a user's detector with a bias.
 
 Run: ``python benchmarks/vision_cases.py``. Not part of the tests; every run is
@@ -30,6 +31,8 @@ CASES: list[tuple[str, str, dict[str, Any], int | None]] = [
       for ae in (False, True) for s in range(5)),
     ("red pillar beside the path, gate off", "vision/distractor",
      {"obstacles": [PILLAR], **NO_GATE}, None),
+    ("red pillar beside the path, association off", "vision/distractor",
+     {"obstacles": [PILLAR], "perception.association": False}, None),
     ("red pillar beside the path, defaults", "vision/distractor", {"obstacles": [PILLAR]}, None),
     ("vision/occlusion, gate off", "vision/occlusion", NO_GATE, None),
     ("vision/occlusion, defaults", "vision/occlusion", {}, None),

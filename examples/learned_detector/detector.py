@@ -14,9 +14,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from learned_detector.features import goal_hue, pixel_features
+from threadpoolctl import threadpool_limits
 
 import pbtrack
+from learned_detector.features import goal_hue, pixel_features
 
 MODEL = Path(__file__).with_name("model.pkl")
 """Where ``train.py`` writes the model by default."""
@@ -33,6 +34,9 @@ class LearnedDetector:
             )
         with path.open("rb") as f:
             saved = pickle.load(f)
+        # one thread: a frame's few hundred pixels are too few to share out, and OpenMP's
+        # threads spinning beside pbtrack eval's other workers made each run 10× slower
+        threadpool_limits(1)
         self._classifier = saved["classifier"]
         self._hue = goal_hue(tuple(saved["goal_color"]))
         self._threshold = threshold

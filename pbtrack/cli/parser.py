@@ -188,21 +188,6 @@ def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
     evaluate.add_argument(
         "--row", help="the row's name with --detector or --law (default: mine)", default=None
     )
-
-    board = _command(
-        commands,
-        "leaderboard",
-        "rank a benchmark's rows across its splits",
-        "Rank the rows (the `tracker` factor) of one or more `pbtrack eval` folders of a "
-        "benchmark across its splits (the blocks): success (caught with no collision) with its "
-        "95 % interval, capture, tracking and collision rates, wrong-target fraction, capture "
-        "time. Writes leaderboard.md, leaderboard.csv and leaderboard.png.",
-    )
-    board.add_argument("folders", type=Path, nargs="+", help="folders that `pbtrack eval` wrote")
-    board.add_argument(
-        "--out", type=Path, help="where the leaderboard goes (default: the first folder)"
-    )
-
     report = _command(
         commands,
         "report",
@@ -217,6 +202,24 @@ def _add_eval_commands(commands: argparse._SubParsersAction) -> None:
         "suites",
         "list the bundled evaluation suites",
         "List the bundled evaluation suites with their episode counts.",
+    )
+    _add_leaderboard(commands)
+
+
+def _add_leaderboard(commands: argparse._SubParsersAction) -> None:
+    """``leaderboard``."""
+    board = _command(
+        commands,
+        "leaderboard",
+        "rank a benchmark's rows across its splits",
+        "Rank the rows (the `tracker` factor) of one or more `pbtrack eval` folders of a "
+        "benchmark across its splits (the blocks): success (caught with no collision) with its "
+        "95 % interval, capture, tracking and collision rates, wrong-target fraction, capture "
+        "time. Writes leaderboard.md, leaderboard.csv and leaderboard.png.",
+    )
+    board.add_argument("folders", type=Path, nargs="+", help="folders that `pbtrack eval` wrote")
+    board.add_argument(
+        "--out", type=Path, help="where the leaderboard goes (default: the first folder)"
     )
 
 

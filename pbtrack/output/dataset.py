@@ -6,8 +6,10 @@ on it (``images/EPISODE/NNNNNN.png``), its depth in millimetres
 ``camera.far``), and, where the goal shows, its box, its mask (uncompressed RLE) and its
 true centre in ``annotations.json`` (COCO). The box and the mask come from the renderer's
 own segmentation (what hides the goal is left out); the centre is the goal centre's
-projection (``frames.csv``'s ``u_true``, ``v_true``). COCO's pixel convention is kept:
-(0, 0) is the top-left corner of the top-left pixel, so the centre is OpenCV's pixel + 0.5.
+projection (``frames.csv``'s ``u_true``, ``v_true``). Each decoy in view (``world.decoys``)
+has an annotation of its own, category ``decoy``, without a centre. COCO's pixel convention
+is kept: (0, 0) is the top-left corner of the top-left pixel, so the centre is OpenCV's
+pixel + 0.5.
 """
 
 from __future__ import annotations

@@ -199,3 +199,29 @@ def los_error_by_range(
             math.degrees(float(np.sqrt(np.mean(errors[inside] ** 2)))) if inside.any() else None
         )
     return out
+
+
+def passing_frames(
+    trajectory: dict[str, np.ndarray],
+    frames: dict[str, np.ndarray],
+    where: tuple[float, float, float],
+    goal_radius: float,
+) -> tuple[int, int, float | None]:
+    """The goal passing an upright body at ``where`` (x, y, radius) [m]: the camera frames
+    in which their bearings from the robot differ by less than their angular radii (the
+    goal's image on the body's), how many of them had the goal detected (accepted, and on
+    it), and the LOS error over them [°, RMS; None when there are none]."""
+    x, y, radius = where
+    rows = np.searchsorted(trajectory["t"], frames["t"] - 1e-9)
+    rx, ry = trajectory["robot_x"][rows], trajectory["robot_y"][rows]
+    gx, gy = trajectory["goal_x"][rows], trajectory["goal_y"][rows]
+    apart = np.abs(
+        np.angle(np.exp(1j * (np.arctan2(gy - ry, gx - rx) - np.arctan2(y - ry, x - rx))))
+    )
+    reach = np.arcsin(np.minimum(1.0, goal_radius / np.hypot(gx - rx, gy - ry)))
+    reach += np.arcsin(np.minimum(1.0, radius / np.hypot(x - rx, y - ry)))
+    on = apart < reach
+    seen = (frames["accepted"] > 0.5) & (frames["false_detection"] < 0.5)
+    error = np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])[rows][on]))
+    rms = math.degrees(float(np.sqrt(np.mean(error**2)))) if on.any() else None
+    return int(on.sum()), int((on & seen).sum()), rms

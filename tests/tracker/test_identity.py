@@ -4,14 +4,13 @@ pillar of its own colour."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 from pbtrack.perception.blob import Blob
 from pbtrack.perception.obstacles import Circle
 from pbtrack.resolve import load_scenario
+from pbtrack.sim.metrics import passing_frames
 from pbtrack.sim.runner import run_scenario
 from pbtrack.tracker.identity import (
     REACH_SLACK,
@@ -113,25 +112,10 @@ def test_one_ball_is_not_split_however_noisy_its_depth():
 # -- the tracker ------------------------------------------------------------------------
 
 
-def _pass_frames(result) -> tuple[int, int, float]:
-    """The frames in which the goal's image lies on the pillar's, and how many of them had
-    the goal detected (accepted, and on it); the LOS error then [°, RMS]."""
-    scenario, trajectory, frames = result.scenario, result.trajectory, result.frames
-    pillar = scenario.obstacles[0]
-    rows = np.searchsorted(trajectory["t"], frames["t"] - 1e-9)
-    rx, ry = trajectory["robot_x"][rows], trajectory["robot_y"][rows]
-    gx, gy = trajectory["goal_x"][rows], trajectory["goal_y"][rows]
-    apart = np.abs(
-        np.angle(
-            np.exp(1j * (np.arctan2(gy - ry, gx - rx) - np.arctan2(pillar.y - ry, pillar.x - rx)))
-        )
-    )
-    reach = np.arcsin(np.minimum(1, scenario.goal.radius / np.hypot(gx - rx, gy - ry)))
-    reach += np.arcsin(np.minimum(1, pillar.radius / np.hypot(pillar.x - rx, pillar.y - ry)))
-    on = apart < reach
-    seen = (frames["accepted"] > 0.5) & (frames["false_detection"] < 0.5)
-    error = np.angle(np.exp(1j * (trajectory["los_est"] - trajectory["los_true"])[rows][on]))
-    return int(on.sum()), int((on & seen).sum()), math.degrees(float(np.sqrt(np.mean(error**2))))
+def _pass_frames(result):
+    pillar = result.scenario.obstacles[0]
+    where = (pillar.x, pillar.y, pillar.radius)
+    return passing_frames(result.trajectory, result.frames, where, result.scenario.goal.radius)
 
 
 @pytest.mark.parametrize("association", [True, False])

@@ -194,3 +194,13 @@ def test_decoys_are_in_the_mcap_log(world, tmp_path):
             where = frames[f"decoy{k}"]
             assert where.x == pytest.approx(result.trajectory[f"decoy{k}_x"][i], abs=1e-9)
             assert where.y == pytest.approx(result.trajectory[f"decoy{k}_y"][i], abs=1e-9)
+
+
+def test_decoys_around_the_goal_start_beside_it():
+    decoys = {"count": 2, "around": "goal", "x": [-2.0, 2.0], "y": [-2.0, 2.0], "keep_clear": 0.5}
+    scenario = _scenario(decoys)
+    goal = scenario.goal
+    for d in scenario_decoys(scenario, ()):
+        start = d.state(0.0)
+        assert abs(start.x - goal.x) <= 2.0 and abs(start.y - goal.y) <= 2.0
+        assert math.hypot(start.x - goal.x, start.y - goal.y) >= 0.5 + goal.radius
