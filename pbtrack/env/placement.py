@@ -3,6 +3,9 @@ a random obstacle field, distractors and decoys."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
 
 from pbtrack import streams
@@ -20,25 +23,19 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
     robot, goal = scenario.robot, scenario.goal
     starts = [(robot.x, robot.y), (goal.x, goal.y)]
     obstacles = list(scenario.obstacles)
-    source = scenario.name or "scenario"
     if scenario.obstacle_field is not None:
-        try:
+        with _placing(scenario, "obstacle_field"):
             field = draw_obstacle_field(
                 scenario.obstacle_field,
                 np.random.default_rng([scenario.seed, streams.OBSTACLE_FIELD]),
                 starts,
             )
-        except ValueError as exc:
-            problem = str(exc).split(": ", 1)[-1]
-            raise ScenarioError(
-                source, "obstacle_field", f"{problem} (seed {scenario.seed})"
-            ) from None
         if scenario.world.appearance == "randomize":  # a field's colours are never written
             rng = np.random.default_rng([scenario.seed, APPEARANCE_STREAM, FIELD_COLOR_STREAM])
             field = [o.model_copy(update={"color": obstacle_color(rng, goal.color)}) for o in field]
         obstacles += field
     if scenario.world.distractors is not None:
-        try:
+        with _placing(scenario, "world.distractors"):
             obstacles += draw_distractors(
                 scenario.world.distractors,
                 np.random.default_rng([scenario.seed, DISTRACTOR_STREAM]),
@@ -46,11 +43,6 @@ def scenario_obstacles(scenario: Scenario) -> tuple[CylinderObstacle | BoxObstac
                 goal.color,
                 obstacles,
             )
-        except ValueError as exc:
-            problem = str(exc).split(": ", 1)[-1]
-            raise ScenarioError(
-                source, "world.distractors", f"{problem} (seed {scenario.seed})"
-            ) from None
     return tuple(obstacles)
 
 
@@ -62,7 +54,7 @@ def scenario_decoys(
     if decoys is None:
         return ()
     robot = scenario.robot
-    try:
+    with _placing(scenario, "world.decoys"):
         return tuple(
             draw_decoys(
                 decoys,
@@ -73,8 +65,16 @@ def scenario_decoys(
                 scenario.world.duration + 1.0,
             )
         )
+
+
+@contextmanager
+def _placing(scenario: Scenario, key: str) -> Iterator[None]:
+    """A draw that cannot be placed (a ValueError) as one line naming the scenario, ``key``
+    and the seed."""
+    try:
+        yield
     except ValueError as exc:
         problem = str(exc).split(": ", 1)[-1]
         raise ScenarioError(
-            scenario.name or "scenario", "world.decoys", f"{problem} (seed {scenario.seed})"
+            scenario.name or "scenario", key, f"{problem} (seed {scenario.seed})"
         ) from None

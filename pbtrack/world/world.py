@@ -62,6 +62,9 @@ class World(Closing):
         self.ground_id = -1
         self.obstacle_ids: list[int] = []
         self.decoy_ids: list[int] = []
+        self.solid_ids: list[int] = []
+        """The bodies the robot can hit: the obstacles, then the decoys (their indices in
+        :meth:`obstacles_in_contact` and :meth:`clearance`); set by each build."""
         self.light_arguments: dict[str, object] = {}
         """The build's lighting, as ``getCameraImage``'s keyword arguments."""
         self.shadows = False
@@ -135,6 +138,7 @@ class World(Closing):
         self._robot_reach = self._reach()
         self.decoy_ids = [self._load_ball(radius, color) for radius, color in decoys]
         self._decoy_z = [radius for radius, _ in decoys]
+        self.solid_ids = self.obstacle_ids + self.decoy_ids
 
     def _load_goal(self, goal: GoalConfig) -> None:
         """The goal's ball at its start: a target, not a solid (the robot passes through
@@ -311,12 +315,6 @@ class World(Closing):
             )
 
     # -- queries -------------------------------------------------------------------------
-    @property
-    def solid_ids(self) -> list[int]:
-        """The bodies the robot can hit: the obstacles, then the decoys (their indices in
-        :meth:`obstacles_in_contact` and :meth:`clearance`)."""
-        return self.obstacle_ids + self.decoy_ids
-
     def base_pose(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """base_link's position [m] and orientation (quaternion) in the world.
 
