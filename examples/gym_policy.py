@@ -50,7 +50,7 @@ def make_policy(env: Any) -> Any:
         if not red.any():
             return np.zeros(2, np.float32)
         column = float(np.nonzero(red)[1].mean())
-        pan = float(observation["state"][2])
+        pan = float(observation["state"][2]) * (math.pi if env.normalize else 1.0)
         bearing = pan - math.atan((column - cx) / fx)  # left of the heading is positive
         yaw_rate = max(-1.0, min(1.0, GAIN * bearing / max_yaw_rate))
         return np.array([1.0, yaw_rate], np.float32)

@@ -88,6 +88,12 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
 
 
 _ENV_ID = "pbtrack/Track-v0"
+_SPLIT_IDS = {  # the benchmark's splits (pbtrack.gym.splits.SPLITS)
+    "single": "pbtrack/Track-Single-v0",
+    "distracted": "pbtrack/Track-Distracted-v0",
+    "ambiguous": "pbtrack/Track-Ambiguous-v0",
+    "occluded": "pbtrack/Track-Occluded-v0",
+}
 
 
 def _register() -> None:
@@ -97,6 +103,11 @@ def _register() -> None:
         return
     if _ENV_ID not in registry:
         register(id=_ENV_ID, entry_point="pbtrack.gym.env:TrackEnv")
+    for split, env_id in _SPLIT_IDS.items():
+        if env_id not in registry:
+            register(
+                id=env_id, entry_point="pbtrack.gym.splits:make_split", kwargs={"split": split}
+            )
 
 
 class _Loader:

@@ -19,16 +19,19 @@ import functools
 import inspect
 import math
 from collections.abc import Iterable, Mapping
+from copy import deepcopy
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from pbtrack import plugins
+from pbtrack import plugins, streams
 from pbtrack.angles import los_angle
 from pbtrack.config import load
 from pbtrack.config.appearance import randomized
+from pbtrack.config.draws import Choice, Uniform, draw
 from pbtrack.config.schema import KeyedError, Scenario, UserMotion
+from pbtrack.errors import ScenarioError
 from pbtrack.goal.factory import build_motion, make_goal_motion
 from pbtrack.guidance.closed_form import through_point_n
 
@@ -37,6 +40,9 @@ def load_scenario(
     name_or_path: str | Path,
     overrides: Iterable[str] | Mapping[str, Any] = (),
     seed: int | None = None,
+    *,
+    vary_start: bool = False,
+    starts: Mapping[str, Uniform | Choice] | None = None,
 ) -> Scenario:
     """Read, override, validate and resolve a scenario.
 
@@ -44,6 +50,9 @@ def load_scenario(
         name_or_path: a file path or a bundled scenario name.
         overrides: ``KEY=VALUE`` strings (as given to ``--set``) or a mapping of dotted keys.
         seed: replaces the scenario's seed when given.
+        vary_start: draw the start from the seed (:func:`start_ranges`, or ``starts``), as a
+            suite's ``per_seed`` draws it; keys set in ``overrides`` keep their values.
+        starts: the ranges to draw from, in place of the scenario's own.
 
     Raises:
         ScenarioError: naming the file, the dotted key and the problem.
@@ -51,7 +60,58 @@ def load_scenario(
     path = load.resolve_scenario_path(str(name_or_path))
     source = load.source_name(str(name_or_path), path)
     data = load.read_scenario_mapping(path, source)
-    return build_scenario(data, source, overrides, seed, default_name=load.default_name(path))
+    name = load.default_name(path)
+    if not vary_start:
+        return build_scenario(data, source, overrides, seed, default_name=name)
+    pairs = (
+        dict(overrides)
+        if isinstance(overrides, Mapping)
+        else dict(load.parse_override(text) for text in overrides)
+    )
+    own = build_scenario(deepcopy(data), source, pairs, seed, default_name=name)
+    laws = starts if starts is not None else start_ranges(own)
+    rng = np.random.default_rng([own.seed, streams.SUITE_STARTS])  # a suite's first draw
+    for _ in range(START_TRIES):  # a start inside an obstacle is drawn again
+        drawn = draw(laws, rng)
+        try:  # the draw first: a key the caller sets keeps the caller's value
+            return build_scenario(
+                deepcopy(data), source, {**drawn, **pairs}, seed, default_name=name
+            )
+        except ScenarioError as exc:
+            refused = exc
+    raise refused
+
+
+START_TRIES = 20
+"""Draws of a varied start before its last error is raised (a start in an obstacle)."""
+
+
+START_YAW = 0.5
+"""The default varied start turns the robot's heading (and the goal's) within ± this [rad]."""
+START_SHIFT = 2.0
+"""... and moves the goal's start within ± this in x and in y [m]."""
+
+
+def start_ranges(scenario: Scenario) -> dict[str, Uniform | Choice]:
+    """The ranges a varied start of ``scenario`` draws from: its own ``per_seed``, or where
+    it declares none, ``START_YAW`` and ``START_SHIFT`` about its own start: the robot's
+    heading (unless ``aligned``), the goal's position, and the goal's heading where its
+    motion has one."""
+    if scenario.per_seed:
+        return dict(scenario.per_seed)
+
+    def about(value: float, half: float) -> Uniform:
+        return Uniform(uniform=[value - half, value + half])
+
+    ranges: dict[str, Uniform | Choice] = {}
+    if scenario.robot.yaw != "aligned":
+        ranges["robot.yaw"] = about(float(scenario.robot.yaw), START_YAW)
+    ranges["goal.x"] = about(scenario.goal.x, START_SHIFT)
+    ranges["goal.y"] = about(scenario.goal.y, START_SHIFT)
+    heading = getattr(scenario.goal.motion, "heading", None)
+    if isinstance(heading, float):
+        ranges["goal.motion.heading"] = about(heading, START_YAW)
+    return ranges
 
 
 def checked(data: Mapping[str, Any], source: str, overridden: Iterable[str] = ()) -> Scenario:

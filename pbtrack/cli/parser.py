@@ -58,6 +58,11 @@ def _add_run_commands(commands: argparse._SubParsersAction) -> None:
         help="output folder, new or empty (default: runs/NAME-TIMESTAMP, numbered when taken)",
     )
     run.add_argument("--seed", type=int, help="replace the scenario's seed")
+    run.add_argument(
+        "--vary-start",
+        action="store_true",
+        help="draw the start from the seed (the scenario's per_seed, or its default ranges)",
+    )
     _add_set(run)
     run.add_argument(
         "--video",

@@ -25,7 +25,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from pbtrack.resolve import load_scenario
     from pbtrack.sim.runner import run_scenario
 
-    scenario = load_scenario(args.scenario, args.overrides, seed=args.seed)
+    scenario = load_scenario(
+        args.scenario, args.overrides, seed=args.seed, vary_start=args.vary_start
+    )
     if (args.video or args.frames) and scenario.perception.mode != "vision":
         raise ScenarioError(
             args.scenario,

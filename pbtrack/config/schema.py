@@ -16,6 +16,7 @@ from pydantic import (
 )
 
 from pbtrack.config.camera import MOUNT_TILT, REALISTIC_CAMERA, CameraConfig, CameraNoise
+from pbtrack.config.draws import Draws
 from pbtrack.config.goal import (
     MOTION_TYPES,
     PLUGIN_TAG,
@@ -162,6 +163,11 @@ class Scenario(Section):
     avoidance: AvoidanceConfig = AvoidanceConfig()
     experiment: ExperimentConfig | None = None
     """Variants of this scenario that ``pbtrack paper`` runs (and suites may use as levels)."""
+    per_seed: Annotated[Draws, Field(max_length=100)] = {}
+    """The start's keys drawn afresh from each seed where a varied start is asked for (the
+    Gymnasium environment's resets, ``pbtrack run --vary-start``), as in a suite:
+    ``{robot.yaw: {uniform: [-0.5, 0.5]}, goal.x: {choice: [11, 17]}}``. Empty: the robot's
+    heading and the goal's ± 0.5 rad, the goal's x and y ± 2 m, about the scenario's own."""
 
 
 __all__ = [

@@ -28,6 +28,7 @@ from pbtrack.errors import MissingExtraError, ScenarioError
 from pbtrack.eval import ray_auth
 from pbtrack.eval.episode import run_episode, run_registered
 from pbtrack.world.bullet import silenced
+from pbtrack.world.world import remove_folders
 
 log = logging.getLogger(__name__)
 
@@ -66,6 +67,7 @@ def _worker_init(parent: int, registered: Sequence[tuple[str, str, str]] = ()) -
     """
     plugins.restore(registered)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _terminated)  # the pool's end: leave no model folder
     with contextlib.suppress(Exception):
         libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
         libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
@@ -75,9 +77,17 @@ def _worker_init(parent: int, registered: Sequence[tuple[str, str, str]] = ()) -
     def watch() -> None:
         while os.getppid() == parent:
             time.sleep(PARENT_POLL)
+        remove_folders()
         os._exit(1)
 
     threading.Thread(target=watch, name="pbtrack-parent-watch", daemon=True).start()
+
+
+def _terminated(signum: int, frame: object) -> None:
+    """A worker told to end (the pool is done, or stopped): its worlds' folders removed,
+    then gone at once, as the signal's default would."""
+    remove_folders()
+    os._exit(128 + signum)
 
 
 def run_local(

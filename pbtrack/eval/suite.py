@@ -31,8 +31,8 @@ import numpy as np
 from pydantic import ValidationError
 from tqdm import tqdm
 
-from pbtrack import streams
 from pbtrack.assets import bundled_scenarios, scenarios_dir
+from pbtrack.config.draws import draw, draw_start
 from pbtrack.config.load import (
     describe_problem,
     is_suite,
@@ -48,11 +48,9 @@ from pbtrack.errors import ScenarioError
 from pbtrack.eval.suite_file import (
     MAX_EPISODES,
     Block,
-    Choice,
     Levels,
     Samples,
     SuiteFile,
-    Uniform,
 )
 from pbtrack.resolve import build_scenario, load_scenario
 
@@ -295,7 +293,7 @@ class _BlockPlan:
                 if per_seed:
                     drawn = {
                         **overrides,
-                        **_draw(per_seed, np.random.default_rng([seed, streams.SUITE_STARTS])),
+                        **draw_start(per_seed, seed),
                     }
                     checker.check(self.base, drawn, self.where, {**cell, "seed": str(seed)})
                 episodes.append(Episode(episode_id, block.name, cell, self.base, drawn, seed))
@@ -394,19 +392,7 @@ def _levels(
 
 def _samples(samples: Samples) -> list[tuple[str, str, dict[str, Any]]]:
     rng = np.random.default_rng(samples.seed)
-    return [("sample", str(k), _draw(samples.factors, rng)) for k in range(samples.count)]
-
-
-def _draw(laws: Mapping[str, Uniform | Choice], rng: np.random.Generator) -> dict[str, Any]:
-    """One draw of each key, in the order given."""
-    drawn: dict[str, Any] = {}
-    for key, law in laws.items():
-        if isinstance(law, Uniform):
-            low, high = law.uniform
-            drawn[key] = round(float(rng.uniform(low, high)), 6)
-        else:
-            drawn[key] = law.choice[int(rng.integers(len(law.choice)))]
-    return drawn
+    return [("sample", str(k), draw(samples.factors, rng)) for k in range(samples.count)]
 
 
 def _label(value: Any) -> str:

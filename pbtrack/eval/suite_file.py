@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from pbtrack.config.draws import Choice, Uniform
+
+__all__ = ["MAX_EPISODES", "SEED_LIMIT", "Block", "Choice", "Samples", "SuiteFile", "Uniform"]
 
 MAX_EPISODES = 100_000
 """Most episodes in one suite."""
@@ -16,25 +20,6 @@ Levels = list[Any] | dict[str, dict[str, Any]] | Literal["experiment"]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Uniform(_Strict):
-    uniform: Annotated[
-        list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)
-    ]
-    """Draw uniformly from [low, high]."""
-
-    @field_validator("uniform")
-    @classmethod
-    def _ordered(cls, bounds: list[float]) -> list[float]:
-        if bounds[0] > bounds[1]:
-            raise ValueError("must be [low, high] with low ≤ high")
-        return bounds
-
-
-class Choice(_Strict):
-    choice: Annotated[list[Any], Field(min_length=1)]
-    """Draw one of these values."""
 
 
 class Samples(_Strict):

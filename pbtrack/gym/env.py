@@ -16,6 +16,7 @@ bits).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -24,12 +25,23 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
 from pbtrack import streams
 from pbtrack.angles import wrap_to_pi
 from pbtrack.config.schema import Scenario
 from pbtrack.env.episode import Episode
 from pbtrack.env.types import Command, Observation
+from pbtrack.errors import ScenarioError
+from pbtrack.gym.arguments import (
+    REWARDS,
+    as_strings,
+    check_arguments,
+    check_starts,
+    episode_overrides,
+    fixed_values,
+)
+from pbtrack.gym.observations import Observations, chosen_keys
 from pbtrack.gym.rewards import (
     FOLLOW_DISTANCE,
     Reward,
@@ -43,12 +55,8 @@ from pbtrack.sensors.lidar import Lidar
 from pbtrack.sim.runner import Run, RunResult, fitted_circles
 from pbtrack.world import World
 
-REWARDS = ("capture", "follow")
-RENDER_VIEWS = ("topdown", "onboard")
 TERMINAL = ("captured", "false_capture", "lost", "escaped", "collision")
 """End reasons that terminate an episode; ``timeout`` (``world.duration``) truncates it."""
-LOS_RATE_BOUND = 4.0 * math.pi
-"""The ``estimate`` observation's LOS rate is clipped to ± this [rad/s]."""
 _LIDAR_STREAM = streams.GYM_LIDAR
 """The random stream of the lidar the environment adds under the oracle."""
 
@@ -63,13 +71,21 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         reward: ``capture``, ``follow`` (see :mod:`pbtrack.gym.rewards`), or a callable
             taking a :class:`~pbtrack.gym.rewards.StepOutcome`.
         follow_distance: the range that ``follow`` rewards holding [m].
+        observations: the observation's keys, of ``image``, ``depth``, ``lidar``, ``state``
+            and ``estimate`` (None: ``image`` and ``state`` under vision, ``state`` and
+            ``estimate`` under the oracle, and ``lidar`` where there are obstacles). Without
+            ``image`` or ``depth`` the camera renders only what pbtrack's tracker needs (a
+            window of the image while tracking): 6.7× faster at 320×240.
+        normalize: ``lidar``, ``state`` and ``estimate`` scaled into [-1, 1] (see the
+            documentation); False gives them in metres, radians and seconds.
+        depth: the depth image as ``dm`` (uint8 decimetres, 255 = 25.5 m or farther: a CNN
+            policy's input), ``mm`` (uint16 millimetres) or ``m`` (float32 metres).
+        starts: ``drawn``: each reset draws the start from its seed (the scenario's
+            ``per_seed``, or its default ranges); ``scenario``: the scenario's own start; or
+            the ranges to draw from (dotted keys to ``{uniform: [low, high]}`` or
+            ``{choice: [...]}``).
         control_head: the action has the head's pan rate (and tilt rate, where the head
             tilts) after speed and yaw rate; otherwise pbtrack's head controller points it.
-        image: put the camera's whole image (and its depth) in the observation; False leaves
-            them out, and the camera renders only what pbtrack's tracker needs (a window of
-            the image while tracking, ``camera.render_window``): 6.7× faster at 320×240.
-        estimate: add pbtrack's own estimate of the goal to the observation (always there
-            under ``perception.mode: oracle``, or without ``image``).
         end_on_collision: a new contact with an obstacle ends the episode.
         render_mode: ``rgb_array`` or None.
         render_view: what ``render()`` shows: ``topdown`` or ``onboard`` (vision only).
@@ -77,35 +93,30 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             the last step's ``info["metrics"]``; False saves the recording's cost.
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 15}  # noqa: RUF012
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 60}  # noqa: RUF012
+    """``render_fps``: a frame a step; the default ``world.control_hz`` (an instance has its
+    scenario's)."""
 
     def __init__(
         self,
         scenario: str | Path = "chase_vision",
         overrides: Mapping[str, Any] | Sequence[str] | None = None,
+        observations: Sequence[str] | None = None,
+        normalize: bool = True,
+        depth: str = "dm",
+        starts: str | Mapping[str, Any] = "drawn",
         reward: str | Reward = "capture",
         follow_distance: float = FOLLOW_DISTANCE,
         control_head: bool = False,
-        image: bool = True,
-        estimate: bool = False,
         end_on_collision: bool = True,
         render_mode: str | None = None,
         render_view: str = "topdown",
         record: bool = True,
     ) -> None:
-        _check_arguments(
-            reward,
-            follow_distance,
-            render_mode,
-            render_view,
-            {
-                "control_head": control_head,
-                "image": image,
-                "estimate": estimate,
-                "end_on_collision": end_on_collision,
-                "record": record,
-            },
-        )
+        flags = {"control_head": control_head, "normalize": normalize, "record": record}
+        flags["end_on_collision"] = end_on_collision
+        check_arguments(reward, follow_distance, render_mode, render_view, flags)
+        self._starts = check_starts(starts)
         self._source = str(scenario)
         self._overrides: Mapping[str, Any] | tuple[str, ...] = (
             dict(overrides) if isinstance(overrides, Mapping) else tuple(overrides or ())
@@ -113,31 +124,64 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.scenario: Scenario = load_scenario(self._source, self._overrides)
         s = self.scenario
         self.vision = s.perception.mode == "vision"
-        if control_head and not self.vision:
-            raise ValueError("control_head needs a camera (perception.mode: vision)")
-        if render_view == "onboard" and not self.vision:
-            raise ValueError("render_view onboard needs a camera (perception.mode: vision)")
-        self._reward = reward
-        self._follow_distance = float(follow_distance)
+        for wants, what in (
+            (control_head, "control_head"),
+            (render_view == "onboard", "render_view onboard"),
+        ):
+            if wants and not self.vision:
+                raise ValueError(f"{what} needs a camera (perception.mode: vision)")
+        self._reward, self._follow_distance = reward, float(follow_distance)
         self.control_head = control_head
         self.render_mode, self.render_view = render_mode, render_view
-        self._record = record
-        self._end_on_collision = end_on_collision
-        self._has_image = self.vision and image
-        self._has_estimate = estimate or not self._has_image
-        self._has_depth = self._has_image and s.perception.range == "depth"
-        self._has_lidar, self._tilts = s.has_obstacles, self.vision and s.camera.tilt_rate > 0.0
+        self._record, self._end_on_collision = record, end_on_collision
+        self.normalize = normalize
+        """Whether ``lidar``, ``state`` and ``estimate`` are scaled into [-1, 1]."""
+        self.observation_keys = keys = chosen_keys(s, observations)
+        """The observation's keys (the ``Dict`` holds them sorted)."""
+        self._obs = Observations(s, keys, normalize, depth)
+        self._has_depth = "depth" in keys
+        self._has_image = "image" in keys or self._has_depth  # whole frames rendered
+        self._has_estimate = "estimate" in keys
+        self._has_lidar, self._tilts = "lidar" in keys, self.vision and s.camera.tilt_rate > 0.0
         self.metadata = {**self.metadata, "render_fps": s.world.control_hz}
         self.dt = 1.0 / s.world.control_hz
+        self.max_episode_steps = round(s.world.duration * s.world.control_hz) + 1
+        """Steps in an episode that runs to ``world.duration`` (truncated at the last)."""
+        self._fixed = fixed_values(s)
+        self._spec: EnvSpec | None = None
         self._limits = self._action_limits()
         self.action_space = spaces.Box(-1.0, 1.0, (len(self._limits),), np.float32)
-        self.observation_space = self._observation_space()
+        self.observation_space = self._obs.space
         self._world: World | None = None
         self._run: Run | None = None
         self._episode: Episode | None = None  # the run's
-        self._resets = 0
         self.result: RunResult | None = None
         """The last finished episode's result (with ``record``): what ``pbtrack run`` gives."""
+
+    @property  # type: ignore[override]
+    def spec(self) -> EnvSpec:
+        """The registration's spec (one of this environment's own when made directly), with
+        ``max_episode_steps`` the scenario's horizon."""
+        spec = self._spec or EnvSpec(id="pbtrack/Track-v0", entry_point="pbtrack.gym.env:TrackEnv")
+        if spec.max_episode_steps == self.max_episode_steps:
+            return spec
+        return dataclasses.replace(spec, max_episode_steps=self.max_episode_steps)
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        self._spec = value
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Copied or pickled before its first reset (or after ``close``), the environment
+        is made again from its arguments; once reset, it holds a PyBullet world, which does
+        not copy: a clear error at once."""
+        if self._world is not None:
+            raise TypeError(
+                "a TrackEnv cannot be copied or pickled once reset (its PyBullet world lives "
+                "in this process): make another with gymnasium.make(...) and reset it with "
+                "the same seed"
+            )
+        return self.__dict__.copy()
 
     @property
     def world(self) -> World | None:
@@ -154,56 +198,24 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
                 limits.append(s.camera.tilt_rate)
         return np.array(limits, dtype=np.float64)
 
-    def _state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """speed [m/s], yaw rate [rad/s] (both to twice their limits), pan, tilt [rad]."""
-        robot = self.scenario.robot
-        high = np.array(
-            [2.0 * robot.max_speed, 2.0 * robot.max_yaw_rate, math.pi, 0.5 * math.pi], np.float32
-        )
-        return -high, high
-
-    def _estimate_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """bearing σ̂ − ψ [rad], σ̂̇ [rad/s], r̂ [m], detected (0 or 1)."""
-        reach = self.scenario.world.escape_range
-        low = np.array([-math.pi, -LOS_RATE_BOUND, 0.0, 0.0], np.float32)
-        high = np.array([math.pi, LOS_RATE_BOUND, reach, 1.0], np.float32)
-        return low, high
-
-    def _observation_space(self) -> spaces.Dict:
-        s = self.scenario
-        parts: dict[str, spaces.Space[Any]] = {}
-        shape = (s.camera.height, s.camera.width)
-        if self._has_image:
-            parts["image"] = spaces.Box(0, 255, (*shape, 3), np.uint8)
-        if self._has_depth:
-            parts["depth"] = spaces.Box(0.0, s.camera.far, (*shape, 1), np.float32)
-        if self._has_lidar:
-            parts["lidar"] = spaces.Box(0.0, s.lidar.range, (s.lidar.rays,), np.float32)
-        parts["state"] = spaces.Box(*self._state_bounds(), (4,), np.float32)
-        if self._has_estimate:
-            parts["estimate"] = spaces.Box(*self._estimate_bounds(), (4,), np.float32)
-        return spaces.Dict(parts)
-
     # -- the episode ---------------------------------------------------------------------
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        """Start an episode: of the scenario's own seed on the first reset without one, of
-        ``seed`` when given, of a seed drawn from ``np_random`` otherwise."""
+        """Start an episode: of ``seed`` when given, of a seed drawn from ``np_random``
+        otherwise (fresh from the operating system's entropy until a seed is given), its
+        start drawn from that seed (``starts``).
+
+        ``options``: ``{"overrides": {...}}``, dotted keys for this episode alone (after
+        the draw; not those that make the spaces or the horizon, ``FIXED_KEYS``)."""
         if seed is not None and (
             isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63
         ):
             raise ValueError(f"seed must be an integer in [0, 2**63), got {seed!r}")
+        extra = episode_overrides(options)
         super().reset(seed=seed)
-        if seed is not None:
-            episode_seed = seed
-        elif self._resets == 0:
-            episode_seed = self.scenario.seed
-        else:
-            episode_seed = int(self.np_random.integers(2**63))
-        self._resets += 1
-        if episode_seed != self.scenario.seed:
-            self.scenario = load_scenario(self._source, self._overrides, seed=episode_seed)
+        episode_seed = seed if seed is not None else int(self.np_random.integers(2**63))
+        self.scenario = self._episode_scenario(episode_seed, extra)
         if self._run is not None:
             self._run.close()
         if self._world is None:
@@ -230,8 +242,8 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         )
         shape = (scenario.camera.height, scenario.camera.width)
         self._image = np.zeros((*shape, 3), np.uint8)
-        self._depth = np.zeros((*shape, 1), np.float32)
-        self._ranges = np.full(scenario.lidar.rays, scenario.lidar.range, np.float32)
+        self._depth = self._obs.empty_depth(shape) if self._has_depth else None
+        self._ranges = self._obs.lidar(np.full(scenario.lidar.rays, scenario.lidar.range))
         self._ended: str | None = None
         self._topdown: TopDown | None = None
         if self.render_mode is not None and self.render_view == "topdown":
@@ -241,6 +253,30 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         info = self._info(None, self._bearing(), {})
         info["rewards"] = dict.fromkeys(REWARDS, 0.0)
         return self._gym_observation(), info
+
+    def _episode_scenario(self, seed: int, extra: Mapping[str, Any]) -> Scenario:
+        """The scenario of an episode of ``seed``: its start drawn (``starts``), then
+        ``extra``; checked to keep the spaces and the horizon."""
+        overrides: Mapping[str, Any] | list[str] = self._overrides
+        if extra:
+            mapping = self._overrides if isinstance(self._overrides, Mapping) else {}
+            listed = [] if isinstance(self._overrides, Mapping) else list(self._overrides)
+            overrides = {**mapping, **extra} if not listed else listed + as_strings(extra)
+        drawn = self._starts != "scenario"
+        ranges = None if isinstance(self._starts, str) else self._starts
+        try:
+            scenario = load_scenario(
+                self._source, overrides, seed=seed, vary_start=drawn, starts=ranges
+            )
+        except ScenarioError as exc:
+            raise ValueError(f"reset: {exc}") from None
+        changed = [k for k, v in fixed_values(scenario).items() if self._fixed[k] != v]
+        if changed:
+            raise ValueError(
+                f"reset: options may not change {', '.join(changed)}: the spaces and the "
+                "horizon are the environment's (make another environment)"
+            )
+        return scenario
 
     def step(
         self, action: np.ndarray
@@ -357,13 +393,15 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         if self._has_image and frame is not None:
             self._image = frame.rgb
             if self._has_depth:
-                far = np.float32(self.scenario.camera.far)  # the rasteriser's far plane
-                self._depth = np.minimum(frame.depth, far)[:, :, np.newaxis]  # is a hair beyond
+                self._depth = self._obs.depth(frame.depth)
         if self._has_lidar and observation.scan_due:
+            ranges = None
             if self._own_lidar is not None:
-                self._ranges = self._own_lidar.scan().ranges.astype(np.float32)
+                ranges = self._own_lidar.scan().ranges
             elif tracker.obstacles.last_scan is not None:
-                self._ranges = tracker.obstacles.last_scan.ranges.astype(np.float32)
+                ranges = tracker.obstacles.last_scan.ranges
+            if ranges is not None:
+                self._ranges = self._obs.lidar(ranges)
 
     def _command(self, action: Any) -> Command:
         """The command for this tick: the policy's speed and yaw rate (its head's rates with
@@ -402,26 +440,20 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         return wrap_to_pi(truth.target.los - axis)
 
     def _gym_observation(self) -> dict[str, np.ndarray]:
-        observation, tracker = self._observation, self._tracker
+        observation, keys = self._observation, self.observation_keys
         parts: dict[str, np.ndarray] = {}
-        if self._has_image:
+        if "image" in keys:
             parts["image"] = np.array(self._image, dtype=np.uint8)
         if self._has_depth:
-            parts["depth"] = np.array(self._depth, dtype=np.float32)
+            parts["depth"] = self._depth.copy()
         if self._has_lidar:
             parts["lidar"] = self._ranges.copy()
-        odometry = observation.odometry
-        low, high = self._state_bounds()
-        state = [odometry.speed, odometry.yaw_rate, wrap_to_pi(observation.pan), observation.tilt]
-        parts["state"] = np.clip(np.array(state, np.float32), low, high)
+        if "state" in keys:
+            parts["state"] = self._obs.state(observation)
         if self._has_estimate:
-            low, high = self._estimate_bounds()
-            estimate = tracker.last.estimate if tracker.last is not None else None
-            values = [0.0, 0.0, 0.0, 0.0]
-            if estimate is not None:
-                bearing = wrap_to_pi(estimate.los - odometry.yaw)
-                values = [bearing, estimate.los_rate, estimate.range, float(estimate.detected)]
-            parts["estimate"] = np.clip(np.array(values, np.float32), low, high)
+            last = self._tracker.last
+            estimate = last.estimate if last is not None else None
+            parts["estimate"] = self._obs.estimate(estimate, observation.odometry.yaw)
         return parts
 
     def _info(self, reason: str | None, bearing: float, terms: dict[str, float]) -> dict[str, Any]:
@@ -440,29 +472,3 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             "tracker_action": self._tracker_action.copy(),
             "reward_terms": dict(terms),
         }
-
-
-def _check_arguments(
-    reward: object,
-    follow_distance: object,
-    render_mode: object,
-    render_view: object,
-    flags: Mapping[str, object],
-) -> None:
-    """The environment's arguments, each checked; a wrong one is a ValueError naming it."""
-    if not callable(reward) and reward not in REWARDS:
-        raise ValueError(
-            f"reward must be one of {', '.join(REWARDS)} or a callable, got {reward!r}"
-        )
-    if render_mode not in (None, *TrackEnv.metadata["render_modes"]):
-        raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
-    if render_view not in RENDER_VIEWS:
-        raise ValueError(f"render_view must be topdown or onboard, got {render_view!r}")
-    distance = follow_distance
-    if isinstance(distance, bool) or not isinstance(distance, int | float):
-        raise ValueError(f"follow_distance must be a number of metres, got {distance!r}")
-    if not (math.isfinite(distance) and distance > 0):
-        raise ValueError(f"follow_distance must be positive and finite, got {distance!r}")
-    for name, value in flags.items():
-        if not isinstance(value, bool):
-            raise ValueError(f"{name} must be True or False, got {value!r}")

@@ -22,7 +22,7 @@ import sys
 import time
 import traceback
 from collections import Counter
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,7 @@ from pbtrack.gym.env import REWARDS, TrackEnv
 from pbtrack.gym.policies import Policy, RandomPolicy, TrackerPolicy
 from pbtrack.output.files import write_json, write_text
 from pbtrack.output.folders import check_not_current, check_not_inside_results, make_folder
+from pbtrack.resolve import load_scenario
 
 PolicyFactory = Callable[[TrackEnv, int], Policy]
 """Makes a policy for an environment and the episode's seed."""
@@ -105,7 +106,8 @@ def evaluate_policy(
                 if env is None:  # one environment (one world) per cell, reset per seed
                     for old in envs.values():
                         old.close()
-                    envs = {key: TrackEnv(episode.base, episode.overrides, **(env_kwargs or {}))}
+                    kwargs = _cell_kwargs(episode.base, episode.overrides, env_kwargs or {})
+                    envs = {key: TrackEnv(episode.base, episode.overrides, **kwargs)}
                     env = envs[key]
                 record.update(
                     status="ok", **run_policy_episode(env, make(env, episode.seed), episode.seed)
@@ -123,6 +125,19 @@ def evaluate_policy(
         for env in envs.values():
             env.close()
     return records
+
+
+def _cell_kwargs(
+    base: str, overrides: Mapping[str, Any], env_kwargs: Mapping[str, Any]
+) -> dict[str, Any]:
+    """The environment's arguments for a suite's cell: its episodes' starts as the suite
+    drew them (``starts="scenario"``), and ``image: False`` as the observation's keys
+    without the camera's images (the estimate in their place)."""
+    kwargs = {"starts": "scenario", **env_kwargs}
+    if kwargs.pop("image", True) is False and "observations" not in kwargs:
+        scenario = load_scenario(base, overrides)
+        kwargs["observations"] = ("estimate", "state") + ("lidar",) * scenario.has_obstacles
+    return kwargs
 
 
 def returns_table(records: Sequence[dict[str, Any]]) -> str:

@@ -6,6 +6,8 @@ import contextlib
 import logging
 import math
 import tempfile
+import warnings
+import weakref
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -43,6 +45,30 @@ the origin. Chosen among 2, 10, 30 and 100 m by looking at the frames: at 2 m (T
 own) acne covers the ground, from 30 m on streaks fan out over it."""
 
 
+_FOLDERS: dict[int, tempfile.TemporaryDirectory[str]] = {}
+"""The model folders of this process's open worlds, by client."""
+
+
+def remove_folders() -> None:
+    """Remove the model folders of every open world of this process, with no PyBullet call:
+    for a worker about to end at once (terminated, or its parent gone)."""
+    for folder in list(_FOLDERS.values()):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResourceWarning)
+            folder.cleanup()
+    _FOLDERS.clear()
+
+
+def _release(client: int, folder: tempfile.TemporaryDirectory[str]) -> None:
+    """What :meth:`World.close` frees, for a world collected unclosed."""
+    with contextlib.suppress(pb.error):
+        pb.disconnect(physicsClientId=client)
+    _FOLDERS.pop(client, None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        folder.cleanup()
+
+
 class World(Closing):
     """A PyBullet client with a ground, the robot, the goal and the obstacles of one scenario.
 
@@ -56,6 +82,10 @@ class World(Closing):
         if self.client < 0:
             raise RuntimeError("could not start a PyBullet DIRECT client")
         self._tmp = tempfile.TemporaryDirectory(prefix="pbtrack-models-")
+        # a world never closed (an environment left to the garbage collector) still lets
+        # its client go and its folder be removed, without a warning
+        self._release = weakref.finalize(self, _release, self.client, self._tmp)
+        _FOLDERS[self.client] = self._tmp
         self._model_templates: dict[str, ET.ElementTree] = {}
         self.robot_id = -1
         self.goal_id = -1
@@ -84,6 +114,8 @@ class World(Closing):
     # -- lifetime ------------------------------------------------------------------------
     def close(self) -> None:
         if self.client >= 0:
+            self._release.detach()
+            _FOLDERS.pop(self.client, None)
             with silenced() if self.memo.get("egl") else contextlib.nullcontext():
                 pb.disconnect(physicsClientId=self.client)
             self.client = -1

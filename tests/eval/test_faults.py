@@ -158,6 +158,17 @@ def _alive(pid):
     return state != "Z"
 
 
+def test_the_workers_leave_no_model_folder_behind(tmp_path, monkeypatch):
+    """The pool's workers are terminated at its end: each removes its world's folder."""
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temporary))  # the spawned workers' temporary folder
+    evaluate(_suite(tmp_path), tmp_path / "o", workers=2)
+    records = [json.loads(line) for line in (tmp_path / "o" / "results.jsonl").open()]
+    assert [r["status"] for r in records] == ["ok", "ok"]
+    assert list(temporary.iterdir()) == []
+
+
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
 def test_workers_end_when_the_parent_is_killed(tmp_path):
     suite = _suite(tmp_path, TINY_SUITE.replace("world.duration: 1.0", "world.duration: 600.0"))
@@ -166,6 +177,7 @@ def test_workers_end_when_the_parent_is_killed(tmp_path):
         [sys.executable, "-m", "pbtrack", "eval", suite, "--workers", "2", "--out", str(out)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        env={**os.environ, "TMPDIR": str(tmp_path)},  # what a SIGKILL leaves stays in there
     )
     deadline = time.monotonic() + 60
     workers = []

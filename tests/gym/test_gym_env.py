@@ -4,6 +4,7 @@ and PN through the environment against ``pbtrack run``."""
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 import warnings
@@ -44,7 +45,13 @@ NEAR = {
 SMALL = {"camera.width": 64, "camera.height": 48}
 
 
-def _episode(env, policy, seed=None, limit=100_000):
+def make_env(*args, **kwargs):
+    """An environment of the scenario's own start (the geometry a test sets up)."""
+    kwargs.setdefault("starts", "scenario")
+    return TrackEnv(*args, **kwargs)
+
+
+def _episode(env, policy, seed=0, limit=100_000):
     """Run one episode; the last step's (observation, reward, terminated, truncated, info),
     the steps and the sum of the rewards."""
     observation, info = env.reset(seed=seed)
@@ -59,12 +66,37 @@ def _episode(env, policy, seed=None, limit=100_000):
 
 
 # -- Gymnasium's own checks ---------------------------------------------------------------
-@pytest.mark.parametrize("name", ["chase_vision", "clutter_random", "paper/ex1_stationary"])
-def test_check_env_passes_with_no_warning(name):
+CHECKED = [
+    ("chase_vision", None),
+    ("chase_vision", ("image", "state")),
+    ("chase_vision", ("image", "depth", "state")),
+    ("clutter_random", ("image", "state")),
+    ("clutter_random", ("image", "depth", "lidar", "state", "estimate")),
+    ("paper/ex1_stationary", None),
+]
+
+
+@pytest.mark.parametrize(("name", "observations"), CHECKED)
+def test_check_env_passes_with_no_warning(name, observations):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        env = gym.make(ENV_ID, scenario=name)
+        env = gym.make(ENV_ID, scenario=name, observations=observations)
         check_env(env.unwrapped)
+        env.close()
+    assert [str(w.message) for w in caught] == []
+
+
+@pytest.mark.parametrize(("name", "observations"), CHECKED[1:5])
+def test_stable_baselines3_check_env_passes_with_no_warning(name, observations):
+    sb3_checker = pytest.importorskip(
+        "stable_baselines3.common.env_checker", reason="the rl extra is not installed"
+    )
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env = gym.make(
+            ENV_ID, scenario=name, observations=observations, overrides={"world.duration": 2.0}
+        )
+        sb3_checker.check_env(env.unwrapped)
         env.close()
     assert [str(w.message) for w in caught] == []
 
@@ -93,39 +125,109 @@ def test_import_pbtrack_registers_the_environment(imports):
 # -- spaces -------------------------------------------------------------------------------
 def test_the_spaces_follow_the_scenario():
     vision = TrackEnv("chase_vision", SMALL)
-    assert set(vision.observation_space.spaces) == {"image", "depth", "state"}
+    assert set(vision.observation_space.spaces) == {"image", "state"}  # no depth unless asked
     assert vision.observation_space["image"].shape == (48, 64, 3)
-    assert vision.observation_space["depth"].shape == (48, 64, 1)
     assert vision.action_space.shape == (2,)
     assert np.all(vision.action_space.low == -1) and np.all(vision.action_space.high == 1)
+    for depth, dtype, high in (
+        ("dm", np.uint8, 255),
+        ("mm", np.uint16, 65535),
+        ("m", np.float32, 60),
+    ):
+        rgbd = TrackEnv("chase_vision", SMALL, observations=("depth", "state"), depth=depth)
+        space = rgbd.observation_space["depth"]
+        assert space.shape == (48, 64, 1) and space.dtype == dtype and space.high.max() == high
+        assert "image" not in rgbd.observation_space.spaces
     oracle = TrackEnv("paper/ex1_stationary")
     assert set(oracle.observation_space.spaces) == {"state", "estimate"}
     clutter = TrackEnv("clutter_random", SMALL)
+    assert set(clutter.observation_space.spaces) == {"image", "lidar", "state"}
     assert clutter.observation_space["lidar"].shape == (360,)
-    assert clutter.observation_space["lidar"].high.max() == pytest.approx(8.0)
-    mono = TrackEnv("chase_vision", {**SMALL, "perception.range": "size"}, estimate=True)
+    assert clutter.observation_space["lidar"].high.max() == 1.0  # normalized: range / 8 m
+    raw = TrackEnv("clutter_random", SMALL, normalize=False)
+    assert raw.observation_space["lidar"].high.max() == pytest.approx(8.0)
+    assert raw.observation_space["state"].high[0] == pytest.approx(2 * raw.scenario.robot.max_speed)
+    assert np.all(clutter.observation_space["state"].high == 1.0)
+    mono = TrackEnv(
+        "chase_vision",
+        {**SMALL, "perception.range": "size"},
+        observations=("image", "state", "estimate"),
+    )
     assert set(mono.observation_space.spaces) == {"image", "state", "estimate"}
-    blind = TrackEnv("chase_vision", SMALL, image=False)
+    blind = TrackEnv("chase_vision", SMALL, observations=("state", "estimate"))
     assert set(blind.observation_space.spaces) == {"state", "estimate"}
+    assert not blind._has_image  # the camera renders only the tracker's window
     pan_only = TrackEnv("chase_vision", {**SMALL, "camera.tilt_rate": 0.0}, control_head=True)
     assert pan_only.action_space.shape == (3,)
     tilting = TrackEnv("chase_vision", SMALL, control_head=True)  # the tilt head by default
     assert tilting.action_space.shape == (4,)
     pillar = [{"type": "cylinder", "x": 3.0, "y": 3.0, "radius": 0.5, "height": 1.0}]
-    oracle_obstacles = TrackEnv("paper/ex3_obstacle_los", {"obstacles": pillar})  # its own lidar
-    observation, _ = oracle_obstacles.reset()
+    oracle_obstacles = TrackEnv(  # its own lidar
+        "paper/ex3_obstacle_los", {"obstacles": pillar}, normalize=False, starts="scenario"
+    )
+    observation, _ = oracle_obstacles.reset(seed=0)
     origin = oracle_obstacles._own_lidar.scan().origin
     # the ray nearest the pillar's centre hits its surface, radius short of the centre
     assert observation["lidar"].min() == pytest.approx(
         math.dist(origin, (3.0, 3.0)) - 0.5, abs=0.05
     )
-    for env in (vision, oracle, clutter, mono, blind, pan_only, tilting, oracle_obstacles):
+    for env in (vision, oracle, clutter, raw, mono, blind, pan_only, tilting, oracle_obstacles):
+        env.close()
+
+
+def test_the_observation_keys_are_checked():
+    for wrong, match in (
+        (("image", "sonar"), "distinct keys"),
+        (("state", "state"), "distinct keys"),
+        ((), "distinct keys"),
+        ("image", "a sequence of keys"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            TrackEnv("chase_vision", SMALL, observations=wrong)
+    with pytest.raises(ValueError, match="'image' needs a camera"):
+        TrackEnv("paper/ex1_stationary", observations=("image", "state"))
+    with pytest.raises(ValueError, match="'lidar' needs obstacles"):
+        TrackEnv("chase_vision", SMALL, observations=("lidar", "state"))
+    with pytest.raises(ValueError, match="depth must be one of"):
+        TrackEnv("chase_vision", SMALL, depth="cm")
+
+
+def test_normalized_observations_are_the_raw_ones_scaled():
+    pillar = [{"type": "cylinder", "x": 0.0, "y": 4.0, "radius": 0.5}]
+    overrides = {**SMALL, "world.duration": 1.5, "goal.x": 5.0, "goal.y": 2.0, "obstacles": pillar}
+    keys = ("image", "depth", "lidar", "state", "estimate")
+    envs = [
+        TrackEnv("chase_vision", overrides, observations=keys, normalize=n, depth=d)
+        for n, d in ((True, "dm"), (False, "m"), (False, "mm"))
+    ]
+    steps = [env.reset(seed=5)[0] for env in envs]
+    robot = envs[0].scenario.robot
+    state_scale = np.array([2 * robot.max_speed, 2 * robot.max_yaw_rate, math.pi, math.pi / 2])
+    estimate_scale = np.array([math.pi, robot.max_yaw_rate, 25.5, 1.0])
+    seen = 0
+    for _ in range(80):
+        for env, observation in zip(envs, steps, strict=True):
+            assert env.observation_space.contains(observation)
+        norm, raw, mm = steps
+        assert np.array_equal(norm["image"], raw["image"])
+        np.testing.assert_allclose(norm["state"], raw["state"] / state_scale, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(norm["lidar"], raw["lidar"] / 8.0, rtol=1e-6)
+        expected = np.clip(raw["estimate"] / estimate_scale, [-1, -1, 0, 0], 1)
+        np.testing.assert_allclose(norm["estimate"], expected, rtol=1e-5, atol=1e-7)
+        metres = raw["depth"]
+        assert np.array_equal(norm["depth"], np.rint(np.minimum(metres * 10, 255)).astype(np.uint8))
+        assert np.array_equal(mm["depth"], np.rint(metres * 1000).astype(np.uint16))
+        seen += int(raw["estimate"][3])
+        action = envs[1]._tracker_action  # the same command in all three
+        steps = [env.step(action)[0] for env in envs]
+    assert seen > 10  # the goal was detected: the estimate's scaling was checked on values
+    for env in envs:
         env.close()
 
 
 def test_every_observation_lies_in_its_space_and_is_what_the_sensors_gave():
-    env = TrackEnv("clutter_random", {**SMALL, "world.duration": 2.0})
-    observation, info = env.reset()
+    env = TrackEnv("clutter_random", {**SMALL, "world.duration": 2.0}, normalize=False)
+    observation, info = env.reset(seed=0)
     space = env.observation_space
     policy = TrackerPolicy()
     seen_image = False
@@ -172,14 +274,153 @@ def test_a_seeded_reset_repeats_the_episode_bit_for_bit():
     env.close()
 
 
-def test_the_first_reset_without_a_seed_is_the_scenario_seed():
+def _start(scenario):
+    return (scenario.robot.yaw, scenario.goal.x, scenario.goal.y, scenario.goal.motion.heading)
+
+
+def test_a_seeded_reset_draws_its_start_within_the_ranges_and_repeats_it():
     env = TrackEnv("chase_vision", SMALL)
-    first, _ = env.reset()
-    again, _ = env.reset(seed=env.scenario.seed)
-    assert env.scenario.seed == 3
-    for key in first:
-        assert np.array_equal(first[key], again[key])
+    own = pbtrack.load_scenario("chase_vision", SMALL)
+    starts = {}
+    for seed in (0, 1, 2, 3, 0):
+        first, _ = env.reset(seed=seed)
+        scenario = env.unwrapped.scenario
+        yaw, x, y, heading = _start(scenario)
+        assert abs(yaw - own.robot.yaw) <= 0.5 and abs(heading - own.goal.motion.heading) <= 0.5
+        assert abs(x - own.goal.x) <= 2.0 and abs(y - own.goal.y) <= 2.0
+        # the draw is pbtrack run --vary-start's, and a suite's per_seed of these ranges
+        assert scenario == pbtrack.load_scenario("chase_vision", SMALL, seed=seed, vary_start=True)
+        if seed in starts:
+            assert _start(scenario) == starts[seed][0]
+            for key in first:
+                assert np.array_equal(first[key], starts[seed][1][key]), key
+        starts[seed] = (_start(scenario), first)
+    assert len({start for start, _ in starts.values()}) == 4
+    # ranges the scenario declares, or the caller gives
+    declared = {**SMALL, "per_seed": {"goal.x": {"uniform": [5.0, 6.0]}}}
     env.close()
+    env = TrackEnv("chase_vision", declared)
+    env.reset(seed=4)
+    assert 5.0 <= env.scenario.goal.x <= 6.0 and env.scenario.goal.y == own.goal.y
+    env.close()
+    env = TrackEnv("chase_vision", SMALL, starts={"goal.y": {"choice": [1.0, 2.0]}})
+    env.reset(seed=4)
+    assert env.scenario.goal.y in (1.0, 2.0) and env.scenario.goal.x == own.goal.x
+    # an episode's own overrides, after the draw; not what makes the spaces
+    env.reset(seed=4, options={"overrides": {"goal.y": 7.5}})
+    assert env.scenario.goal.y == 7.5
+    with pytest.raises(ValueError, match=re.escape("may not change world.duration")):
+        env.reset(seed=4, options={"overrides": {"world.duration": 5.0}})
+    with pytest.raises(ValueError, match="only 'overrides'"):
+        env.reset(seed=4, options={"goal.x": 1.0})
+    with pytest.raises(ValueError, match=re.escape("starts['goal.x']")):
+        TrackEnv("chase_vision", SMALL, starts={"goal.x": {"uniform": [2.0, 1.0]}})
+    env.close()
+    kept = TrackEnv("chase_vision", SMALL, starts="scenario")
+    kept.reset(seed=9)
+    assert _start(kept.scenario) == _start(own) and kept.scenario.seed == 9
+    kept.close()
+
+
+CLOSE = {"goal.x": 4.0, "goal.y": 2.0}
+"""The goal in view from the start (the drawn heading moves it in the image)."""
+
+
+def test_unseeded_resets_and_vector_workers_differ():
+    firsts = []
+    for _ in range(2):
+        env = TrackEnv("chase_vision", {**SMALL, **CLOSE, "world.duration": 1.0})
+        observation, info = env.reset()
+        firsts.append((env.scenario.seed, info["range"], observation["image"]))
+        env.close()
+    (seed_a, range_a, image_a), (seed_b, range_b, image_b) = firsts
+    assert seed_a != seed_b and range_a == range_b  # the goal's start is the caller's
+    assert not np.array_equal(image_a, image_b)  # the robot's heading is drawn
+    envs = gym.make_vec(
+        ENV_ID,
+        num_envs=2,
+        vectorization_mode="sync",
+        scenario="chase_vision",
+        overrides={**SMALL, **CLOSE, "world.duration": 1.0},
+    )
+    observation, info = envs.reset()  # no seed: each worker its own
+    assert not np.array_equal(observation["image"][0], observation["image"][1])
+    envs.close()
+
+
+def test_the_spec_holds_the_horizon_and_a_truncation_keeps_the_metrics():
+    env = gym.make(ENV_ID, scenario="paper/ex1_stationary", overrides={"world.duration": 0.5})
+    assert env.spec.max_episode_steps == 31 == env.unwrapped.max_episode_steps  # ticks 0 … 30
+    assert gym.make(ENV_ID, scenario="chase_vision").spec.max_episode_steps == 7201
+    limited = gym.wrappers.TimeLimit(env, env.spec.max_episode_steps)
+    (_, _, terminated, truncated, info), steps, _ = _episode(limited, lambda o, i: np.zeros(2))
+    assert truncated and not terminated and steps == 31
+    assert info["end_reason"] == "timeout" and info["metrics"]["end_reason"] == "timeout"
+    env.close()
+    split = gym.make("pbtrack/Track-Occluded-v0", overrides=SMALL)
+    assert split.spec.max_episode_steps == 3601  # the benchmark's 60 s
+    split.close()
+
+
+def test_a_split_is_the_benchmarks_episode_of_the_seed():
+    from pbtrack.eval.suite import load_suite
+
+    suite = load_suite("benchmark")
+    for split, env_id in (
+        ("ambiguous", "pbtrack/Track-Ambiguous-v0"),
+        ("distracted", "pbtrack/Track-Distracted-v0"),
+    ):
+        env = gym.make(env_id)
+        for seed in (1000, 1003):
+            env.reset(seed=seed)
+            (episode,) = [
+                e for e in suite.episodes if e.id == f"{split}/tracker=default/seed={seed}"
+            ]
+            expected = pbtrack.load_scenario(episode.base, episode.overrides, seed=seed)
+            assert env.unwrapped.scenario == expected
+        env.close()
+
+
+def test_copies_and_pickles_are_made_again_or_refused_at_once():
+    import copy
+    import pickle
+
+    env = TrackEnv("chase_vision", SMALL, observations=("state", "estimate"))
+    fresh = pickle.loads(pickle.dumps(env))  # before a reset: made again from its arguments
+    twin = copy.deepcopy(env)
+    for made in (fresh, twin):
+        assert made.observation_space == env.observation_space and made.world is None
+        a, _ = made.reset(seed=2)
+        b, _ = TrackEnv("chase_vision", SMALL, observations=("state", "estimate")).reset(seed=2)
+        assert all(np.array_equal(a[k], b[k]) for k in a)
+        made.close()
+    env.reset(seed=0)
+    for copier in (copy.deepcopy, pickle.dumps, copy.copy):
+        with pytest.raises(TypeError, match="cannot be copied or pickled once reset"):
+            copier(gym.wrappers.TimeLimit(env, 10) if copier is copy.deepcopy else env)
+    env.close()
+
+
+def test_metadata_and_an_unclosed_environment():
+    assert TrackEnv.metadata["render_fps"] == 60  # the default world.control_hz
+    env = TrackEnv("paper/ex1_stationary", {"world.control_hz": 30, "lidar.rate_hz": 10})
+    assert env.metadata["render_fps"] == 30 and env.dt == 1 / 30
+    env.reset(seed=0)
+    folder = env.world._tmp.name
+    code = (
+        "import gc, warnings, os\n"
+        "warnings.simplefilter('error', ResourceWarning)\n"
+        "from pbtrack.gym import TrackEnv\n"
+        "env = TrackEnv('paper/ex1_stationary'); env.reset(seed=0)\n"
+        "folder = env.world._tmp.name\n"
+        "del env; gc.collect(); print(os.path.exists(folder))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-X", "dev", "-c", code], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip() == "False" and "ResourceWarning" not in out.stderr
+    env.close()
+    assert not __import__("os").path.exists(folder)
 
 
 # -- PN through the environment is pbtrack run ---------------------------------------------
@@ -187,7 +428,11 @@ def test_the_first_reset_without_a_seed_is_the_scenario_seed():
     ("name", "overrides", "kwargs"),
     [
         ("chase_vision", NEAR, {}),
-        ("chase_vision", {**NEAR, "robot.odometry_noise": {"speed": 0.02}}, {"image": False}),
+        (
+            "chase_vision",
+            {**NEAR, "robot.odometry_noise": {"speed": 0.02}},
+            {"observations": ("state", "estimate")},
+        ),
         ("paper/ex1_stationary", {}, {}),
         (
             "clutter_random",
@@ -200,15 +445,16 @@ def test_the_first_reset_without_a_seed_is_the_scenario_seed():
                 "camera.width": 160,
                 "camera.height": 120,
             },
-            {"end_on_collision": False, "image": False},
+            {"end_on_collision": False, "observations": ("lidar", "state", "estimate")},
         ),
     ],
 )
 def test_the_tracker_through_the_env_is_pbtrack_run_bit_for_bit(name, overrides, kwargs, world):
-    scenario = pbtrack.load_scenario(name, overrides)
+    # pbtrack run --vary-start --seed 5: the start the environment draws from seed 5
+    scenario = pbtrack.load_scenario(name, overrides, seed=5, vary_start=True)
     expected = run_scenario(scenario, world)
     env = gym.make(ENV_ID, scenario=name, overrides=overrides, **kwargs)
-    (_, _, terminated, _, info), steps, _ = _episode(env, TrackerPolicy())
+    (_, _, terminated, _, info), steps, _ = _episode(env, TrackerPolicy(), seed=5)
     got = env.unwrapped.result
     env.close()
     assert expected.metrics["captured"], "the case must end in a capture"
@@ -224,7 +470,7 @@ def test_the_tracker_through_the_env_is_pbtrack_run_bit_for_bit(name, overrides,
 
 # -- how an episode ends ----------------------------------------------------------------------
 def test_a_capture_terminates_with_its_bonus():
-    env = TrackEnv("paper/ex1_stationary", {"goal.x": 3.0, "goal.y": 1.0})
+    env = make_env("paper/ex1_stationary", {"goal.x": 3.0, "goal.y": 1.0})
     (_, reward, terminated, truncated, info), _, _ = _episode(env, TrackerPolicy())
     assert terminated and not truncated and info["end_reason"] == "captured"
     assert info["range"] <= env.scenario.world.capture_radius
@@ -240,7 +486,7 @@ def test_a_capture_terminates_with_its_bonus():
 
 
 def test_the_scenario_duration_truncates():
-    env = TrackEnv("paper/ex1_stationary", {"world.duration": 0.5})
+    env = make_env("paper/ex1_stationary", {"world.duration": 0.5})
     (_, _, terminated, truncated, info), steps, _ = _episode(env, lambda o, i: np.zeros(2))
     assert truncated and not terminated and info["end_reason"] == "timeout"
     assert steps == 0.5 * env.scenario.world.control_hz + 1  # ticks 0 … 30, the last one ends
@@ -248,7 +494,7 @@ def test_the_scenario_duration_truncates():
 
 
 def test_escaping_the_goal_terminates():
-    env = TrackEnv(
+    env = make_env(
         "paper/ex1_stationary",
         {"world.escape_range": 6.0, "goal.x": 5.0, "goal.y": 0.0, "robot.yaw": 0.0},
     )
@@ -267,7 +513,7 @@ COLLIDE = {
 
 
 def test_a_collision_terminates_and_is_paid_for():
-    env = TrackEnv("paper/ex1_stationary", COLLIDE)
+    env = make_env("paper/ex1_stationary", COLLIDE)
     ahead = np.array([1.0, 0.0], np.float32)
     (_, _, terminated, _, info), _, _ = _episode(env, lambda o, i: ahead)
     assert terminated and info["end_reason"] == "collision" and info["collisions"] == 1
@@ -277,7 +523,7 @@ def test_a_collision_terminates_and_is_paid_for():
     t = info["t"]
     assert 1.6 < t < 2.7
     env.close()
-    kept = TrackEnv(
+    kept = make_env(
         "paper/ex1_stationary", {**COLLIDE, "world.duration": 4.0}, end_on_collision=False
     )
     (_, _, _, truncated, info), _, _ = _episode(kept, lambda o, i: ahead)
@@ -292,7 +538,7 @@ def test_a_goal_never_seen_is_lost():
         "perception.lost_after": 0.5,
         "perception.search_after": 0.2,
     }
-    env = TrackEnv("chase_vision", overrides)
+    env = make_env("chase_vision", overrides)
     (_, _, terminated, _, info), _, _ = _episode(env, lambda o, i: np.zeros(2, np.float32))
     assert terminated and info["end_reason"] == "lost"
     assert info["t"] == pytest.approx(0.5 + 1 / 60, abs=1e-9)  # the first tick past lost_after
@@ -300,7 +546,7 @@ def test_a_goal_never_seen_is_lost():
 
 
 def test_a_finished_or_unstarted_episode_refuses_a_step():
-    env = TrackEnv("paper/ex1_stationary", {"world.duration": 0.1})
+    env = make_env("paper/ex1_stationary", {"world.duration": 0.1})
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros(2))
     _episode(env, lambda o, i: np.zeros(2))
@@ -312,18 +558,20 @@ def test_a_finished_or_unstarted_episode_refuses_a_step():
 
 def test_bad_arguments_and_actions_are_refused_clearly():
     with pytest.raises(ValueError, match="reward must be one of"):
-        TrackEnv("paper/ex1_stationary", reward="speed")
+        make_env("paper/ex1_stationary", reward="speed")
     with pytest.raises(ValueError, match="control_head needs a camera"):
-        TrackEnv("paper/ex1_stationary", control_head=True)
+        make_env("paper/ex1_stationary", control_head=True)
     with pytest.raises(ScenarioError, match=r"guidance\.Nx"):
-        TrackEnv("paper/ex1_stationary", {"guidance.Nx": 3})
-    for flag in ("image", "estimate", "record"):
+        make_env("paper/ex1_stationary", {"guidance.Nx": 3})
+    for flag in ("normalize", "record", "end_on_collision"):
         with pytest.raises(ValueError, match=f"{flag} must be True or False"):
-            TrackEnv("paper/ex1_stationary", **{flag: "no"})
+            make_env("paper/ex1_stationary", **{flag: "no"})
+    with pytest.raises(ValueError, match="starts must be drawn, scenario or ranges"):
+        TrackEnv("paper/ex1_stationary", starts="random")
     for distance in (0, -1.0, math.inf, True, "2"):
         with pytest.raises(ValueError, match="follow_distance"):
-            TrackEnv("paper/ex1_stationary", follow_distance=distance)
-    env = TrackEnv("paper/ex1_stationary")
+            make_env("paper/ex1_stationary", follow_distance=distance)
+    env = make_env("paper/ex1_stationary")
     env.reset()
     with pytest.raises(ValueError, match="shape"):
         env.step(np.zeros(3))
@@ -344,7 +592,7 @@ def test_actions_beyond_the_box_are_clipped_and_overrides_may_be_strings():
         ([1.0, -1.0], {"world.duration": 1.0}),
         ([1e40, -7], ["world.duration=1.0"]),
     ):
-        env = TrackEnv("paper/ex1_stationary", overrides)
+        env = make_env("paper/ex1_stationary", overrides)
         env.reset()
         while True:
             *_, terminated, truncated, _ = env.step(action)
@@ -358,7 +606,7 @@ def test_actions_beyond_the_box_are_clipped_and_overrides_may_be_strings():
 
 # -- the head -------------------------------------------------------------------------------
 def test_the_policy_turns_the_head_at_the_pan_rate():
-    env = TrackEnv(
+    env = make_env(
         "chase_vision",
         {**SMALL, "camera.initial_pan": 0.0, "camera.tilt_rate": 0.0},  # the pan alone
         control_head=True,
@@ -368,7 +616,7 @@ def test_the_policy_turns_the_head_at_the_pan_rate():
     for _ in range(10):
         observation, *_ = env.step(np.array([0.0, 0.0, 0.5], np.float32))
     assert env._episode.pan == pytest.approx(10 * 0.5 * rate * dt, rel=1e-6)
-    assert observation["state"][2] == pytest.approx(10 * 0.5 * rate * dt, rel=1e-5)
+    assert observation["state"][2] * math.pi == pytest.approx(10 * 0.5 * rate * dt, rel=1e-5)
     env.close()
 
 
@@ -401,7 +649,7 @@ def test_follow_reward_terms_on_constructed_steps():
 
 
 def test_the_env_pays_the_chosen_reward_and_the_closing_term_telescopes():
-    env = TrackEnv("paper/ex1_stationary", {"world.duration": 3.0}, reward="capture")
+    env = make_env("paper/ex1_stationary", {"world.duration": 3.0}, reward="capture")
     _observation, info = env.reset()
     start = info["range"]
     closing = 0.0
@@ -413,7 +661,7 @@ def test_the_env_pays_the_chosen_reward_and_the_closing_term_telescopes():
             break
     assert closing == pytest.approx(start - info["range"], abs=1e-9)  # Σ (ρk − ρk+1) = ρ0 − ρn
     env.close()
-    follow = TrackEnv(
+    follow = make_env(
         "paper/ex1_stationary", {"world.duration": 0.5}, reward="follow", follow_distance=3.0
     )
     follow.reset()
@@ -423,7 +671,7 @@ def test_the_env_pays_the_chosen_reward_and_the_closing_term_telescopes():
     )
     assert reward == pytest.approx(expected)
     follow.close()
-    own = TrackEnv("paper/ex1_stationary", reward=lambda o: -o.range_after)
+    own = make_env("paper/ex1_stationary", reward=lambda o: -o.range_after)
     own.reset()
     _, reward, *_, info = own.step(np.zeros(2, np.float32))
     assert reward == -info["range"] and info["reward_terms"] == {}
@@ -432,14 +680,14 @@ def test_the_env_pays_the_chosen_reward_and_the_closing_term_telescopes():
 
 # -- render and vectors -------------------------------------------------------------------------
 def test_render_gives_the_top_view_or_the_onboard_view():
-    top = TrackEnv("chase_vision", SMALL, render_mode="rgb_array")
+    top = make_env("chase_vision", SMALL, render_mode="rgb_array")
     top.reset()
     assert top.render().shape == TopDown(top.scenario).shape == (558, 480, 3)
-    onboard = TrackEnv("chase_vision", SMALL, render_mode="rgb_array", render_view="onboard")
+    onboard = make_env("chase_vision", SMALL, render_mode="rgb_array", render_view="onboard")
     onboard.reset()
     frame = onboard.render()
     assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8
-    assert TrackEnv("chase_vision", SMALL).render() is None  # no render_mode
+    assert make_env("chase_vision", SMALL).render() is None  # no render_mode
     for env in (top, onboard):
         env.close()
 
@@ -447,7 +695,7 @@ def test_render_gives_the_top_view_or_the_onboard_view():
 def test_the_top_view_draws_every_tick_however_seldom_it_is_rendered():
     final = []
     for every in (1, 1000):
-        env = TrackEnv("paper/ex1_stationary", {"world.duration": 4.0}, render_mode="rgb_array")
+        env = make_env("paper/ex1_stationary", {"world.duration": 4.0}, render_mode="rgb_array")
         _, info = env.reset()
         steps = 0
         while True:
