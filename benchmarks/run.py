@@ -4,10 +4,11 @@ Run: ``python benchmarks/run.py [--repeats 5] [--out bench.json] [--only TEXT]``
 ``python benchmarks/run.py --profile TEXT`` for a cProfile of the matching configurations.
 Not part of the tests.
 
-For each configuration it runs the episode, recording every ``getCameraImage``,
-``rayTestBatch`` and ``stepSimulation`` call the run makes on its world (arguments
-included). Then, in the same process and on the same world, it replays **the floor**:
-exactly those calls, with nothing else. The floor is what PyBullet itself costs; the rest
+For each configuration it runs the episode, recording every PyBullet call the run makes on
+its world, in order, arguments included (the world's building, then the renders, the rays,
+the steps, and the pose reads and sets and the motor commands between them). Then, in the same
+process and on the same world, it replays **the floor**: exactly those calls in the same
+order, with nothing else. The floor is what PyBullet itself costs; the rest
 of the run's wall time is pbtrack's overhead. Printed per configuration (median over the
 repetitions, after one warm-up run): realtime factor, wall time of run and floor, their
 ratio, and the run's per-stage cost per control tick. Everything goes to a JSON file too.
@@ -67,15 +68,22 @@ STAGES = (
 )
 """The run's stages as its stopwatch names them (``perception`` is the filtering)."""
 FLOOR_CALLS = ("getCameraImage", "rayTestBatch", "stepSimulation")
+"""The calls that cost the most, listed first."""
+UNRECORDED = ("connect", "disconnect", "isNumpyEnabled")
+"""Not calls on the world."""
 
 
 class CallLog:
-    """Records the floor's PyBullet calls made on one client while it is installed."""
+    """Records every PyBullet call made on one client while it is installed, in order."""
 
     def __init__(self, client: int) -> None:
         self.client = client
         self.calls: list[tuple[Callable[..., Any], tuple[Any, ...], dict[str, Any]]] = []
-        self._originals = {name: getattr(pb, name) for name in FLOOR_CALLS}
+        self._originals = {
+            name: function
+            for name, function in vars(pb).items()
+            if callable(function) and not name.startswith("_") and name not in UNRECORDED
+        }
 
     def __enter__(self) -> CallLog:
         for name, original in self._originals.items():
@@ -95,14 +103,17 @@ class CallLog:
         return recorded
 
     def counts(self) -> dict[str, int]:
+        """Calls per function, the costliest kinds first (FLOOR_CALLS), then the rest."""
         names = {original: name for name, original in self._originals.items()}
         counts = dict.fromkeys(FLOOR_CALLS, 0)
         for original, _, _ in self.calls:
-            counts[names[original]] += 1
+            counts[names[original]] = counts.get(names[original], 0) + 1
         return counts
 
     def replay(self) -> float:
-        """Make the same calls again, back to back; their wall time [s]."""
+        """Make the same calls again, in the same order, with nothing between them: the
+        world goes through the same states (the same poses set, the same motor commands,
+        the same steps), so every render sees the scene the run saw. Their wall time [s]."""
         start = time.perf_counter()
         for original, args, kwargs in self.calls:
             original(*args, **kwargs)

@@ -17,6 +17,13 @@ log = logging.getLogger("pbtrack")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from pbtrack.output.plot_worker import PlotWorker
+
+    with PlotWorker() as plotter:  # matplotlib loads on the other core while this one runs
+        return _run(args, plotter)
+
+
+def _run(args: argparse.Namespace, plotter: Any) -> int:
     from pbtrack.env.placement import scenario_obstacles
     from pbtrack.errors import ScenarioError
     from pbtrack.output.folders import StagedFolder, default_folder
@@ -57,7 +64,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 sinks=[recording] if args.video or args.frames else (),
                 logs=[functools.partial(make, staging) for make in makers],
             )
-        write_run(staging, result)
+        write_run(staging, result, plotter)
     m = result.metrics
     if m["captured"]:
         outcome = f"caught the goal at t = {m['capture_time']:.2f} s"

@@ -3,6 +3,8 @@ drawn (the robot, the goal, the estimate, each guidance mode), set here and nowh
 
 Matplotlib figures are drawn inside :func:`styled` (``rc_context``: a caller's own
 ``rcParams`` are left as they were); video frames take the same colours as RGB tuples.
+Matplotlib is imported only by what draws a figure: a video, a top view or a log needs only
+the colours, and loads a third of a second faster.
 """
 
 from __future__ import annotations
@@ -10,13 +12,6 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 from typing import Any, ParamSpec, TypeVar
-
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-from matplotlib.colors import to_rgb
-from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 ROBOT = "#1f77b4"
 GOAL = "#d62750"
@@ -74,14 +69,29 @@ def styled(draw: Callable[P, R]) -> Callable[P, R]:
 
     @functools.wraps(draw)
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
-        with plt.rc_context(RC):
+        with pyplot().rc_context(RC):
             return draw(*args, **kwargs)
 
     return wrapper
 
 
+def pyplot() -> Any:
+    """``matplotlib.pyplot``, on the Agg backend (files only: no window, whatever display
+    there is)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def rgb(color: str | tuple[float, ...]) -> tuple[int, int, int]:
     """A colour as 8-bit RGB, for drawing into a video frame."""
+    if isinstance(color, str) and len(color) == 7 and color.startswith("#"):
+        return int(color[1:3], 16), int(color[3:5], 16), int(color[5:7], 16)
+    from matplotlib.colors import to_rgb
+
     r, g, b = to_rgb(color)
     return round(255 * r), round(255 * g), round(255 * b)
 
@@ -114,6 +124,8 @@ def series(label: str) -> dict[str, Any]:
 def log_y(ax: Any) -> None:
     """A logarithmic y axis labelled in plain numbers at 1, 2 and 5 × 10^k (0.01, 0.02,
     0.05, …), readable however few decades the data span."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
     ax.set_yscale("log")
     ax.autoscale_view()
     low, high = ax.get_ylim()
