@@ -16,8 +16,9 @@ import pickle
 import signal
 import sys
 from collections.abc import Sequence
-from types import TracebackType
 from typing import Any
+
+from pbtrack.closing import Closing
 
 Job = tuple[str, tuple[Any, ...], dict[str, Any]]
 """A figure to draw: the name of a function of :mod:`pbtrack.output.plots`, its arguments."""
@@ -31,7 +32,7 @@ def draw(jobs: Sequence[Job]) -> None:
         getattr(plots, name)(*args, **kwargs)
 
 
-class PlotWorker:
+class PlotWorker(Closing):
     """``with PlotWorker() as plots: ... plots.start(jobs); ...; plots.finish()``: the
     jobs drawn by the child (or here, where there is none)."""
 
@@ -60,17 +61,6 @@ class PlotWorker:
         worker = cls.__new__(cls)
         worker._pid, worker._send, worker._receive, worker._jobs = None, -1, -1, []
         return worker
-
-    def __enter__(self) -> PlotWorker:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     def start(self, jobs: Sequence[Job]) -> None:
         """Hand ``jobs`` (each writes its own file) to the child, which draws them while
