@@ -6,7 +6,11 @@ import pytest
 from conftest import run_cli
 
 from pbtrack.actuation.response import step_response
-from pbtrack.actuation.skid_steer import identify_effective_track
+from pbtrack.actuation.skid_steer import (
+    IDENTIFIED_TRACKS,
+    effective_track,
+    identify_effective_track,
+)
 from pbtrack.analysis import path_deviation
 from pbtrack.config.load import validate_scenario
 from pbtrack.config.schema import RobotConfig
@@ -39,8 +43,16 @@ def test_turning_in_place_settles_within_5_percent(world, heading):
 
 
 def test_effective_track_is_identified_wider_than_the_geometric_one():
-    track = identify_effective_track(RobotConfig(actuation="dynamic"), 240)
+    robot = RobotConfig(actuation="dynamic")
+    track = identify_effective_track(robot, 240)
     assert 0.555 < track < 1.5  # skid widens it; the geometric track is 0.555 m
+    # the default robot's, shipped: what identifying it gives (exactly, on the machine it
+    # was identified on; within a millionth on others)
+    assert effective_track(robot, 240) == pytest.approx(track, rel=1e-6)
+    shipped = IDENTIFIED_TRACKS[(robot.wheel_friction, robot.lateral_friction_ratio, 240)]
+    assert shipped == pytest.approx(track, rel=1e-6)
+    other = robot.model_copy(update={"wheel_friction": 0.8})
+    assert effective_track(other, 240) == identify_effective_track(other, 240)
 
 
 @pytest.mark.parametrize("name", ["paper/ex1_stationary", "paper/ex4_line"])

@@ -81,6 +81,23 @@ def configure_contacts(world: World, robot: RobotConfig) -> None:
         )
 
 
+IDENTIFIED_TRACKS: dict[tuple[float, float, int], float] = {
+    (0.5, 0.3, 240): 0.5823911772618242,
+}
+"""The effective track [m] by (wheel friction, lateral friction ratio, physics rate), as
+:func:`identify_effective_track` gives it: the default robot's, identified once here (a
+test identifies it again), and each other one the first time a process needs it."""
+
+
+def effective_track(robot: RobotConfig, physics_hz: int) -> float:
+    """The effective track of ``robot`` at ``physics_hz``: identified at most once a
+    process (0.17 s of physics), the default robot's not at all."""
+    key = (robot.wheel_friction, robot.lateral_friction_ratio, physics_hz)
+    if key not in IDENTIFIED_TRACKS:
+        IDENTIFIED_TRACKS[key] = identify_effective_track(robot, physics_hz)
+    return IDENTIFIED_TRACKS[key]
+
+
 def identify_effective_track(robot: RobotConfig, physics_hz: int) -> float:
     """The track width [m] that maps wheel-speed difference to the yaw rate really achieved.
 

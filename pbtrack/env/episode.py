@@ -12,7 +12,7 @@ import numpy as np
 from pbtrack import streams
 from pbtrack.actuation.base import Base, BaseState
 from pbtrack.actuation.kinematic import KinematicBase
-from pbtrack.actuation.skid_steer import SkidSteerBase, identify_effective_track
+from pbtrack.actuation.skid_steer import SkidSteerBase, effective_track
 from pbtrack.angles import wrap_to_pi
 from pbtrack.closing import Closing
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
@@ -428,14 +428,5 @@ class Episode(Closing):
         cfg_world, robot, world = self.scenario.world, self.scenario.robot, self.world
         if robot.actuation == "kinematic":
             return KinematicBase(world, 1.0 / cfg_world.control_hz)
-        key = (
-            "effective_track",
-            robot.wheel_friction,
-            robot.lateral_friction_ratio,
-            cfg_world.physics_hz,
-        )
-        if key not in world.memo:
-            world.memo[key] = identify_effective_track(robot, cfg_world.physics_hz)
-        track = world.memo[key]
-        assert isinstance(track, float)
+        track = effective_track(robot, cfg_world.physics_hz)
         return SkidSteerBase(world, robot, cfg_world.control_hz, cfg_world.physics_hz, track)

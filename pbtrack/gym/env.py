@@ -121,7 +121,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._overrides: Mapping[str, Any] | tuple[str, ...] = (
             dict(overrides) if isinstance(overrides, Mapping) else tuple(overrides or ())
         )
-        self.scenario: Scenario = load_scenario(self._source, self._overrides)
+        self.scenario: Scenario = self._scenario_for(observations)
         s = self.scenario
         self.vision = s.perception.mode == "vision"
         for wants, what in (
@@ -157,6 +157,25 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self._episode: Episode | None = None  # the run's
         self.result: RunResult | None = None
         """The last finished episode's result (with ``record``): what ``pbtrack run`` gives."""
+
+    def _scenario_for(self, observations: Sequence[str] | None) -> Scenario:
+        """The scenario; where the whole image is observed, the tracker detects in it
+        (``camera.render_window: false``) rather than rendering a window of its own first,
+        unless the caller sets the key: one render a frame, not two."""
+        scenario = load_scenario(self._source, self._overrides)
+        whole = {"image", "depth"} & set(chosen_keys(scenario, observations))
+        if not whole or not scenario.camera.render_window:
+            return scenario
+        key = "camera.render_window"
+        if isinstance(self._overrides, Mapping):
+            if key in self._overrides:
+                return scenario
+            self._overrides = {**self._overrides, key: False}
+        else:
+            if any(text.split("=")[0].strip() == key for text in self._overrides):
+                return scenario
+            self._overrides = (*self._overrides, f"{key}=false")
+        return load_scenario(self._source, self._overrides)
 
     @property  # type: ignore[override]
     def spec(self) -> EnvSpec:

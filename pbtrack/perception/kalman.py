@@ -30,6 +30,8 @@ class ConstantRateKalman:
         self.x = np.zeros(2)
         self.p = np.eye(2)
         self.t: float | None = None
+        self._step: tuple[float, float] = (math.nan, math.nan)  # (dt, density) of _f, _qm
+        self._f = self._ft = self._qm = np.eye(2)
 
     @property
     def initialised(self) -> bool:
@@ -49,11 +51,14 @@ class ConstantRateKalman:
         if self.t is None or t <= self.t:
             return
         dt = t - self.t
-        f = np.array([[1.0, dt], [0.0, 1.0]])
         density = self._q if accel_noise is None else accel_noise**2
-        q = density * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
+        if (dt, density) != self._step:  # the control tick's step: the same almost always
+            f = np.array([[1.0, dt], [0.0, 1.0]])
+            q = density * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]])
+            self._step, self._f, self._ft, self._qm = (dt, density), f, f.T, q
+        f = self._f
         self.x = f @ self.x
-        self.p = f @ self.p @ f.T + q
+        self.p = f @ self.p @ self._ft + self._qm
         self.t = t
 
     def innovation_sigmas(self, value: float, value_std: float) -> float:

@@ -9,7 +9,7 @@ import tempfile
 import warnings
 import weakref
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -46,12 +46,12 @@ own) acne covers the ground, from 30 m on streaks fan out over it."""
 
 
 _FOLDERS: dict[int, tempfile.TemporaryDirectory[str]] = {}
-"""The model folders of this process's open worlds, by client."""
+"""The model folders of this process's builds under way, by client."""
 
 
 def remove_folders() -> None:
-    """Remove the model folders of every open world of this process, with no PyBullet call:
-    for a worker about to end at once (terminated, or its parent gone)."""
+    """Remove the model folders of every build under way in this process, with no PyBullet
+    call: for a worker about to end at once (terminated, or its parent gone)."""
     for folder in list(_FOLDERS.values()):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResourceWarning)
@@ -59,14 +59,10 @@ def remove_folders() -> None:
     _FOLDERS.clear()
 
 
-def _release(client: int, folder: tempfile.TemporaryDirectory[str]) -> None:
+def _release(client: int) -> None:
     """What :meth:`World.close` frees, for a world collected unclosed."""
     with contextlib.suppress(pb.error):
         pb.disconnect(physicsClientId=client)
-    _FOLDERS.pop(client, None)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ResourceWarning)
-        folder.cleanup()
 
 
 class World(Closing):
@@ -81,11 +77,10 @@ class World(Closing):
         self.client = pb.connect(pb.DIRECT)
         if self.client < 0:
             raise RuntimeError("could not start a PyBullet DIRECT client")
-        self._tmp = tempfile.TemporaryDirectory(prefix="pbtrack-models-")
+        self._folder: Path | None = None  # the model files of the build under way
         # a world never closed (an environment left to the garbage collector) still lets
-        # its client go and its folder be removed, without a warning
-        self._release = weakref.finalize(self, _release, self.client, self._tmp)
-        _FOLDERS[self.client] = self._tmp
+        # its client go, without a warning
+        self._release = weakref.finalize(self, _release, self.client)
         self._model_templates: dict[str, ET.ElementTree] = {}
         self.robot_id = -1
         self.goal_id = -1
@@ -115,11 +110,24 @@ class World(Closing):
     def close(self) -> None:
         if self.client >= 0:
             self._release.detach()
-            _FOLDERS.pop(self.client, None)
             with silenced() if self.memo.get("egl") else contextlib.nullcontext():
                 pb.disconnect(physicsClientId=self.client)
             self.client = -1
-        self._tmp.cleanup()
+
+    @contextlib.contextmanager
+    def _model_folder(self) -> Iterator[Path]:
+        """A folder for the model files a build writes (sized obstacles, a textured
+        ground), removed once PyBullet has read them: nothing is left on disk between
+        builds, so a process killed while it runs leaves none behind."""
+        folder = tempfile.TemporaryDirectory(prefix="pbtrack-models-")
+        _FOLDERS[self.client] = folder
+        self._folder = Path(folder.name)
+        try:
+            yield self._folder
+        finally:
+            self._folder = None
+            _FOLDERS.pop(self.client, None)
+            folder.cleanup()
 
     # -- building ------------------------------------------------------------------------
     def build(
@@ -135,6 +143,16 @@ class World(Closing):
         ``decoys``: a ball of each (radius [m], RGB), solid, placed by
         :meth:`set_decoy_positions`.
         """
+        with self._model_folder():
+            self._build(scenario, physics_hz, obstacles, decoys)
+
+    def _build(
+        self,
+        scenario: Scenario,
+        physics_hz: int | None,
+        obstacles: Sequence[CylinderObstacle | BoxObstacle] | None,
+        decoys: Sequence[tuple[float, tuple[float, float, float]]],
+    ) -> None:
         cid = self.client
         pb.resetSimulation(physicsClientId=cid)
         # Obstacle models are rewritten under the same names at every build (see
@@ -224,10 +242,11 @@ class World(Closing):
             if ground.color != GROUND_COLOR:
                 pb.changeVisualShape(body, -1, rgbaColor=(*ground.color, 1.0), physicsClientId=cid)
             return body
-        folder = Path(self._tmp.name)
+        folder = self._folder
+        assert folder is not None  # in a build
         model = write_ground_model(folder, ground.texture, ground.scale)
         body = pb.loadURDF(str(model), useFixedBase=True, physicsClientId=cid)
-        # written once per world; loaded at each build (a reset frees PyBullet's textures)
+        # written and loaded at each build (a reset frees PyBullet's textures)
         texture = write_texture(folder / f"texture_{ground.texture}.png", ground.texture)
         texture_id = pb.loadTexture(str(texture), physicsClientId=cid)
         pb.changeVisualShape(
@@ -301,7 +320,8 @@ class World(Closing):
             tree = self._model_templates[name] = ET.parse(urdf_path(f"obstacles/{name}"))
         for element in tree.iter(tag):
             element.attrib.update(attributes)
-        path = Path(self._tmp.name) / f"obstacle_{slot}.urdf"
+        assert self._folder is not None  # in a build
+        path = self._folder / f"obstacle_{slot}.urdf"
         tree.write(path)
         return path
 

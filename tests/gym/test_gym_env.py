@@ -289,7 +289,8 @@ def test_a_seeded_reset_draws_its_start_within_the_ranges_and_repeats_it():
         assert abs(yaw - own.robot.yaw) <= 0.5 and abs(heading - own.goal.motion.heading) <= 0.5
         assert abs(x - own.goal.x) <= 2.0 and abs(y - own.goal.y) <= 2.0
         # the draw is pbtrack run --vary-start's, and a suite's per_seed of these ranges
-        assert scenario == pbtrack.load_scenario("chase_vision", SMALL, seed=seed, vary_start=True)
+        same = {**SMALL, "camera.render_window": False}  # what the env detects in: its image
+        assert scenario == pbtrack.load_scenario("chase_vision", same, seed=seed, vary_start=True)
         if seed in starts:
             assert _start(scenario) == starts[seed][0]
             for key in first:
@@ -376,7 +377,8 @@ def test_a_split_is_the_benchmarks_episode_of_the_seed():
             (episode,) = [
                 e for e in suite.episodes if e.id == f"{split}/tracker=default/seed={seed}"
             ]
-            expected = pbtrack.load_scenario(episode.base, episode.overrides, seed=seed)
+            overrides = {**episode.overrides, "camera.render_window": False}  # its image
+            expected = pbtrack.load_scenario(episode.base, overrides, seed=seed)
             assert env.unwrapped.scenario == expected
         env.close()
 
@@ -406,21 +408,50 @@ def test_metadata_and_an_unclosed_environment():
     env = TrackEnv("paper/ex1_stationary", {"world.control_hz": 30, "lidar.rate_hz": 10})
     assert env.metadata["render_fps"] == 30 and env.dt == 1 / 30
     env.reset(seed=0)
-    folder = env.world._tmp.name
+    assert env.world._folder is None  # the model files are gone once the world is built
     code = (
-        "import gc, warnings, os\n"
+        "import gc, warnings\n"
         "warnings.simplefilter('error', ResourceWarning)\n"
         "from pbtrack.gym import TrackEnv\n"
-        "env = TrackEnv('paper/ex1_stationary'); env.reset(seed=0)\n"
-        "folder = env.world._tmp.name\n"
-        "del env; gc.collect(); print(os.path.exists(folder))\n"
+        "env = TrackEnv('clutter_random', {'world.ground.texture': 'checker'})\n"
+        "env.reset(seed=0)\n"
+        "del env; gc.collect(); print('collected')\n"
     )
     out = subprocess.run(
         [sys.executable, "-X", "dev", "-c", code], capture_output=True, text=True, check=True
     )
-    assert out.stdout.strip() == "False" and "ResourceWarning" not in out.stderr
+    assert out.stdout.strip() == "collected" and "ResourceWarning" not in out.stderr
     env.close()
-    assert not __import__("os").path.exists(folder)
+
+
+def test_an_observed_image_is_rendered_once_a_frame(monkeypatch):
+    from pbtrack.world.bullet import pb
+
+    renders = []
+    render = pb.getCameraImage
+
+    def counted(*args, **kwargs):
+        renders.append(args[:2])
+        return render(*args, **kwargs)
+
+    monkeypatch.setattr(pb, "getCameraImage", counted)
+    for observations, window in ((("image", "state"), False), (("state", "estimate"), True)):
+        env = TrackEnv(
+            "chase_vision", {**SMALL, **CLOSE, "world.duration": 2.0}, observations=observations
+        )
+        assert env.scenario.camera.render_window is window  # the tracker detects in the image
+        renders.clear()
+        _episode(env, TrackerPolicy())
+        frames = len(env.result.frames["t"])
+        assert env.result.frames["detected"].sum() > 20  # it tracked the goal
+        if window:  # windows while tracking, the whole image now and then
+            assert len(renders) >= frames and any(size != (64, 48) for size in renders)
+        else:
+            assert renders == [(64, 48)] * frames
+        env.close()
+    kept = TrackEnv("chase_vision", {**SMALL, "camera.render_window": True})  # asked for
+    assert kept.scenario.camera.render_window
+    kept.close()
 
 
 # -- PN through the environment is pbtrack run ---------------------------------------------
@@ -450,8 +481,12 @@ def test_metadata_and_an_unclosed_environment():
     ],
 )
 def test_the_tracker_through_the_env_is_pbtrack_run_bit_for_bit(name, overrides, kwargs, world):
-    # pbtrack run --vary-start --seed 5: the start the environment draws from seed 5
-    scenario = pbtrack.load_scenario(name, overrides, seed=5, vary_start=True)
+    # pbtrack run --vary-start --seed 5: the start the environment draws from seed 5; with
+    # the image observed, the tracker detects in it (camera.render_window false)
+    ran = dict(overrides)
+    if "observations" not in kwargs and name != "paper/ex1_stationary":
+        ran["camera.render_window"] = False
+    scenario = pbtrack.load_scenario(name, ran, seed=5, vary_start=True)
     expected = run_scenario(scenario, world)
     env = gym.make(ENV_ID, scenario=name, overrides=overrides, **kwargs)
     (_, _, terminated, _, info), steps, _ = _episode(env, TrackerPolicy(), seed=5)
