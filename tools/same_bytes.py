@@ -6,6 +6,7 @@ compared byte for byte: the check that a refactor, or a feature that is off, cha
     python tools/same_bytes.py COMMIT --duration 0    # each at its full length
     python tools/same_bytes.py COMMIT --scenarios chase_vision clutter_random
     python tools/same_bytes.py COMMIT --new-set perception.association=false  # a new key off
+    python tools/same_bytes.py COMMIT --set camera.render_window=false  # both sides off-default
 
 The older commit is exported into a temporary folder (`git archive`) and run from there with
 this interpreter, so both sides use the same packages. Exit status 0 when every file is the
@@ -108,6 +109,14 @@ def main(argv: list[str] | None = None) -> int:
         help="an override for the working tree's runs only: a key the older commit lacks, "
         "set to what it did (repeatable)",
     )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        dest="both_set",
+        metavar="KEY=VALUE",
+        help="an override for both sides' runs: a path off by default (repeatable)",
+    )
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="same-bytes-") as folder:
         work = Path(folder)
@@ -122,8 +131,8 @@ def main(argv: list[str] | None = None) -> int:
 
         def both(name: str) -> tuple[str, list[str]]:
             outs = {side: work / side / "out" / name.replace("/", "_") for side in ("o", "n")}
-            errors = [run(old_tree, name, args.duration, outs["o"]), None]
-            errors[1] = run(ROOT, name, args.duration, outs["n"], args.new_set)
+            errors = [run(old_tree, name, args.duration, outs["o"], args.both_set), None]
+            errors[1] = run(ROOT, name, args.duration, outs["n"], args.both_set + args.new_set)
             if any(errors):
                 return name, [f"run failed: old {errors[0]!r}, new {errors[1]!r}"]
             return name, compare(outs["o"], outs["n"])

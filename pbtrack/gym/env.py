@@ -405,9 +405,8 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             proposed.append(head[0] / self.dt)
             if self._tilts:
                 proposed.append(head[1] / self.dt)
-        self._tracker_action = np.clip(
-            np.array(proposed) / self._limits, -1.0, 1.0, dtype=np.float64
-        ).astype(np.float32)
+        proposed_array = np.array(proposed) / self._limits  # clipped as np.clip, faster
+        self._tracker_action = np.minimum(np.maximum(proposed_array, -1.0), 1.0).astype(np.float32)
         frame = vision.last_frame if vision is not None and observation.frame_due else None
         if self._has_image and frame is not None:
             self._image = frame.rgb
@@ -442,7 +441,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             if not self.control_head:
                 return stack
             return Command(stack.speed, stack.yaw_rate, stack.pan, stack.claim, stack.tilt)
-        scaled = np.clip(a, -1.0, 1.0) * self._limits
+        scaled = np.minimum(np.maximum(a, -1.0), 1.0) * self._limits
         pan, tilt = stack.pan, stack.tilt
         if self.control_head:
             observation = self._observation

@@ -127,7 +127,7 @@ class Observations:
         over those bounds when normalized."""
         odometry, high = observation.odometry, self._state_high
         values = [odometry.speed, odometry.yaw_rate, wrap_to_pi(observation.pan), observation.tilt]
-        state = np.clip(np.array(values, np.float32), -high, high)
+        state = np.minimum(np.maximum(np.array(values, np.float32), -high), high)  # a clip
         return state / high if self.normalize else state
 
     def estimate(self, estimate: LosEstimate | None, yaw: float) -> np.ndarray:
@@ -139,4 +139,5 @@ class Observations:
             values = [bearing, estimate.los_rate, estimate.range, float(estimate.detected)]
             if self.normalize:
                 values = [v / k for v, k in zip(values, self._estimate_scales, strict=True)]
-        return np.clip(np.array(values, np.float32), self._estimate_low, self._estimate_high)
+        low, high = self._estimate_low, self._estimate_high
+        return np.minimum(np.maximum(np.array(values, np.float32), low), high)  # a clip

@@ -7,6 +7,7 @@ frame is x forward, y left, z up. Depth is returned linear, along the optical ax
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 from collections.abc import Iterator
 
@@ -18,7 +19,15 @@ from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import MOUNT_TILT, CameraConfig
 from pbtrack.errors import NotYetAvailableError
 from pbtrack.sensors.frame import CameraMotion, CapturedView, Frame, Window
-from pbtrack.sensors.imaging import FrameNoise, jpeg, jpeg_aligned, sensed, to_linear, to_srgb
+from pbtrack.sensors.imaging import (
+    FrameNoise,
+    jpeg,
+    jpeg_aligned,
+    lookup,
+    sensed,
+    to_linear,
+    to_srgb,
+)
 from pbtrack.sensors.intrinsics import Intrinsics
 from pbtrack.sensors.odometry import Pose, believed_pose
 from pbtrack.world import World
@@ -52,9 +61,19 @@ def _metered(rgb: np.ndarray, gain: float) -> float:
     middle when every pixel there is clipped."""
     height, width = rgb.shape[:2]
     middle = rgb[height // 4 : 3 * height // 4, width // 4 : 3 * width // 4]
-    lit = middle[~np.all(middle == 255, axis=2)]
-    linear = to_linear(lit if lit.size else middle)
-    return float(np.mean(np.minimum(linear * np.float32(gain), 1.0)))
+    clipped = cv2.inRange(middle, _WHITE, _WHITE)  # 255 where every channel is
+    lit = middle[clipped == 0]
+    levels = lit if lit.size else middle
+    return float(np.mean(lookup(levels, _exposed(gain))))
+
+
+_WHITE = np.array([255, 255, 255], np.uint8)
+
+
+@functools.lru_cache(maxsize=8)
+def _exposed(gain: float) -> np.ndarray:
+    """Each 8-bit level's linear intensity times ``gain``, saturating at 1 (float32)."""
+    return np.minimum(to_linear(np.arange(256, dtype=np.uint8)) * np.float32(gain), 1.0)
 
 
 def _yaw_quaternion(angle: float) -> tuple[float, float, float, float]:

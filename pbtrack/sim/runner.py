@@ -234,12 +234,12 @@ class Run(Closing):
             return None
         tick = self._judge.tick(self.observation, command)
         watch = self.watch
+        watch.lap("evaluation")  # the tick's truth, judged (a run with no video has no lap)
         if tick.camera is not None and tick.camera.image is not None and self._sinks:
-            watch.lap("perception")
             context = frame_context(tick)
             for sink in self._sinks:
                 sink.write(context)
-        watch.lap("video")
+            watch.lap("video")
         self._judge.record_row(tick)
         if self.observers:
             watch.lap("record")
