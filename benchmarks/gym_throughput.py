@@ -9,8 +9,9 @@ the repetitions, after a warm-up:
 
 - **in process**: one environment stepped ``--steps`` times; every ``getCameraImage``,
   ``rayTestBatch`` and ``stepSimulation`` call it makes is recorded and replayed on the same
-  world with nothing else (the floor of ``benchmarks/run.py``): the environment's wall time
-  over that floor is what pbtrack and Gymnasium add to PyBullet. Beside it, ``pbtrack run``
+  world with nothing else (the floor of ``benchmarks/run.py``), and the same steps are
+  run again unrecorded for their wall time: the environment's wall time over that floor is
+  what pbtrack and Gymnasium add to PyBullet. Beside it, ``pbtrack run``
   of the same scenario for as many ticks, over its own floor: what pbtrack's stack alone adds.
 - **async, 1 and 2 environments**: ``gymnasium.make_vec(..., vectorization_mode="async",
   vector_kwargs={"context": "forkserver"})``, each environment stepped ``--steps`` times after
@@ -45,30 +46,43 @@ def _overrides(width: int, height: int) -> dict[str, Any]:
     return {"camera.width": width, "camera.height": height}
 
 
+def _steps(env: gym.Env, policy: Any, steps: int, reset: Any = None) -> float:
+    """``steps`` steps from ``reset(seed=0)`` (``reset`` called after it); their wall time."""
+    observation, info = env.reset(seed=0)
+    if reset is not None:
+        reset()
+    start = time.perf_counter()
+    for _ in range(steps):
+        observation, _, terminated, truncated, info = env.step(policy(observation, info))
+        if terminated or truncated:  # the next episode as seeded in both passes
+            observation, info = env.reset(seed=1)
+    return time.perf_counter() - start
+
+
 def in_process(width: int, height: int, steps: int) -> dict[str, float]:
     """One environment in this process: its steps per second, and its wall time over the
     floor of its PyBullet calls."""
     env = gym.make(ENV_ID, scenario="chase_vision", overrides=_overrides(width, height))
     policy = TrackerPolicy()
-    observation, info = env.reset(seed=0)
+    env.reset(seed=0)  # builds the world: its client
     client = env.unwrapped.world.client
-    with CallLog(client) as log:
-        start = time.perf_counter()
-        for _ in range(steps):
-            observation, _, terminated, truncated, info = env.step(policy(observation, info))
-            if terminated or truncated:
-                observation, info = env.reset()
-        wall = time.perf_counter() - start
-    floor = log.replay()
+    with CallLog(client) as log:  # the calls, recorded (their wrappers cost time)
+        _steps(env, policy, steps, log.mark)
+    floor = log.replay()  # the reset's calls set the scene, untimed
+    wall = _steps(env, policy, steps)  # the same steps, timed unwrapped
     # pbtrack run of the same scenario, as long, on the same world: its own wall over floor
     world = env.unwrapped.world
     hz = env.unwrapped.scenario.world.control_hz
     scenario = load_scenario(
-        "chase_vision", {**_overrides(width, height), "world.duration": (steps - 1) / hz}, seed=0
+        "chase_vision",
+        {**_overrides(width, height), "world.duration": (steps - 1) / hz},
+        seed=0,
+        vary_start=True,  # the start the environment draws from seed 0
     )
     with CallLog(world.client) as run_log:
-        run_wall = run_scenario(scenario, world).metrics["wall_time_s"]
+        run_scenario(scenario, world)
     run_floor = run_log.replay()
+    run_wall = run_scenario(scenario, world).metrics["wall_time_s"]
     env.close()
     return {
         "steps_per_s": steps / wall,

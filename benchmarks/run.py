@@ -8,7 +8,8 @@ For each configuration it runs the episode, recording every PyBullet call the ru
 its world, in order, arguments included (the world's building, then the renders, the rays,
 the steps, and the pose reads and sets and the motor commands between them). Then, in the same
 process and on the same world, it replays **the floor**: exactly those calls in the same
-order, with nothing else. The floor is what PyBullet itself costs; the rest
+order, with nothing else; and it runs the episode once more, unrecorded, for its wall time
+(the recording's wrappers would add theirs). The floor is what PyBullet itself costs; the rest
 of the run's wall time is pbtrack's overhead. Printed per configuration (median over the
 repetitions, after one warm-up run): realtime factor, wall time of run and floor, their
 ratio, and the run's per-stage cost per control tick. Everything goes to a JSON file too.
@@ -23,7 +24,9 @@ from __future__ import annotations
 import argparse
 import cProfile
 import pstats
+import shutil
 import statistics
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -79,6 +82,8 @@ class CallLog:
     def __init__(self, client: int) -> None:
         self.client = client
         self.calls: list[tuple[Callable[..., Any], tuple[Any, ...], dict[str, Any]]] = []
+        self._keep = tempfile.TemporaryDirectory(prefix="pbtrack-floor-")
+        self._mark = 0
         self._originals = {
             name: function
             for name, function in vars(pb).items()
@@ -97,10 +102,20 @@ class CallLog:
     def _wrap(self, original: Callable[..., Any]) -> Callable[..., Any]:
         def recorded(*args: Any, **kwargs: Any) -> Any:
             if kwargs.get("physicsClientId", 0) == self.client:
-                self.calls.append((original, args, kwargs))
+                self.calls.append((original, self._kept(args), kwargs))
             return original(*args, **kwargs)
 
         return recorded
+
+    def _kept(self, args: tuple[Any, ...]) -> tuple[Any, ...]:
+        """``args`` with a model file that a build writes and removes once loaded (a sized
+        obstacle, a textured ground) copied, with its folder, to where the replay finds it."""
+        if not args or not isinstance(args[0], str) or "pbtrack-models-" not in args[0]:
+            return args
+        source = Path(args[0])
+        kept = Path(self._keep.name) / str(len(self.calls))
+        shutil.copytree(source.parent, kept)
+        return (str(kept / source.name), *args[1:])
 
     def counts(self) -> dict[str, int]:
         """Calls per function, the costliest kinds first (FLOOR_CALLS), then the rest."""
@@ -110,21 +125,29 @@ class CallLog:
             counts[names[original]] = counts.get(names[original], 0) + 1
         return counts
 
+    def mark(self) -> None:
+        """The calls so far set the scene (a reset): :meth:`replay` makes them untimed."""
+        self._mark = len(self.calls)
+
     def replay(self) -> float:
         """Make the same calls again, in the same order, with nothing between them: the
         world goes through the same states (the same poses set, the same motor commands,
-        the same steps), so every render sees the scene the run saw. Their wall time [s]."""
+        the same steps), so every render sees the scene the run saw. The wall time of those
+        after the :meth:`mark` (all, without one) [s]."""
+        for original, args, kwargs in self.calls[: self._mark]:
+            original(*args, **kwargs)
         start = time.perf_counter()
-        for original, args, kwargs in self.calls:
+        for original, args, kwargs in self.calls[self._mark :]:
             original(*args, **kwargs)
         return time.perf_counter() - start
 
 
 def measure(world: World, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
     scenario = load_scenario(name, overrides)
-    with CallLog(world.client) as log:
-        metrics = run_scenario(scenario, world).metrics
+    with CallLog(world.client) as log:  # the calls, recorded (their wrappers cost time)
+        run_scenario(scenario, world)
     floor = log.replay()
+    metrics = run_scenario(scenario, world).metrics  # the same run, timed unwrapped
     ticks = metrics["ticks"]
     return {
         "realtime_factor": metrics["realtime_factor"],

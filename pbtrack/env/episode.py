@@ -37,8 +37,8 @@ def _check_command(command: Command) -> None:
     """A command's numbers must be finite reals (a tracker's bug, said at once)."""
     for name in ("speed", "yaw_rate", "pan", "tilt"):
         value = getattr(command, name)
-        if name == "tilt" and value is None:
-            continue
+        if (name == "tilt" and value is None) or (type(value) is float and math.isfinite(value)):
+            continue  # (a float first: the check of numbers.Real is slow)
         if (
             isinstance(value, bool)
             or not isinstance(value, numbers.Real)
@@ -413,14 +413,14 @@ class Episode(Closing):
         """The tilt that points the camera at the goal's centre above (x, y) [m], within the
         head's limits [rad, down]."""
         assert self.camera is not None
-        position, _ = self.camera.pose()
+        position = self.camera.position()
         low, high = self.scenario.camera.tilt_limits
         return min(high, max(low, tilt_toward(position, (x, y), self.scenario.goal.radius)))
 
     def _bearing_from_camera(self, state: BaseState, x: float, y: float) -> float:
         """The pan angle that points the camera at (x, y) [m] from the robot's pose [rad]."""
         assert self.camera is not None
-        camera_position, _ = self.camera.pose()
+        camera_position = self.camera.position()
         azimuth = math.atan2(y - camera_position[1], x - camera_position[0])
         return wrap_to_pi(azimuth - state.yaw)
 

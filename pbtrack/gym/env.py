@@ -426,6 +426,15 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         ``control_head``), the stack's head and claims otherwise."""
         stack = self._stack_command
         shape = self.action_space.shape
+        own = self._tracker_action
+        if (  # the stack's own action given back (TrackerPolicy): the slow checks' answer
+            isinstance(action, np.ndarray)
+            and action.dtype == own.dtype
+            and action.shape == shape
+            and action.tobytes() == own.tobytes()
+            and not self.control_head
+        ):
+            return stack
         try:
             a = np.asarray(action)
         except (TypeError, ValueError):

@@ -29,7 +29,7 @@ from pbtrack.sensors.imaging import (
     to_srgb,
 )
 from pbtrack.sensors.intrinsics import Intrinsics
-from pbtrack.sensors.odometry import Pose, believed_pose
+from pbtrack.sensors.odometry import Pose, believed_pose, believed_position
 from pbtrack.world import World
 from pbtrack.world.bullet import pb, silenced
 
@@ -157,6 +157,12 @@ class Camera:
             return self.pose()
         return believed_pose(self.pose(), self._world.base_pose(), self._odometry)
 
+    def believed_position(self) -> np.ndarray:
+        """The position of :meth:`believed_pose` alone, without its rotation."""
+        if self._odometry is None:
+            return self.position()
+        return believed_position(self.position(), self._world.base_pose(), self._odometry)
+
     def frame_pose(self) -> Pose:
         """The pose of the frame due now, where it was captured, as the robot believes it
         (from the odometry then)."""
@@ -190,6 +196,16 @@ class Camera:
     def set_tilt(self, angle: float) -> None:
         """Tilt the head to ``angle`` [rad, down] (a servo about the optical centre)."""
         self.tilt = angle
+
+    def position(self) -> np.ndarray:
+        """The optical centre of :meth:`pose` alone [m]."""
+        state = pb.getLinkState(
+            self._world.robot_id,
+            self._link,
+            computeForwardKinematics=True,
+            physicsClientId=self._world.client,
+        )
+        return np.array(state[4])
 
     def pose(self) -> Pose:
         """Optical centre [m] and world-from-optical rotation of the camera now: the truth

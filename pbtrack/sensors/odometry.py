@@ -96,11 +96,34 @@ def believed_pose(pose: Pose, base: BasePose, odometry: BaseState) -> Pose:
     """A sensor's pose as the robot believes it: its true ``pose`` re-expressed relative to
     the true ``base``, put on the odometry's (x, y, yaw) at the axle height, level."""
     position, rotation = pose
-    base_position = np.array(base[0])
     base_rotation = rotation_from_quaternion(*base[1])
-    mount_position = base_rotation.T @ (position - base_position)  # in the base's frame
+    believed_rotation = _believed_rotation(odometry)
     mount_rotation = base_rotation.T @ rotation
+    return (
+        _believed_position(position, base, base_rotation, believed_rotation, odometry),
+        believed_rotation @ mount_rotation,
+    )
+
+
+def believed_position(position: np.ndarray, base: BasePose, odometry: BaseState) -> np.ndarray:
+    """The position part of :func:`believed_pose` alone (the same numbers)."""
+    base_rotation = rotation_from_quaternion(*base[1])
+    believed = _believed_rotation(odometry)
+    return _believed_position(position, base, base_rotation, believed, odometry)
+
+
+def _believed_rotation(odometry: BaseState) -> np.ndarray:
     cos, sin = math.cos(odometry.yaw), math.sin(odometry.yaw)
-    believed_rotation = np.array([[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]])
+    return np.array([[cos, -sin, 0.0], [sin, cos, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _believed_position(
+    position: np.ndarray,
+    base: BasePose,
+    base_rotation: np.ndarray,
+    believed_rotation: np.ndarray,
+    odometry: BaseState,
+) -> np.ndarray:
+    mount_position = base_rotation.T @ (position - np.array(base[0]))  # in the base's frame
     believed_base = np.array([odometry.x, odometry.y, ROBOT_AXLE_HEIGHT])
-    return believed_base + believed_rotation @ mount_position, believed_rotation @ mount_rotation
+    return believed_base + believed_rotation @ mount_position

@@ -139,7 +139,7 @@ class VisionPerception:
                 state.y + self._range.value * math.sin(self._los.value),
             )
         assert self.camera is not None
-        camera_position, _ = self.camera.believed_pose()
+        camera_position = self.camera.believed_position()
         if camera.tilt_rate > 0.0:
             self._tilt_toward(camera_position, None if sweep else target)
         if sweep or target is None:
