@@ -89,9 +89,10 @@ def as_strings(overrides: Mapping[str, Any]) -> list[str]:
     """Overrides by key as ``--set``'s strings (a value as YAML reads it back)."""
     import yaml
 
-    return [
-        f"{k}={yaml.safe_dump(v, default_flow_style=True).strip()}" for k, v in overrides.items()
-    ]
+    def text(value: Any) -> str:  # a lone scalar ends its document with "..."
+        return yaml.safe_dump(value, default_flow_style=True).removesuffix("...\n").strip()
+
+    return [f"{k}={text(v)}" for k, v in overrides.items()]
 
 
 def fixed_values(scenario: Scenario) -> dict[str, Any]:
@@ -102,3 +103,14 @@ def fixed_values(scenario: Scenario) -> dict[str, Any]:
         values[key] = getattr(getattr(scenario, section), name)
     values["obstacles"] = scenario.has_obstacles
     return values
+
+
+def unless_set(
+    overrides: Mapping[str, Any] | tuple[str, ...], key: str, value: Any
+) -> Mapping[str, Any] | tuple[str, ...] | None:
+    """``overrides`` with ``key`` set to ``value``; None where they set it themselves."""
+    if isinstance(overrides, Mapping):
+        return None if key in overrides else {**overrides, key: value}
+    if any(text.split("=")[0].strip() == key for text in overrides):
+        return None
+    return (*overrides, *as_strings({key: value}))

@@ -40,6 +40,7 @@ from pbtrack.gym.arguments import (
     check_starts,
     episode_overrides,
     fixed_values,
+    unless_set,
 )
 from pbtrack.gym.observations import Observations, chosen_keys
 from pbtrack.gym.rewards import (
@@ -166,16 +167,11 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         whole = {"image", "depth"} & set(chosen_keys(scenario, observations))
         if not whole or not scenario.camera.render_window:
             return scenario
-        key = "camera.render_window"
-        if isinstance(self._overrides, Mapping):
-            if key in self._overrides:
-                return scenario
-            self._overrides = {**self._overrides, key: False}
-        else:
-            if any(text.split("=")[0].strip() == key for text in self._overrides):
-                return scenario
-            self._overrides = (*self._overrides, f"{key}=false")
-        return load_scenario(self._source, self._overrides)
+        overrides = unless_set(self._overrides, "camera.render_window", False)
+        if overrides is None:  # the caller's own
+            return scenario
+        self._overrides = overrides
+        return load_scenario(self._source, overrides)
 
     @property  # type: ignore[override]
     def spec(self) -> EnvSpec:

@@ -452,6 +452,11 @@ def test_an_observed_image_is_rendered_once_a_frame(monkeypatch):
     kept = TrackEnv("chase_vision", {**SMALL, "camera.render_window": True})  # asked for
     assert kept.scenario.camera.render_window
     kept.close()
+    as_set = TrackEnv("chase_vision", ["camera.width=64", "camera.height=48"])  # --set's form
+    assert not as_set.scenario.camera.render_window
+    as_set.reset(seed=1, options={"overrides": {"goal.y": 7.5, "goal.motion.speed": 0.25}})
+    assert as_set.scenario.goal.y == 7.5 and as_set.scenario.goal.motion.speed == 0.25
+    as_set.close()
 
 
 # -- PN through the environment is pbtrack run ---------------------------------------------
