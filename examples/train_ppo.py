@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 import time
 from pathlib import Path
@@ -170,12 +171,27 @@ def main() -> int:
         parser.error("--steps and --envs must be positive, --eval-seeds 1 to 10")
     if not 0 < args.duration <= 120:
         parser.error("--duration must be in (0, 120] seconds")
+    if not 0 <= args.seed < 2**32:
+        parser.error("--seed must be in [0, 2**32)")
     ENV_KWARGS["overrides"] = {"world.duration": args.duration}  # pickled with make_env
     try:  # a taken folder: now, in one line, not after the training
         staged = StagedFolder(args.out)
     except ScenarioError as exc:
         print(f"train_ppo.py: {exc}", file=sys.stderr)
         return 2
+    signal.signal(signal.SIGTERM, _interrupt)  # a killed job leaves no half folder either
+    try:
+        return _train(args, staged)
+    except KeyboardInterrupt:
+        print("train_ppo.py: interrupted; nothing written", file=sys.stderr)
+        return 130
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def _train(args: argparse.Namespace, staged: StagedFolder) -> int:
     with staged as folder:
         start = time.perf_counter()
         model, episodes = train(args.steps, args.seed, args.envs)
@@ -201,14 +217,16 @@ def main() -> int:
         plot_curve(folder.staging / "learning_curve.png", rows, scores)
         write_json(
             folder.staging / "evaluation.json",
-            {"steps": args.steps, "seed": args.seed, "envs": args.envs, "train_s": trained_s,
-             "training_episodes": len(rows["timestep"]), "env": ENV_KWARGS, **scores},
+            {"steps": int(model.num_timesteps), "seed": args.seed, "envs": args.envs,
+             "train_s": trained_s, "training_episodes": len(rows["timestep"]),
+             "env": ENV_KWARGS, **scores},
         )  # fmt: skip
     for name, score in scores.items():
         time_s = score["capture_time_median_s"]
         median = "" if time_s is None or math.isnan(time_s) else f", median {time_s:.1f} s"
         print(f"{name}: caught {score['caught']} of {score['episodes']} held-out seeds{median}")
-    print(f"trained {args.steps} steps in {trained_s:.0f} s; outputs in {folder.path}")
+    steps = int(model.num_timesteps)  # whole rollouts of 1024 steps an environment
+    print(f"trained {steps} steps in {trained_s:.0f} s; outputs in {folder.path}")
     return 0
 
 

@@ -61,24 +61,46 @@ def load_scenario(
     source = load.source_name(str(name_or_path), path)
     data = load.read_scenario_mapping(path, source)
     name = load.default_name(path)
-    if not vary_start:
-        return build_scenario(data, source, overrides, seed, default_name=name)
     pairs = (
         dict(overrides)
         if isinstance(overrides, Mapping)
         else dict(load.parse_override(text) for text in overrides)
     )
-    own = build_scenario(deepcopy(data), source, pairs, seed, default_name=name)
+    # as given: --set's strings, not a suite's mapping, have their law keys said
+    own = build_scenario(deepcopy(data), source, overrides, seed, default_name=name)
+    if not vary_start and not own.per_seed:
+        return own
     laws = starts if starts is not None else start_ranges(own)
+    varied = _varied(data, source, pairs, own, laws, name)  # a per_seed's keys checked too
+    return varied if vary_start else own
+
+
+def _varied(
+    data: dict[str, Any],
+    source: str,
+    pairs: dict[str, Any],
+    own: Scenario,
+    laws: Mapping[str, Uniform | Choice],
+    name: str,
+) -> Scenario:
+    """``own`` with its start drawn from ``laws`` at its seed; a draw's key that is no key
+    of the scenario, or no value it takes, is named as the ``per_seed`` key it is."""
     rng = np.random.default_rng([own.seed, streams.SUITE_STARTS])  # a suite's first draw
+    refused: ScenarioError | None = None
     for _ in range(START_TRIES):  # a start inside an obstacle is drawn again
         drawn = draw(laws, rng)
         try:  # the draw first: a key the caller sets keeps the caller's value
-            return build_scenario(
-                deepcopy(data), source, {**drawn, **pairs}, seed, default_name=name
-            )
+            return build_scenario(deepcopy(data), source, {**drawn, **pairs}, own.seed, name)
         except ScenarioError as exc:
             refused = exc
+            key = exc.key or ""
+            named = [k for k in drawn if key == k or f"{key}.".startswith(f"{k}.")]
+            named += [k for k in drawn if k.startswith(f"{key}.")]  # a section it breaks
+            if named:  # the same on every draw: say so now, as the per_seed key it is
+                problem = exc.problem.removesuffix(load.CLI_SUFFIX)
+                where = key if key.startswith(named[0]) else named[0]
+                raise ScenarioError(source, f"per_seed.{where}", problem) from None
+    assert refused is not None
     raise refused
 
 

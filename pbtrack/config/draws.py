@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator
 
 from pbtrack import streams
 
@@ -36,7 +36,27 @@ class Choice(_Strict):
     """Draw one of these values."""
 
 
-Draws = dict[str, Uniform | Choice]
+def _kind(value: Any) -> str | None:
+    """Which law a draw is written as: by its one key (``uniform`` or ``choice``)."""
+    if isinstance(value, Uniform | Choice):
+        return "uniform" if isinstance(value, Uniform) else "choice"
+    if isinstance(value, dict):
+        for kind in ("uniform", "choice"):
+            if kind in value:
+                return kind
+    return None
+
+
+Law = Annotated[
+    Annotated[Uniform, Tag("uniform")] | Annotated[Choice, Tag("choice")],
+    Discriminator(
+        _kind,
+        custom_error_type="law",
+        custom_error_message="must be {uniform: [low, high]} or {choice: [value, ...]}",
+    ),
+]
+"""A draw: ``{uniform: [low, high]}`` or ``{choice: [...]}`` (its errors are its own)."""
+Draws = dict[str, Law]
 """Dotted scenario keys and how to draw each."""
 
 

@@ -195,6 +195,8 @@ def apply_override(data: dict[str, Any], key: str, value: Any, source: str) -> N
 
 
 _CLI = " (set on the command line)"
+CLI_SUFFIX = _CLI
+"""What a problem of an override ends with."""
 
 
 def _list_index(items: list[Any], part: str, key: str, source: str) -> int:
@@ -459,7 +461,8 @@ def _tagged_member(model: type[BaseModel], tag: str) -> type[BaseModel] | None:
     if not issubclass(model, _UnionMarker):
         return None
     for member in model.members:
-        if tag in typing.get_args(member.model_fields["type"].annotation):
+        field = member.model_fields.get("type")  # a draw's laws have no type: no tag
+        if field is not None and tag in typing.get_args(field.annotation):
             return member
         if tag == PLUGIN_TAG and member is UserMotion:
             return member

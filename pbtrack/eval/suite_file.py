@@ -6,7 +6,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from pbtrack.config.draws import Choice, Uniform
+from pbtrack.config.draws import Choice, Law, Uniform
 
 __all__ = ["MAX_EPISODES", "SEED_LIMIT", "Block", "Choice", "Samples", "SuiteFile", "Uniform"]
 
@@ -26,7 +26,7 @@ class Samples(_Strict):
     count: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)]
     """How many random draws of the factors below; each draw is a cell of its own."""
     seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
-    factors: Annotated[dict[str, Uniform | Choice], Field(min_length=1)]
+    factors: Annotated[dict[str, Law], Field(min_length=1)]
     """Dotted scenario keys and how to draw them."""
 
 
@@ -40,7 +40,7 @@ class Block(_Strict):
     samples: Samples | None = None
     seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_EPISODES)] | None = None
     """Seeds per cell; the suite's when not given."""
-    per_seed: dict[str, Uniform | Choice] = {}
+    per_seed: dict[str, Law] = {}
     """Keys drawn afresh for each seed (after the suite's own ``per_seed``), so that the
     seeds of a cell differ in these too: the start geometry, say."""
 
@@ -52,7 +52,7 @@ class SuiteFile(_Strict):
     first_seed: Annotated[int, Field(strict=True, ge=0, lt=SEED_LIMIT)] = 0
     set: dict[str, Any] = {}
     """Overrides applied to every episode."""
-    per_seed: dict[str, Uniform | Choice] = {}
+    per_seed: dict[str, Law] = {}
     """Keys drawn afresh for each seed of every cell, from ``[seed, 7]``."""
     blocks: Annotated[list[Block], Field(min_length=1, max_length=1000)]
 

@@ -6,7 +6,9 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from pbtrack.config.draws import Choice, Uniform
+from pydantic import TypeAdapter, ValidationError
+
+from pbtrack.config.draws import Choice, Law, Uniform
 from pbtrack.config.schema import Scenario
 
 REWARDS = ("capture", "follow")
@@ -19,6 +21,7 @@ FIXED_KEYS = (
     "robot.max_yaw_rate", "lidar.rays", "lidar.range", "world.escape_range",
 )  # fmt: skip
 """What the spaces and the horizon are made of: an episode's overrides may not change them."""
+SPACES_ARE_FIXED = "the spaces and the horizon are the environment's (make another one)"
 
 
 def check_arguments(
@@ -57,20 +60,17 @@ def check_starts(starts: object) -> str | dict[str, Uniform | Choice]:
         raise ValueError(f"starts must be drawn, scenario or ranges by dotted key, got {starts!r}")
     laws: dict[str, Uniform | Choice] = {}
     for key, law in starts.items():
-        if isinstance(law, Uniform | Choice):
-            laws[key] = law
-            continue
         try:
-            laws[key] = (Uniform if isinstance(law, Mapping) and "uniform" in law else Choice)(
-                **law
-            )
-        except (TypeError, ValueError) as exc:
-            first = str(exc).splitlines()[0]
-            raise ValueError(
-                f"starts[{key!r}] must be {{uniform: [low, high]}} or {{choice: [...]}}, "
-                f"got {law!r} ({first})"
-            ) from None
+            laws[key] = _LAW.validate_python(law)
+        except ValidationError as exc:
+            error = exc.errors()[0]
+            where = ".".join(str(part) for part in error["loc"][1:])  # past the law's tag
+            why = f"{where}: {error['msg']}" if where else error["msg"]
+            raise ValueError(f"starts[{key!r}]: {why} (got {law!r})") from None
     return laws
+
+
+_LAW: TypeAdapter[Uniform | Choice] = TypeAdapter(Law)
 
 
 def episode_overrides(options: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -114,3 +114,11 @@ def unless_set(
     if any(text.split("=")[0].strip() == key for text in overrides):
         return None
     return (*overrides, *as_strings({key: value}))
+
+
+def check_drawn(starts: str | Mapping[str, Any], scenario: Scenario) -> None:
+    """The keys a reset draws (``starts``' ranges, or the scenario's ``per_seed``) may not
+    be those that make the spaces or the horizon."""
+    drawn = scenario.per_seed if starts == "drawn" else {} if isinstance(starts, str) else starts
+    if fixed := [key for key in drawn if key in FIXED_KEYS]:
+        raise ValueError(f"starts may not draw {', '.join(fixed)}: {SPACES_ARE_FIXED}")

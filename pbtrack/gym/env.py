@@ -29,14 +29,17 @@ from gymnasium.envs.registration import EnvSpec
 
 from pbtrack import streams
 from pbtrack.angles import wrap_to_pi
+from pbtrack.config.load import CLI_SUFFIX
 from pbtrack.config.schema import Scenario
 from pbtrack.env.episode import Episode
 from pbtrack.env.types import Command, Observation
 from pbtrack.errors import ScenarioError
 from pbtrack.gym.arguments import (
     REWARDS,
+    SPACES_ARE_FIXED,
     as_strings,
     check_arguments,
+    check_drawn,
     check_starts,
     episode_overrides,
     fixed_values,
@@ -124,11 +127,8 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         )
         self.scenario: Scenario = self._scenario_for(observations)
         s = self.scenario
-        self.vision = s.perception.mode == "vision"
-        for wants, what in (
-            (control_head, "control_head"),
-            (render_view == "onboard", "render_view onboard"),
-        ):
+        self.vision, onboard = s.perception.mode == "vision", render_view == "onboard"
+        for wants, what in ((control_head, "control_head"), (onboard, "render_view onboard")):
             if wants and not self.vision:
                 raise ValueError(f"{what} needs a camera (perception.mode: vision)")
         self._reward, self._follow_distance = reward, float(follow_distance)
@@ -149,6 +149,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.max_episode_steps = round(s.world.duration * s.world.control_hz) + 1
         """Steps in an episode that runs to ``world.duration`` (truncated at the last)."""
         self._fixed = fixed_values(s)
+        check_drawn(self._starts, s)
         self._spec: EnvSpec | None = None
         self._limits = self._action_limits()
         self.action_space = spaces.Box(-1.0, 1.0, (len(self._limits),), np.float32)
@@ -284,12 +285,11 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
                 self._source, overrides, seed=seed, vary_start=drawn, starts=ranges
             )
         except ScenarioError as exc:
-            raise ValueError(f"reset: {exc}") from None
+            raise ValueError(f"reset: {str(exc).replace(CLI_SUFFIX, ' (an override)')}") from None
         changed = [k for k, v in fixed_values(scenario).items() if self._fixed[k] != v]
         if changed:
             raise ValueError(
-                f"reset: options may not change {', '.join(changed)}: the spaces and the "
-                "horizon are the environment's (make another environment)"
+                f"reset: options may not change {', '.join(changed)}: {SPACES_ARE_FIXED}"
             )
         return scenario
 

@@ -32,6 +32,7 @@ def test_a_short_training_writes_its_model_curve_and_scores(tmp_path):
     rows = (out / "episodes.csv").read_text().splitlines()
     assert rows[0] == "timestep,return,end_reason" and len(rows) - 1 == scores["training_episodes"]
     assert scores["training_episodes"] == 1024 // 61  # one rollout of 1024 steps, 61 each
+    assert scores["steps"] == 1024 and "trained 1024 steps" in done.stdout  # what it did
     again = subprocess.run([*args, "--out", str(out)], capture_output=True, text=True, check=False)
     assert again.returncode == 2 and again.stderr.count("\n") == 1  # the folder is taken
     assert "already exists" in again.stderr
