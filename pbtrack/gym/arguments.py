@@ -82,7 +82,19 @@ def episode_overrides(options: Mapping[str, Any] | None) -> dict[str, Any]:
     overrides = options.get("overrides", {})
     if not isinstance(overrides, Mapping) or not all(isinstance(k, str) for k in overrides):
         raise ValueError(f"reset options' overrides must map dotted keys, got {overrides!r}")
+    if "seed" in overrides:
+        raise ValueError("reset options may not set seed: it is reset's own argument")
     return dict(overrides)
+
+
+def check_overrides(overrides: object) -> None:
+    """The environment's ``overrides``: a mapping of dotted keys, or ``--set``'s strings."""
+    listed = isinstance(overrides, list | tuple) and all(isinstance(t, str) for t in overrides)
+    if overrides is not None and not isinstance(overrides, Mapping) and not listed:
+        raise ValueError(
+            "overrides must map dotted keys to values ({'camera.width': 84}) or be a list "
+            f"of KEY=VALUE strings, got {overrides!r}"
+        )
 
 
 def as_strings(overrides: Mapping[str, Any]) -> list[str]:

@@ -40,6 +40,7 @@ from pbtrack.gym.arguments import (
     as_strings,
     check_arguments,
     check_drawn,
+    check_overrides,
     check_starts,
     episode_overrides,
     fixed_values,
@@ -120,6 +121,7 @@ class TrackEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         flags = {"control_head": control_head, "normalize": normalize, "record": record}
         flags["end_on_collision"] = end_on_collision
         check_arguments(reward, follow_distance, render_mode, render_view, flags)
+        check_overrides(overrides)
         self._starts = check_starts(starts)
         self._source = str(scenario)
         self._overrides: Mapping[str, Any] | tuple[str, ...] = (

@@ -37,6 +37,8 @@ def split_settings(split: str) -> tuple[str, dict[str, Any], dict[str, Any]]:
 
 def make_split(split: str, overrides: Mapping[str, Any] | None = None, **kwargs: Any) -> TrackEnv:
     """The environment of one split; ``overrides`` go on top of the split's own."""
+    if "scenario" in kwargs:
+        raise ValueError(f"{SPLITS.get(split, split)} is its own scenario: leave scenario= out")
     base, settings, starts = split_settings(split)
     kwargs.setdefault("starts", starts)
     return TrackEnv(base, {**settings, **dict(overrides or {})}, **kwargs)

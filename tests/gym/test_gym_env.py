@@ -323,28 +323,30 @@ def test_a_seeded_reset_draws_its_start_within_the_ranges_and_repeats_it():
     kept.close()
 
 
+NEAR_VIEW = {"camera.width": 160, "camera.height": 120}
+"""Images in which the goal, 14 to 18 m away, covers a few pixels that move with its range."""
 CLOSE = {"goal.x": 4.0, "goal.y": 2.0}
 """The goal in view from the start (the drawn heading moves it in the image)."""
 
 
 def test_unseeded_resets_and_vector_workers_differ():
+    """The goal's start drawn (± 2 m), seen from 14 to 18 m: its image differs with its
+    range, whichever seeds the operating system gives."""
+    seen = {**NEAR_VIEW, "world.duration": 1.0}
     firsts = []
     for _ in range(2):
-        env = TrackEnv("chase_vision", {**SMALL, **CLOSE, "world.duration": 1.0})
+        env = TrackEnv("chase_vision", seen)
         observation, info = env.reset()
         firsts.append((env.scenario.seed, info["range"], observation["image"]))
         env.close()
     (seed_a, range_a, image_a), (seed_b, range_b, image_b) = firsts
-    assert seed_a != seed_b and range_a == range_b  # the goal's start is the caller's
-    assert not np.array_equal(image_a, image_b)  # the robot's heading is drawn
+    assert seed_a != seed_b and range_a != range_b
+    assert not np.array_equal(image_a, image_b)
     envs = gym.make_vec(
-        ENV_ID,
-        num_envs=2,
-        vectorization_mode="sync",
-        scenario="chase_vision",
-        overrides={**SMALL, **CLOSE, "world.duration": 1.0},
+        ENV_ID, num_envs=2, vectorization_mode="sync", scenario="chase_vision", overrides=seen
     )
     observation, info = envs.reset()  # no seed: each worker its own
+    assert info["range"][0] != info["range"][1]
     assert not np.array_equal(observation["image"][0], observation["image"][1])
     envs.close()
 
@@ -606,6 +608,15 @@ def test_bad_arguments_and_actions_are_refused_clearly():
     for flag in ("normalize", "record", "end_on_collision"):
         with pytest.raises(ValueError, match=f"{flag} must be True or False"):
             make_env("paper/ex1_stationary", **{flag: "no"})
+    for wrong in ("camera.width=84", 5, [1, 2]):
+        with pytest.raises(ValueError, match="overrides must map dotted keys"):
+            TrackEnv("paper/ex1_stationary", wrong)
+    with pytest.raises(ValueError, match="is its own scenario"):
+        gym.make("pbtrack/Track-Distracted-v0", scenario="chase_vision")
+    seeded = make_env("paper/ex1_stationary")
+    with pytest.raises(ValueError, match="may not set seed"):
+        seeded.reset(seed=0, options={"overrides": {"seed": 5}})
+    seeded.close()
     with pytest.raises(ValueError, match="starts must be drawn, scenario or ranges"):
         TrackEnv("paper/ex1_stationary", starts="random")
     for distance in (0, -1.0, math.inf, True, "2"):
