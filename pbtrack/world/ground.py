@@ -8,6 +8,7 @@ perspective. Pure: numpy and the file system, no PyBullet.
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import cv2
@@ -56,8 +57,17 @@ def _value_noise(side: int, cell: int, rng: np.random.Generator) -> np.ndarray:
 def write_texture(path: Path, kind: str) -> Path:
     """Write the ``kind`` texture as a PNG at ``path`` (unless it is there) and return it."""
     if not path.exists():
-        cv2.imwrite(str(path), texture_image(kind))
+        path.write_bytes(_texture_png(kind))
     return path
+
+
+@functools.lru_cache(maxsize=4)
+def _texture_png(kind: str) -> bytes:
+    """The ``kind`` texture encoded once a process (a build writes it into its model
+    folder each time: the noise texture takes 12 ms to make)."""
+    ok, data = cv2.imencode(".png", texture_image(kind))
+    assert ok
+    return data.tobytes()
 
 
 def write_ground_model(folder: Path, kind: str, scale: float) -> Path:
