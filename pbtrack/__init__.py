@@ -88,7 +88,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
 
 
 _ENV_ID = "pbtrack/Track-v0"
-_SPLIT_IDS = {  # the benchmark's splits (pbtrack.gym.splits.SPLITS)
+_SPLIT_IDS = {  # the benchmark's splits (pbtrack.gym.splits.SPLITS is this one)
     "single": "pbtrack/Track-Single-v0",
     "distracted": "pbtrack/Track-Distracted-v0",
     "ambiguous": "pbtrack/Track-Ambiguous-v0",

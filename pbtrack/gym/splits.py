@@ -11,15 +11,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from pbtrack import _SPLIT_IDS
 from pbtrack.gym.env import TrackEnv
 
-SPLITS = {
-    "single": "pbtrack/Track-Single-v0",
-    "distracted": "pbtrack/Track-Distracted-v0",
-    "ambiguous": "pbtrack/Track-Ambiguous-v0",
-    "occluded": "pbtrack/Track-Occluded-v0",
-}
-"""The benchmark's blocks and their environment ids."""
+SPLITS = _SPLIT_IDS
+"""The benchmark's blocks and their environment ids (registered by ``import pbtrack``)."""
 SUITE = "benchmark"
 
 
