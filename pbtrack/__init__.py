@@ -87,23 +87,16 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time the names load l
     from pbtrack.tracker.tracker import Decision, Tracker
 
 
-_ENV_ID = "pbtrack/Track-v0"
-_SPLIT_IDS = {  # the benchmark's splits (pbtrack.gym.splits.SPLITS is this one)
-    "single": "pbtrack/Track-Single-v0",
-    "distracted": "pbtrack/Track-Distracted-v0",
-    "ambiguous": "pbtrack/Track-Ambiguous-v0",
-    "occluded": "pbtrack/Track-Occluded-v0",
-}
-
-
 def _register() -> None:
     try:
         from gymnasium.envs.registration import register, registry
     except ImportError:  # a broken Gymnasium must not break pbtrack
         return
-    if _ENV_ID not in registry:
-        register(id=_ENV_ID, entry_point="pbtrack.gym.env:TrackEnv")
-    for split, env_id in _SPLIT_IDS.items():
+    from pbtrack.env_ids import ENV_ID, SPLIT_IDS
+
+    if ENV_ID not in registry:
+        register(id=ENV_ID, entry_point="pbtrack.gym.env:TrackEnv")
+    for split, env_id in SPLIT_IDS.items():
         if env_id not in registry:
             register(
                 id=env_id, entry_point="pbtrack.gym.splits:make_split", kwargs={"split": split}

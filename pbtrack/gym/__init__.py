@@ -15,9 +15,8 @@ except ImportError as exc:  # pragma: no cover - the message is the point
         "pbtrack.gym needs Gymnasium, an optional extra: pip install 'pbtrack[gym]'"
     ) from exc
 
+from pbtrack.env_ids import ENV_ID
 from pbtrack.gym.env import TrackEnv
 from pbtrack.gym.policies import Policy, RandomPolicy, TrackerPolicy
-
-ENV_ID = "pbtrack/Track-v0"
 
 __all__ = ["ENV_ID", "Policy", "RandomPolicy", "TrackEnv", "TrackerPolicy"]

@@ -11,10 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from pbtrack import _SPLIT_IDS
+from pbtrack.env_ids import SPLIT_IDS
 from pbtrack.gym.env import TrackEnv
 
-SPLITS = _SPLIT_IDS
+SPLITS = SPLIT_IDS
 """The benchmark's blocks and their environment ids (registered by ``import pbtrack``)."""
 SUITE = "benchmark"
 

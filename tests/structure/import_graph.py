@@ -21,6 +21,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "closing",
         "streams",
         "plugins",
+        "env_ids",
     ),
     ("config",),
     ("goal", "world"),
