@@ -20,12 +20,12 @@ def unicycle_step(
             y + speed * duration * math.sin(heading),
             heading,
         )
-    new_heading = heading + yaw_rate * duration
-    radius = speed / yaw_rate
+    half = 0.5 * yaw_rate * duration  # the chord runs at the mean heading, sinc-shortened:
+    chord = speed * duration * (math.sin(half) / half if half else 1.0)  # no (v/ω)(sin − sin)
     return (
-        x + radius * (math.sin(new_heading) - math.sin(heading)),
-        y - radius * (math.cos(new_heading) - math.cos(heading)),
-        new_heading,
+        x + chord * math.cos(heading + half),
+        y + chord * math.sin(heading + half),
+        heading + yaw_rate * duration,
     )
 
 

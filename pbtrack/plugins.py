@@ -64,6 +64,10 @@ _BUILT_IN: dict[str, dict[str, str]] = {
             "zigzag": "zigzag",
             "random": "random_manoeuvres",
             "waypoints": "waypoints",
+            "flee": "flee",
+            "flee_when_close": "flee_when_close",
+            "jink": "jink",
+            "hide": "hide",
         }.items()
     },
 }

@@ -33,6 +33,7 @@ from pbtrack.config.draws import Choice, Uniform, draw
 from pbtrack.config.schema import KeyedError, Scenario, UserMotion
 from pbtrack.errors import ScenarioError
 from pbtrack.goal.factory import build_motion, make_goal_motion
+from pbtrack.goal.reactive import takes_pursuer
 from pbtrack.guidance.closed_form import through_point_n
 
 
@@ -213,6 +214,8 @@ def _top_speed(scenario: Scenario) -> float:
     motion = make_goal_motion(
         scenario.goal, np.random.default_rng(scenario.seed), scenario.world.duration
     )
+    if takes_pursuer(motion):  # its path is not known in advance: its own top speed
+        return float(getattr(motion, "top_speed", None) or 0.0)
     dt = 0.05
     path = np.array(
         [motion.state(k * dt)[:2] for k in range(int(scenario.world.duration / dt) + 1)]

@@ -10,7 +10,10 @@ from pbtrack.sim.runner import run_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
-VISION = [n for n in bundled_scenarios() if load_scenario(n).perception.mode == "vision"]
+HIDING = "vision/hide"  # a goal that hides, to be searched for: tests/goal/test_reactive.py
+VISION = [
+    n for n in bundled_scenarios() if load_scenario(n).perception.mode == "vision" and n != HIDING
+]
 
 
 @pytest.fixture(scope="module")

@@ -13,6 +13,7 @@ from pydantic import (
     StrictBool,
     Tag,
     WithJsonSchema,
+    field_validator,
     model_validator,
 )
 
@@ -103,7 +104,8 @@ PLUGIN_TAG = "module:attribute"
 _USER_MOTION_JSON = {
     "type": "string",
     "maxLength": 200,
-    "pattern": r"^(?!(stationary|line|circle|sinusoid|zigzag|random|waypoints)$)"
+    "pattern": r"^(?!(stationary|line|circle|sinusoid|zigzag|random|waypoints|flee|"
+    r"flee_when_close|jink|hide)$)"
     r"[A-Za-z_][\w.]*(:[\w.]+)?$",
 }
 """A user's motion type for the JSON Schema: any plug-in name but pbtrack's own motions'."""
@@ -127,6 +129,51 @@ class UserMotion(Section):
         return dict(self.model_extra or {})
 
 
+_TURN_RATE = _real(gt=0.0, le=100.0)
+
+
+class FleeMotion(Section):
+    type: Literal["flee"]
+    """Straight away from the robot (it reacts to the robot's position)."""
+    speed: Speed
+    """[m/s]"""
+    max_turn_rate: _TURN_RATE = 2.0
+    """Fastest turn [rad/s]."""
+    heading: Angle | None = None
+    """Initial heading [rad]; none: away from the robot."""
+
+
+class JinkMotion(Section):
+    type: Literal["jink"]
+    """Straight on, turning hard across the line of sight (to a side drawn from the seed)
+    for ``duration`` each time the robot closes within ``distance``."""
+    speed: Speed
+    """[m/s]"""
+    distance: Length = 4.0
+    """The robot this near [m] sets off a jink."""
+    duration: Duration = 1.5
+    """How long a jink lasts [s]; the next comes no sooner than as long again."""
+    max_turn_rate: _TURN_RATE = 3.0
+    """Fastest turn [rad/s]."""
+    heading: Angle | None = None
+    """Heading [rad] until the first jink; none: away from the robot."""
+
+
+class HideMotion(Section):
+    type: Literal["hide"]
+    """To the point behind the obstacle nearest it, as the robot sees it, round the obstacle;
+    hidden there for ``hold``, then on to the obstacle nearest it after that one; away from
+    the robot where there is none."""
+    speed: Speed
+    """[m/s]"""
+    margin: Length = 0.8
+    """How far beyond the obstacle's edge it hides [m]."""
+    hold: Duration = 6.0
+    """How long it stays behind one obstacle [s]."""
+    max_turn_rate: _TURN_RATE = 3.0
+    """Fastest turn [rad/s]."""
+
+
 def _motion_tag(value: object) -> str | None:
     """The member of :data:`Motion` that ``value`` is: its ``type``, or a user's."""
     kind = value.get("type") if isinstance(value, dict) else getattr(value, "type", None)
@@ -139,7 +186,7 @@ def _motion_tag(value: object) -> str | None:
     return "sinusoid" if kind == "zigzag" else kind
 
 
-Motion = Annotated[
+PathMotion = Annotated[
     Annotated[StationaryMotion, Tag("stationary")]
     | Annotated[LineMotion, Tag("line")]
     | Annotated[CircleMotion, Tag("circle")]
@@ -149,7 +196,48 @@ Motion = Annotated[
     | Annotated[UserMotion, Tag(PLUGIN_TAG)],
     Discriminator(_motion_tag),
 ]
-MOTION_TYPES = ("stationary", "line", "circle", "sinusoid", "zigzag", "random", "waypoints")
+"""A motion of pbtrack's own that follows a path fixed in advance, or a user's."""
+
+
+class FleeWhenCloseMotion(Section):
+    type: Literal["flee_when_close"]
+    """``base`` until the robot first comes within ``distance``, then straight away from it."""
+    base: PathMotion
+    """The motion until then: any motion of a fixed path (``type`` and its keys)."""
+    distance: Length = 5.0
+    """The robot this near [m] sets it fleeing."""
+    speed: Speed
+    """Its speed once fleeing [m/s]."""
+    max_turn_rate: _TURN_RATE = 2.0
+    """Fastest turn [rad/s]."""
+
+    @field_validator("base", mode="before")
+    @classmethod
+    def _base_has_a_path(cls, base: object) -> object:
+        kind = base.get("type") if isinstance(base, dict) else None
+        if kind in REACTIVE_TYPES:
+            raise ValueError(f"must follow a fixed path ({', '.join(PATH_TYPES)}), not {kind}")
+        return base
+
+
+Motion = Annotated[
+    Annotated[StationaryMotion, Tag("stationary")]
+    | Annotated[LineMotion, Tag("line")]
+    | Annotated[CircleMotion, Tag("circle")]
+    | Annotated[WeaveMotion, Tag("sinusoid")]
+    | Annotated[RandomMotion, Tag("random")]
+    | Annotated[WaypointsMotion, Tag("waypoints")]
+    | Annotated[FleeMotion, Tag("flee")]
+    | Annotated[FleeWhenCloseMotion, Tag("flee_when_close")]
+    | Annotated[JinkMotion, Tag("jink")]
+    | Annotated[HideMotion, Tag("hide")]
+    | Annotated[UserMotion, Tag(PLUGIN_TAG)],
+    Discriminator(_motion_tag),
+]
+PATH_TYPES = ("stationary", "line", "circle", "sinusoid", "zigzag", "random", "waypoints")
+REACTIVE_TYPES = ("flee", "flee_when_close", "jink", "hide")
+"""pbtrack's own motions that react to the robot."""
+MOTION_TYPES = PATH_TYPES + REACTIVE_TYPES
 
 
 class GoalConfig(Section):

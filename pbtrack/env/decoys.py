@@ -6,10 +6,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from pbtrack import streams
+from pbtrack.actuation.base import BaseState
 from pbtrack.config.schema import (
     BoxObstacle,
     CylinderObstacle,
@@ -20,6 +22,7 @@ from pbtrack.config.schema import (
 )
 from pbtrack.goal.factory import make_motion
 from pbtrack.goal.motion import GoalMotion, GoalState
+from pbtrack.goal.reactive import PursuerState, takes_pursuer
 from pbtrack.world.distractors import MAX_TRIES, segment_distance
 
 
@@ -31,8 +34,16 @@ class Decoy:
     color: tuple[float, float, float]  # RGB in [0, 1]
     motion: GoalMotion
 
-    def state(self, t: float) -> GoalState:
-        """Where it is at ``t`` [s]."""
+    @cached_property
+    def reactive(self) -> bool:
+        """Its motion reacts to the robot."""
+        return takes_pursuer(self.motion)
+
+    def state(self, t: float, robot: BaseState | None = None) -> GoalState:
+        """Where it is at ``t`` [s] (a reactive motion seeing the ``robot``)."""
+        if robot is not None and self.reactive:
+            pursuer = PursuerState(robot.x, robot.y, robot.yaw, robot.speed)
+            return self.motion.state(t, pursuer)  # type: ignore[call-arg]
         return self.motion.state(t)
 
 

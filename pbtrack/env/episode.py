@@ -15,12 +15,13 @@ from pbtrack.actuation.kinematic import KinematicBase
 from pbtrack.actuation.skid_steer import SkidSteerBase, effective_track
 from pbtrack.angles import wrap_to_pi
 from pbtrack.closing import Closing
-from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
+from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario, footprint_radius
 from pbtrack.env.decoys import Decoy
 from pbtrack.env.placement import scenario_decoys, scenario_obstacles
 from pbtrack.env.types import Command, Observation, OracleView, Truth
 from pbtrack.goal.factory import make_goal_motion
 from pbtrack.goal.motion import GoalMotion, GoalState
+from pbtrack.goal.reactive import PursuerState, takes_pursuer
 from pbtrack.guidance.controller import navigation_config, starts_navigating
 from pbtrack.guidance.laws import pn_heading
 from pbtrack.perception.oracle import OraclePerception
@@ -134,6 +135,7 @@ class Episode(Closing):
         )
         self.obstacles = scenario_obstacles(scenario)
         self.decoys = scenario_decoys(scenario, self.obstacles)
+        self._show_obstacles()
         vision = scenario.perception.mode == "vision"
         if vision and scenario.camera.renderer == "egl":
             load_egl(world)  # before the bodies: the plugin draws only shapes made after it
@@ -151,7 +153,7 @@ class Episode(Closing):
             else None
         )
         robot = scenario.robot
-        start = self.goal_motion.state(0.0)
+        start = self._goal_start()
         yaw, moving = self._start_heading(start)
         self.base.reset(robot.x, robot.y, yaw, robot.speed if moving else 0.0)
         self.dead_reckoning = (
@@ -173,6 +175,22 @@ class Episode(Closing):
         self.collisions, self._touching, self.new_collision = 0, set(), False
         self.watch.lap("setup")
         return self._observe()
+
+    def _show_obstacles(self) -> None:
+        """Give the obstacles' footprints, as circles, to the motions that take them."""
+        self._reactive = takes_pursuer(self.goal_motion)
+        circles = [(o.x, o.y, footprint_radius(o)) for o in self.obstacles]
+        for motion in (self.goal_motion, *(d.motion for d in self.decoys)):
+            if callable(getattr(motion, "set_obstacles", None)):
+                motion.set_obstacles(circles)  # type: ignore[attr-defined]
+
+    def _goal_start(self) -> GoalState:
+        """The goal at t = 0 (a reactive one seeing the robot where it is placed, at rest)."""
+        if not self._reactive:
+            return self.goal_motion.state(0.0)
+        robot = self.scenario.robot
+        yaw = 0.0 if robot.yaw == "aligned" else robot.yaw
+        return self.goal_motion.state(0.0, PursuerState(robot.x, robot.y, yaw, 0.0))  # type: ignore[call-arg]
 
     def _start_heading(self, start: GoalState) -> tuple[float, bool]:
         """The robot's start heading [rad] (``aligned``: by (32)), and whether it starts
@@ -240,7 +258,7 @@ class Episode(Closing):
             for sensor in (self.camera, self.lidar):
                 if sensor is not None:
                     sensor.set_odometry(odometry)
-        goal, decoys = self._move_goal_and_decoys(t)
+        goal, decoys = self._move_goal_and_decoys(t, state)
         target = self._oracle.observe(state.x, state.y, state.yaw, state.speed, goal)
         frame_due = self.camera is not None and tick % self._every(scenario.camera.rate_hz) == 0
         motion = None
@@ -289,11 +307,18 @@ class Episode(Closing):
         )
         return self._last
 
-    def _move_goal_and_decoys(self, t: float) -> tuple[GoalState, tuple[GoalState, ...]]:
-        """Put the goal and the decoys where their motions have them at ``t`` [s]."""
-        goal = self.goal_motion.state(t)
+    def _move_goal_and_decoys(
+        self, t: float, robot: BaseState
+    ) -> tuple[GoalState, tuple[GoalState, ...]]:
+        """Put the goal and the decoys where their motions have them at ``t`` [s] (a
+        reactive one seeing the robot as it is now)."""
+        if self._reactive:
+            pursuer = PursuerState(robot.x, robot.y, robot.yaw, robot.speed)
+            goal = self.goal_motion.state(t, pursuer)  # type: ignore[call-arg]
+        else:
+            goal = self.goal_motion.state(t)
         self.world.set_goal_position(goal.x, goal.y)
-        decoys = tuple(d.state(t) for d in self.decoys)
+        decoys = tuple(d.state(t, robot) for d in self.decoys)
         if decoys:
             self.world.set_decoy_positions([(d.x, d.y) for d in decoys])
         return goal, decoys

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.stats import binomtest
 
 from pbtrack.eval.episode import RANGE_EDGES
+from pbtrack.eval.speed_ratio import plot_capture_vs_speed_ratio
 from pbtrack.output import style
 from pbtrack.output.files import save_figure, write_text
 from pbtrack.output.style import log_y, styled
@@ -148,6 +149,7 @@ def write_reports(
         ("vision_vs_oracle.png", plot_vision_vs_oracle),
         ("los_error_vs_range.png", plot_error_vs_range),
         ("factor_sweeps.png", plot_factor_sweeps),
+        ("capture_vs_speed_ratio.png", plot_capture_vs_speed_ratio),
     ):
         if plot(out / name, rows, records):
             written.append(out / name)

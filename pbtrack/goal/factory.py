@@ -22,6 +22,7 @@ from pbtrack.goal.motion import (
     Waypoints,
     Weave,
 )
+from pbtrack.goal.reactive import Flee, FleeWhenClose, Hide, Jink, PursuerState, takes_pursuer
 
 Start = tuple[float, float]
 
@@ -76,6 +77,25 @@ def waypoints(start: Start, rng: np.random.Generator, horizon: float, **o: Any) 
     return Waypoints((start, *o["points"]), o["speed"], o["loop"])
 
 
+def flee(start: Start, rng: np.random.Generator, horizon: float, **o: Any) -> GoalMotion:
+    return Flee(*start, o["heading"], o["speed"], o["max_turn_rate"])
+
+
+def flee_when_close(start: Start, rng: np.random.Generator, horizon: float, **o: Any) -> GoalMotion:
+    base = make_motion(o["base"], start, rng, horizon)
+    return FleeWhenClose(base, o["distance"], o["speed"], o["max_turn_rate"])
+
+
+def jink(start: Start, rng: np.random.Generator, horizon: float, **o: Any) -> GoalMotion:
+    return Jink(
+        rng, *start, o["heading"], o["speed"], o["max_turn_rate"], o["distance"], o["duration"]
+    )
+
+
+def hide(start: Start, rng: np.random.Generator, horizon: float, **o: Any) -> GoalMotion:
+    return Hide(*start, o["speed"], o["max_turn_rate"], o["margin"], o["hold"])
+
+
 def build_motion(
     spec: str,
     start: tuple[float, float],
@@ -114,10 +134,26 @@ class PluggedMotion:
     def __init__(self, motion: Any, spec: str) -> None:
         self._motion, self._spec = motion, spec
         self._bounds = (MAX_COORDINATE, MAX_SPEED)  # the scenario's bounds
+        self.reactive = takes_pursuer(motion)
+        """Its ``state`` takes the pursuer (``state(t, pursuer)``)."""
+        self.top_speed = getattr(motion, "top_speed", None)
 
-    def state(self, t: float) -> GoalState:
+    @property
+    def inner(self) -> Any:
+        """What the user's factory made."""
+        return self._motion
+
+    def set_obstacles(self, circles: Any) -> None:
+        """Passed on where the user's motion takes the obstacles."""
+        if callable(getattr(self._motion, "set_obstacles", None)):
+            plugins.call(self._motion.set_obstacles, circles)
+
+    def state(self, t: float, pursuer: PursuerState | None = None) -> GoalState:
+        args = (t, pursuer) if self.reactive else (t,)
         try:
-            x, y, heading, speed = (plugins.real(v) for v in plugins.call(self._motion.state, t))
+            x, y, heading, speed = (
+                plugins.real(v) for v in plugins.call(self._motion.state, *args)
+            )
         except Exception as exc:
             raise PluginError(
                 "goal.motion.type",

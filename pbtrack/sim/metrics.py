@@ -44,12 +44,29 @@ def compute_metrics(
         "collisions": collisions,
         "min_clearance": _finite_or_none(float(np.min(trajectory["min_clearance"]))),
         **perception,
+        **search_metrics(trajectory),
         "final_los": float(trajectory["los_true"][-1]),
         "final_los_deg": math.degrees(float(trajectory["los_true"][-1])),
         "pn_start_time": pn_start_time,
         "c_at_pn_start": c_at_pn_start,
         "wall_time_s": wall_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
+    }
+
+
+def search_metrics(trajectory: dict[str, np.ndarray]) -> dict[str, Any]:
+    """How often the goal was lost and looked for: ``searches`` (entries into the search
+    mode), ``reacquisitions`` (searches that ended with the goal found again, before the
+    episode ended) and ``time_in_search`` [s]."""
+    searching = np.asarray(trajectory["mode"]) == "search"
+    if len(searching) < 2:
+        return {"searches": 0, "reacquisitions": 0, "time_in_search": 0.0}
+    edges = np.diff(searching.astype(np.int8))
+    dt = float(trajectory["t"][1] - trajectory["t"][0])
+    return {
+        "searches": int(np.sum(edges == 1) + searching[0]),
+        "reacquisitions": int(np.sum(edges == -1)),
+        "time_in_search": float(np.sum(searching[1:])) * dt,
     }
 
 

@@ -161,8 +161,8 @@ class VisionPerception:
 
     def predicted_goal(self, t: float) -> tuple[float, float] | None:
         """Where the goal should be at ``t`` [m], for the search: its last measured position
-        moved on at the world velocity fitted over the last ``SIGHTING_WINDOW`` of sightings
-        (held still if they span under a quarter of it); the cue if it was never seen."""
+        moved on (for at most ``perception.search_horizon``) at the world velocity fitted over
+        the last ``SIGHTING_WINDOW`` of sightings (held if they span under a quarter of it)."""
         sightings = self._sightings
         if not sightings:
             return self.cue
@@ -172,7 +172,8 @@ class VisionPerception:
         ts, xs, ys = (np.array(column) for column in zip(*sightings, strict=True))
         ts = ts - t_last
         vx, vy = (float(np.polyfit(ts, values, 1)[0]) for values in (xs, ys))
-        age = t - t_last
+        horizon = self._scenario.perception.search_horizon  # None: no bound
+        age = t - t_last if horizon is None else min(t - t_last, horizon)  # never seen: cue
         return x_last + vx * age, y_last + vy * age
 
     def shown(self) -> Shown:

@@ -36,6 +36,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("output",),
     ("eval",),
     ("gym", "analysis"),
+    ("multiagent",),
     ("paper",),
     ("__init__",),
     ("cli",),
