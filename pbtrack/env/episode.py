@@ -177,7 +177,8 @@ class Episode(Closing):
         return self._observe()
 
     def _show_obstacles(self) -> None:
-        """Give the obstacles' footprints, as circles, to the motions that take them."""
+        """Tell the goal's and the decoys' motions what they may see: whether the goal's
+        sees the robot, and the obstacles' footprints, as circles, to those that take them."""
         self._reactive = takes_pursuer(self.goal_motion)
         circles = [(o.x, o.y, footprint_radius(o)) for o in self.obstacles]
         for motion in (self.goal_motion, *(d.motion for d in self.decoys)):

@@ -14,6 +14,7 @@ obstacles' footprints as circles (x, y, radius) [m] once the world is built.
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
 from typing import Any, NamedTuple
@@ -36,8 +37,6 @@ class PursuerState(NamedTuple):
 def takes_pursuer(motion: Any) -> bool:
     """Whether ``motion.state`` takes the pursuer as well as the time (a second positional
     parameter, or one named ``pursuer``)."""
-    import inspect
-
     state = getattr(motion, "state", None)
     if getattr(motion, "reactive", None) is not None:
         return bool(motion.reactive)
@@ -66,7 +65,6 @@ class Reactive:
         self.max_turn_rate = max_turn_rate  # [rad/s]
         self._x, self._y, self._t = x, y, 0.0
         self._heading = heading  # None: chosen from the first pursuer seen (away from it)
-        self._seen: PursuerState | None = None  # at the last call
         self._speed_now = speed
 
     @property
@@ -88,7 +86,6 @@ class Reactive:
             self._y += speed * step * math.sin(heading)
             self._t = t
         if pursuer is not None:
-            self._seen = pursuer
             heading, speed = self.want(t, pursuer)
             self._turn(heading, step if self._heading is not None else math.inf)
             self._speed_now = speed

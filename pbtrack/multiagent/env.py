@@ -94,6 +94,7 @@ class TrackParallelEnv(ParallelEnv):
         self.possible_agents = [PURSUER, EVADER]
         self.agents: list[str] = []
         self._reward, self.normalize = reward, normalize
+        self._scale = self._scales()  # of the evader's observation
         self._spaces = {
             PURSUER: (self._env.observation_space, self._env.action_space),
             EVADER: (self._evader_observation_space(), spaces.Box(-1.0, 1.0, (2,), np.float32)),
@@ -127,7 +128,7 @@ class TrackParallelEnv(ParallelEnv):
         )
 
     def _evader_observation_space(self) -> spaces.Box:
-        scales = self._scales()
+        scales = self._scale
         low = np.array([0.0, -1.0, -1.0, 0.0, -1.0])
         high = np.ones(5)
         if not self.normalize:
@@ -142,8 +143,7 @@ class TrackParallelEnv(ParallelEnv):
         read (PettingZoo's API test passes others, which the environment leaves)."""
         kept = None if options is None else {k: v for k, v in options.items() if k == "overrides"}
         observation, info = self._env.reset(seed=seed, options=kept or None)
-        episode = self._env._episode
-        assert episode is not None
+        episode = self._episode()
         self._evader = episode.goal_motion.inner  # type: ignore[attr-defined]
         self.agents = list(self.possible_agents)
         observations = {PURSUER: observation, EVADER: self._evader_observation()}
@@ -180,9 +180,14 @@ class TrackParallelEnv(ParallelEnv):
             self.agents = []
         return observations, rewards, terminations, truncations, infos
 
-    def _evader_observation(self) -> np.ndarray:
+    def _episode(self) -> Any:
+        """The Gymnasium environment's episode under way."""
         episode = self._env._episode
-        assert episode is not None
+        assert episode is not None, "reset() first"
+        return episode
+
+    def _evader_observation(self) -> np.ndarray:
+        episode = self._episode()
         truth = episode.truth()
         goal, base = truth.goal, truth.base
         dx, dy = base.x - goal.x, base.y - goal.y
@@ -191,13 +196,12 @@ class TrackParallelEnv(ParallelEnv):
         aspect = wrap_to_pi(base.yaw - math.atan2(-dy, -dx))  # 0: coming straight at it
         values = np.array([range_, bearing, aspect, goal.speed, base.speed])
         if self.normalize:
-            values = values / self._scales()
+            values = values / self._scale
         space = self._spaces[EVADER][0]
         return np.clip(values, space.low, space.high).astype(np.float32)
 
     def _evader_info(self) -> dict[str, Any]:
-        episode = self._env._episode
-        assert episode is not None
+        episode = self._episode()
         goal = episode.truth().goal
         return {"x": goal.x, "y": goal.y, "heading": goal.heading, "speed": goal.speed}
 
