@@ -30,6 +30,7 @@ from pbtrack.angles import los_angle
 from pbtrack.config import load
 from pbtrack.config.appearance import randomized
 from pbtrack.config.draws import Choice, Uniform, draw
+from pbtrack.config.goal import FleeWhenCloseMotion
 from pbtrack.config.schema import KeyedError, Scenario, UserMotion
 from pbtrack.errors import ScenarioError
 from pbtrack.goal.factory import build_motion, make_goal_motion
@@ -164,12 +165,20 @@ def resolve(scenario: Scenario) -> Scenario:
 
 
 def _check_motion(scenario: Scenario) -> None:
-    motion = scenario.goal.motion
+    """A user's goal motion, or a user's base of ``flee_when_close``, is built once: it
+    must make a motion, and a base must follow a fixed path (not react to the robot)."""
+    motion, key = scenario.goal.motion, "goal.motion"
+    if isinstance(motion, FleeWhenCloseMotion):
+        motion, key = motion.base, "goal.motion.base"
     if isinstance(motion, UserMotion):
         try:
-            build_motion(motion.type, (scenario.goal.x, scenario.goal.y), motion.options)
+            made = build_motion(motion.type, (scenario.goal.x, scenario.goal.y), motion.options)
         except ValueError as exc:
-            raise KeyedError("goal.motion.type", str(exc)) from None
+            raise KeyedError(f"{key}.type", str(exc)) from None
+        if key.endswith("base") and made.reactive:
+            raise KeyedError(
+                f"{key}.type", f"{motion.type!r} reacts to the robot: a base follows a fixed path"
+            )
 
 
 def _check_goal_seen(scenario: Scenario) -> None:

@@ -22,7 +22,15 @@ from pbtrack.goal.motion import (
     Waypoints,
     Weave,
 )
-from pbtrack.goal.reactive import Flee, FleeWhenClose, Hide, Jink, PursuerState, takes_pursuer
+from pbtrack.goal.reactive import (
+    Flee,
+    FleeWhenClose,
+    Hide,
+    Jink,
+    PursuerState,
+    pursuer_by_keyword,
+    takes_pursuer,
+)
 
 Start = tuple[float, float]
 
@@ -136,6 +144,7 @@ class PluggedMotion:
         self._bounds = (MAX_COORDINATE, MAX_SPEED)  # the scenario's bounds
         self.reactive = takes_pursuer(motion)
         """Its ``state`` takes the pursuer (``state(t, pursuer)``)."""
+        self._by_keyword = self.reactive and pursuer_by_keyword(motion)
         self.top_speed = getattr(motion, "top_speed", None)
 
     @property
@@ -149,16 +158,19 @@ class PluggedMotion:
             plugins.call(self._motion.set_obstacles, circles)
 
     def state(self, t: float, pursuer: PursuerState | None = None) -> GoalState:
-        args = (t, pursuer) if self.reactive else (t,)
+        args = (t, pursuer) if self.reactive and not self._by_keyword else (t,)
+        keywords = {"pursuer": pursuer} if self._by_keyword else {}
         try:
             x, y, heading, speed = (
-                plugins.real(v) for v in plugins.call(self._motion.state, *args)
+                plugins.real(v) for v in plugins.call(self._motion.state, *args, **keywords)
             )
         except Exception as exc:
+            call = f"state({t:g}, pursuer={pursuer})" if self.reactive else f"state({t:g})"
+            before = " (None: the robot is not placed yet)" if self.reactive and not pursuer else ""
             raise PluginError(
                 "goal.motion.type",
                 self._spec,
-                f"state({t:g}) did not give (x, y, heading, speed) ({type(exc).__name__}: {exc})",
+                f"{call}{before} did not give (x, y, heading, speed) ({type(exc).__name__}: {exc})",
             ) from exc
         if not all(math.isfinite(v) for v in (x, y, heading, speed)):
             raise PluginError("goal.motion.type", self._spec, f"state({t:g}) is not finite")

@@ -48,6 +48,16 @@ def takes_pursuer(motion: Any) -> bool:
     return len(positional) >= 2 or any(p.name == "pursuer" for p in parameters)
 
 
+def pursuer_by_keyword(motion: Any) -> bool:
+    """Whether ``motion.state`` takes the pursuer as the keyword ``pursuer`` only."""
+    try:
+        parameters = inspect.signature(motion.state).parameters
+    except (AttributeError, TypeError, ValueError):
+        return False
+    found = parameters.get("pursuer")
+    return found is not None and found.kind is inspect.Parameter.KEYWORD_ONLY
+
+
 def away_from(pursuer: PursuerState, x: float, y: float) -> float:
     """The heading straight away from the pursuer at (x, y) [rad] (the line of sight)."""
     return math.atan2(y - pursuer.y, x - pursuer.x)
@@ -137,9 +147,10 @@ class FleeWhenClose(Reactive):
 
 
 class Jink(Reactive):
-    """Away from the robot until it closes within ``distance`` [m]; then a hard turn across
-    the line of sight (to a side drawn from the seed) for ``duration`` [s], and away again
-    for at least as long before the next jink."""
+    """Straight on (along ``heading``; none: away from the robot) until the robot closes
+    within ``distance`` [m]; then a hard turn across the line of sight (to a side drawn from
+    the seed) for ``duration`` [s], and straight on, on the heading it then has, for at
+    least as long before the next jink."""
 
     def __init__(
         self,

@@ -169,7 +169,7 @@ class TrackParallelEnv(ParallelEnv):
         if self._reward == "capture":
             reason = info.get("end_reason")
             reward = OUTCOME.get(reason, 0.0) if terminated else 0.0
-        rewards = {PURSUER: float(reward), EVADER: -float(reward)}
+        rewards = {PURSUER: float(reward), EVADER: 0.0 - float(reward)}  # (no −0.0)
         observations = {PURSUER: observation, EVADER: self._evader_observation()}
         infos = {PURSUER: info, EVADER: self._evader_info()}
         if "metrics" in info:

@@ -213,3 +213,53 @@ def test_a_hiding_goal_forces_searches_and_reacquisitions_that_the_metrics_count
             t["detected"][start - 60 : start][~np.isnan(t["detected"][start - 60 : start])] == 0.0
         )
     assert m["collisions"] == 0
+
+
+class KeywordOnly:
+    """A user's reactive motion that takes the pursuer by keyword only."""
+
+    def __init__(self, start):
+        self.start = start
+
+    def state(self, t, *, pursuer=None):
+        x = self.start[0] if pursuer is None else pursuer.x + 10.0
+        return (x, 0.0, 0.0, 0.0 if pursuer is None else pursuer.speed)
+
+
+def test_a_users_motion_may_take_the_pursuer_by_keyword_only():
+    pbtrack.register("motion", "keyword_test", lambda start, rng: KeywordOnly(start))
+    try:
+        result = chase((10.0, 0.0), {"type": "keyword_test"}, duration=1.0)
+    finally:
+        plugins.unregister("motion", "keyword_test")
+    np.testing.assert_allclose(result.trajectory["goal_x"], result.trajectory["robot_x"] + 10.0)
+
+
+class Reacting:
+    def __init__(self, start):
+        self.start = start
+
+    def state(self, t, pursuer):
+        return (self.start[0] + pursuer.x, 0.0, 0.0, 0.0)  # fails on None
+
+
+def test_a_reactive_users_motion_that_fails_at_load_says_the_robot_was_none():
+    pbtrack.register("motion", "reacting_test", lambda start, rng: Reacting(start))
+    try:
+        with pytest.raises(ScenarioError, match=r"pursuer=None\) \(None: the robot is not placed"):
+            chase((9.0, 0.0), {"type": "reacting_test"})
+        base = {"type": "flee_when_close", "speed": 0.5, "base": {"type": "reacting_test"}}
+        with pytest.raises(ScenarioError, match=r"goal\.motion\.base\.type"):
+            chase((9.0, 0.0), base)
+    finally:
+        plugins.unregister("motion", "reacting_test")
+
+
+def test_a_users_reactive_base_for_flee_when_close_is_refused_at_load():
+    pbtrack.register("motion", "kw_base_test", lambda start, rng: KeywordOnly(start))
+    try:
+        base = {"type": "flee_when_close", "speed": 0.5, "base": {"type": "kw_base_test"}}
+        with pytest.raises(ScenarioError, match=r"goal\.motion\.base\.type.*reacts to the robot"):
+            chase((9.0, 0.0), base)
+    finally:
+        plugins.unregister("motion", "kw_base_test")
