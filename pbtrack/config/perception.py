@@ -77,10 +77,10 @@ class PerceptionConfig(Section):
     refused at load."""
     search_after: Duration = 1.5
     """After this long without a detection the robot searches [s]."""
-    search_horizon: Duration | None = None
+    search_horizon: Duration | None = 5.0
     """The search drives to where the goal would be at most this long after its last
-    sighting [s] (a goal that hides has stopped); none: as far as its fitted velocity
-    carries it, however long it has been gone."""
+    sighting [s] (a goal gone for longer has stopped: it hides); none: as far as its fitted
+    velocity carries it, however long it has been gone."""
     lost_after: Duration = 30.0
     """After this long without a detection the run ends as ``lost`` [s]."""
 

@@ -6,7 +6,7 @@ goal:
   y: 4.0
   motion: {type: hide, speed: 0.6, margin: 0.8, hold: 3.0}
 guidance: {law: pn, N: 3.0, c: 0.0}
-perception: {mode: vision, search_horizon: 5.0}  # the search stops where a hiding goal stops
+perception: {mode: vision}
 obstacles:
   - {type: cylinder, x: 14.0, y: 9.0, radius: 0.8, height: 2.0}
   - {type: cylinder, x: 6.0, y: 14.0, radius: 0.8, height: 2.0}
