@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
     ConfigDict,
@@ -186,16 +186,16 @@ def _motion_tag(value: object) -> str | None:
     return "sinusoid" if kind == "zigzag" else kind
 
 
-PathMotion = Annotated[
-    Annotated[StationaryMotion, Tag("stationary")]
-    | Annotated[LineMotion, Tag("line")]
-    | Annotated[CircleMotion, Tag("circle")]
-    | Annotated[WeaveMotion, Tag("sinusoid")]
-    | Annotated[RandomMotion, Tag("random")]
-    | Annotated[WaypointsMotion, Tag("waypoints")]
-    | Annotated[UserMotion, Tag(PLUGIN_TAG)],
-    Discriminator(_motion_tag),
-]
+_PATHS = (
+    Annotated[StationaryMotion, Tag("stationary")],
+    Annotated[LineMotion, Tag("line")],
+    Annotated[CircleMotion, Tag("circle")],
+    Annotated[WeaveMotion, Tag("sinusoid")],
+    Annotated[RandomMotion, Tag("random")],
+    Annotated[WaypointsMotion, Tag("waypoints")],
+)
+_USERS = Annotated[UserMotion, Tag(PLUGIN_TAG)]
+PathMotion = Annotated[Union[(*_PATHS, _USERS)], Discriminator(_motion_tag)]
 """A motion of pbtrack's own that follows a path fixed in advance, or a user's."""
 
 
@@ -221,17 +221,16 @@ class FleeWhenCloseMotion(Section):
 
 
 Motion = Annotated[
-    Annotated[StationaryMotion, Tag("stationary")]
-    | Annotated[LineMotion, Tag("line")]
-    | Annotated[CircleMotion, Tag("circle")]
-    | Annotated[WeaveMotion, Tag("sinusoid")]
-    | Annotated[RandomMotion, Tag("random")]
-    | Annotated[WaypointsMotion, Tag("waypoints")]
-    | Annotated[FleeMotion, Tag("flee")]
-    | Annotated[FleeWhenCloseMotion, Tag("flee_when_close")]
-    | Annotated[JinkMotion, Tag("jink")]
-    | Annotated[HideMotion, Tag("hide")]
-    | Annotated[UserMotion, Tag(PLUGIN_TAG)],
+    Union[  # the fixed paths, the reactive motions, a user's
+        (
+            *_PATHS,
+            Annotated[FleeMotion, Tag("flee")],
+            Annotated[FleeWhenCloseMotion, Tag("flee_when_close")],
+            Annotated[JinkMotion, Tag("jink")],
+            Annotated[HideMotion, Tag("hide")],
+            _USERS,
+        )
+    ],
     Discriminator(_motion_tag),
 ]
 PATH_TYPES = ("stationary", "line", "circle", "sinusoid", "zigzag", "random", "waypoints")
