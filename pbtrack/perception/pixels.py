@@ -127,3 +127,21 @@ def in_whole_image(found: list[Blob], window: tuple[int, int, int, int]) -> list
         )
         shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
     return shifted
+
+
+def nearest_depth(
+    blob: Blob,
+    frame: Frame,
+    intrinsics: Intrinsics,
+    base: tuple[float, float, float],
+    interior: bool,
+) -> float | None:
+    """The nearest valid depth on the blob [m] (a real sensor's depth has holes), of its
+    interior's pixels where ``interior``, leaving out a detector's disc's or box's pixels
+    that show the robot at ``base`` (x, y, yaw) [m, m, rad]; None where no pixel has one."""
+    rows, cols = blob_interior(blob) if interior else (blob.rows, blob.cols)
+    depths = frame.depth_at(rows, cols)
+    if not blob.own_pixels:  # a detector's disc or box: not what shows the robot itself
+        depths = depths[off_the_robot(rows, cols, depths, frame, intrinsics, base)]
+    depths = depths[np.isfinite(depths)]
+    return float(np.min(depths)) if depths.size else None

@@ -10,7 +10,6 @@ every control tick, coasting between frames and through missed detections.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Iterator
 from dataclasses import replace
 
@@ -29,14 +28,15 @@ from pbtrack.perception.pixels import (
     blob_interior,
     detection_window,
     in_whole_image,
-    off_the_robot,
+    nearest_depth,
     project,
 )
 from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
 from pbtrack.sensors.head import tilt_step, tilt_toward
 from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.frames import FrameSeen, Shown
-from pbtrack.tracker.identity import StaticObjects, depth_apart, reachable, split_by_depth
+from pbtrack.tracker.identity import Sightings, StaticObjects, Together, reachable, split_blob
+from pbtrack.tracker.shape import ball_sized, cut, round_shape
 
 GATE_SIGMAS = 6.0
 """A detection whose LOS is farther than this many standard deviations from the filter's
@@ -49,25 +49,8 @@ RANGE_ACCEL_NOISE = 0.5
 RELATIVE_ACCEL_NOISE = 1.0
 """Process noise of the goal's acceleration relative to the robot, across the LOS
 [m/s²/√Hz]; divided by the range, it adds to ``perception.los_accel_noise``."""
-MAX_ELONGATION = 2.2
-"""A blob longer than this times its width is not a ball (a half-hidden ball is 2)."""
-MAX_FILL = 0.9
-"""A blob that fills more than this share of its bounding box is not a ball (a disc fills
-π/4 = 0.79 of it, a half-hidden one as much; an upright cylinder's side nearly all)."""
-SIZE_RATIO = (0.5, 2.0)
-"""A ball's blob radius over the radius a ball of the goal's size has at its distance."""
 SIGHTING_WINDOW = 2.0
 """The goal's world velocity is fitted to its measured positions over this long [s]."""
-
-
-def range_noise(range_: float) -> float:
-    """Standard deviation assumed for one range measurement from depth [m]."""
-    return 0.05 + 0.03 * range_
-
-
-def size_range_noise(range_: float, radius_px: float) -> float:
-    """... from the apparent size [m]: a quarter of a pixel on the blob's radius."""
-    return 0.05 + range_ * 0.25 / max(radius_px, 0.5)
 
 
 class VisionPerception:
@@ -106,7 +89,7 @@ class VisionPerception:
         self.last_detection_time: float | None = None
         self.cue: tuple[float, float] | None = None
         """Where the goal is said to start [m], searched for until it is first seen."""
-        self._sightings: deque[tuple[float, float, float]] = deque()
+        self._sightings = Sightings(SIGHTING_WINDOW, p.search_after)
         self.static: StaticObjects | None = None
         """The fixed objects the lidar has seen (``perception.association``; None: not
         kept), handed over by the tracker."""
@@ -114,6 +97,8 @@ class VisionPerception:
         self._range_gate = RANGE_GATE_SIGMAS if self._associates else GATE_SIGMAS
         self._depth_noise = scenario.camera.depth_noise
         self._measured_centre = (math.nan, math.nan)
+        self._together = Together(SIGHTING_WINDOW, p.goal_max_speed)
+        self._merged: set[int] = set()  # ids of this frame's blobs that are two balls in one
         self.frames: list[FrameSeen] = []
         self.last_frame: Frame | None = None
         self.last_detection: Blob | None = None
@@ -163,18 +148,9 @@ class VisionPerception:
         """Where the goal should be at ``t`` [m], for the search: its last measured position
         moved on (for at most ``perception.search_horizon``) at the world velocity fitted over
         the last ``SIGHTING_WINDOW`` of sightings (held if they span under a quarter of it)."""
-        sightings = self._sightings
-        if not sightings:
-            return self.cue
-        t_last, x_last, y_last = sightings[-1]
-        if sightings[-1][0] - sightings[0][0] < 0.25 * SIGHTING_WINDOW:
-            return x_last, y_last
-        ts, xs, ys = (np.array(column) for column in zip(*sightings, strict=True))
-        ts = ts - t_last
-        vx, vy = (float(np.polyfit(ts, values, 1)[0]) for values in (xs, ys))
-        horizon = self._scenario.perception.search_horizon  # None: no bound
-        age = t - t_last if horizon is None else min(t - t_last, horizon)  # never seen: cue
-        return x_last + vx * age, y_last + vy * age
+        if not self._sightings.seen:
+            return self.cue  # never seen
+        return self._sightings.predicted(t, self._scenario.perception.search_horizon)
 
     def shown(self) -> Shown:
         """The frame taken last, as a video draws it."""
@@ -285,29 +261,49 @@ class VisionPerception:
     def _fuse(
         self, t: float, state: BaseState, frame: Frame, candidates: list[Blob]
     ) -> tuple[Blob | None, bool, tuple[float, float, float]]:
-        """Fold in the best-scoring candidate that the filter's gate admits: the detection
-        (the best candidate when none is admitted), whether it was, and its measured LOS
-        and ranges (by depth, by size; NaN when none was)."""
-        accepted = False
-        measured_then = (math.nan, math.nan, math.nan)
-        detection = candidates[0] if candidates else None
-        for candidate in self._judged(candidates, frame, state):
+        """Fold in the candidate that the filters' gates admit: the first in the detector's
+        order; with ``perception.association`` while tracking, the one :class:`Together`
+        chooses (none: coast). The detection (the best candidate when none is admitted),
+        whether it was, and its measured LOS and ranges (by depth, by size; else NaN)."""
+        admitted: list[tuple[float, Blob, tuple[float, float, float], tuple[float, float]]] = []
+        seen: list[tuple[float, float]] = []  # the centres of the blobs that may be the goal
+        tracking = not self._restarts(t)
+        self._merged.clear()
+        for candidate in self._judged(candidates, frame, state, tracking):
             measured = self._measure(candidate, frame, state)
             if self._associates and not self._may_be_goal(t):
                 continue
-            if self._fold_in(t, measured[0], measured[1], candidate.radius):
-                detection, accepted = candidate, True
-                measured_then = measured
-                self.last_detection_time = t
-                self._remember(t, *self._measured_centre)
-                break
-        return detection, accepted, measured_then
+            seen.append(self._measured_centre)
+            cost = self._gate(t, measured[0], measured[1], candidate.radius)
+            if cost is not None:
+                admitted.append((cost, candidate, measured, self._measured_centre))
+                if not self._associates or cost < 0.0:  # the first admitted, or a (re)start
+                    break
+        if not admitted:
+            return (candidates[0] if candidates else None), False, (math.nan,) * 3
+        admitted.sort(key=lambda item: item[0])
+        index: int | None = 0
+        if self._associates and tracking:
+            r, los = self._range.value, self._los.value
+            goal = (state.x + r * math.cos(los), state.y + r * math.sin(los))
+            merged = [id(item[1]) in self._merged for item in admitted]
+            index = self._together.choose(t, goal, [a[3] for a in admitted], merged, seen)
+        if index is None:  # the goal or its twin: coast, the goal still in sight
+            self.last_detection_time = t
+            return admitted[0][1], False, (math.nan,) * 3
+        _, detection, measured, centre = admitted[index]
+        self._fold_in(t, measured[0], measured[1], detection.radius)
+        self.last_detection_time = t
+        self._sightings.remember(t, *centre)
+        return detection, True, measured
 
-    def _judged(self, candidates: list[Blob], frame: Frame, state: BaseState) -> Iterator[Blob]:
+    def _judged(
+        self, candidates: list[Blob], frame: Frame, state: BaseState, tracking: bool
+    ) -> Iterator[Blob]:
         """The candidates that could be the goal's ball (all of them without
         ``perception.consistency_gate``), best first; with ``perception.association``, a
-        blob of its own pixels whose depths fall in two classes apart is two things, and
-        its parts are judged in its place."""
+        blob of its own pixels that is two things (:func:`split_blob`) is judged by its
+        parts."""
         if not self._scenario.perception.consistency_gate:
             yield from candidates
             return
@@ -316,8 +312,11 @@ class VisionPerception:
             if self._associates and candidate.own_pixels and not self._monocular:
                 values = frame.depth_at(candidate.rows, candidate.cols)
                 inside = frame.depth_at(*blob_interior(candidate))
-                apart = depth_apart(inside, self._scenario.goal.radius, self._depth_noise)
-                parts = split_by_depth(candidate, values, inside, apart) or parts
+                ball = (self._scenario.goal.radius, self.intrinsics.fx, self._depth_noise)
+                parts = split_blob(candidate, values, inside, ball, tracking)
+                if not parts:  # two balls, one behind the other: neither can be measured
+                    self._merged.add(id(candidate))
+                    parts = [candidate]
             yield from (part for part in parts if self._plausible(part, frame, state))
 
     def _may_be_goal(self, t: float) -> bool:
@@ -330,8 +329,8 @@ class VisionPerception:
         p = self._scenario.perception
         if self._los.initialised and self.time_since_detection(t) <= p.search_after:
             return True  # tracking: the filter's gates judge it
-        if self._sightings:
-            seen_t, *seen = self._sightings[-1]
+        if self._sightings.seen:
+            seen_t, *seen = self._sightings.seen[-1]
         elif self.cue is not None:
             seen_t, seen = 0.0, list(self.cue)
         else:
@@ -361,14 +360,6 @@ class VisionPerception:
         point = np.array([where[0], where[1], self._scenario.goal.radius])
         return self._project(pose, point) or predicted
 
-    def _remember(self, t: float, x: float, y: float) -> None:
-        sightings = self._sightings
-        if sightings and t - sightings[-1][0] > self._scenario.perception.search_after:
-            sightings.clear()  # a new track: the old one says nothing of the goal's velocity
-        sightings.append((t, x, y))
-        while t - sightings[0][0] > SIGHTING_WINDOW:
-            sightings.popleft()
-
     def _detect(
         self,
         frame: Frame,
@@ -389,32 +380,20 @@ class VisionPerception:
         return in_whole_image(found, (top, bottom, left, right))
 
     def _nearest_depth(self, blob: Blob, frame: Frame, state: BaseState) -> float | None:
-        """The nearest valid depth on the blob [m] (a real sensor's depth has holes); None
-        when monocular (no depth is read) or when no pixel has one."""
+        """The nearest valid depth on the blob [m] (:func:`nearest_depth`); None when
+        monocular (no depth is read)."""
         if self._monocular:
             return None
-        rows, cols = blob.rows, blob.cols
-        if self._scenario.perception.depth_from == "interior":
-            rows, cols = blob_interior(blob)
-        depths = frame.depth_at(rows, cols)
-        if not blob.own_pixels:  # a detector's disc or box: not what shows the robot itself
-            base = (state.x, state.y, state.yaw)
-            depths = depths[off_the_robot(rows, cols, depths, frame, self.intrinsics, base)]
-        depths = depths[np.isfinite(depths)]
-        return float(np.min(depths)) if depths.size else None
+        interior = self._scenario.perception.depth_from == "interior"
+        return nearest_depth(blob, frame, self.intrinsics, (state.x, state.y, state.yaw), interior)
 
     def _plausible(self, blob: Blob, frame: Frame, state: BaseState) -> bool:
-        """Whether a blob could be the goal's ball: not much longer than wide, not filling its
-        bounding box, and as big as a ball of the goal's radius at its distance (its depth,
-        or the range estimate when monocular). A blob cut by the image's edge is not judged,
-        nor the fill of one under 8 px across."""
-        x, y, w, h = blob.bbox
-        top, bottom, left, right = frame.window
-        if x <= left or y <= top or x + w >= right or y + h >= bottom:
+        """Whether a blob could be the goal's ball: :func:`round_shape`, and as big as a ball
+        of the goal's radius at its distance (its depth, or the range estimate when
+        monocular). A blob cut by the image's edge is not judged."""
+        if cut(blob, frame.window):
             return True
-        if min(w, h) >= 4 and max(w, h) > MAX_ELONGATION * min(w, h):
-            return False
-        if min(w, h) >= 8 and blob.area > MAX_FILL * w * h:
+        if not round_shape(blob):
             return False
         distance = blob.range
         nearest = None if distance is not None else self._nearest_depth(blob, frame, state)
@@ -424,35 +403,55 @@ class VisionPerception:
             distance = max(self._range.value, 0.5)
         if distance is None or blob.radius < 2.0:
             return True
-        ratio = blob.radius * distance / (self.intrinsics.fx * self._scenario.goal.radius)
-        return SIZE_RATIO[0] <= ratio <= SIZE_RATIO[1]
+        return ball_sized(blob.radius, distance, self.intrinsics.fx, self._scenario.goal.radius)
+
+    def _noises(self, range_measured: float, radius_px: float) -> tuple[float, float]:
+        """The standard deviations of one LOS [rad] and one range [m] measurement: from
+        depth, 5 cm + 3 % of the range; from the apparent size, a quarter of a pixel on the
+        blob's radius."""
+        if self._monocular:
+            range_std = 0.05 + range_measured * 0.25 / max(radius_px, 0.5)
+        else:
+            range_std = 0.05 + 0.03 * range_measured
+        return self._scenario.perception.los_noise, range_std
+
+    def _restarts(self, t: float) -> bool:
+        """Whether a measurement now (re)starts the filters: never seen, or lost too long."""
+        lost_for = self.time_since_detection(t)
+        return not self._los.initialised or lost_for > self._scenario.perception.search_after
+
+    def _gate(
+        self, t: float, los_measured: float, range_measured: float, radius_px: float
+    ) -> float | None:
+        """None where the filters' gates reject the measurement; else its squared
+        innovations in σ summed (LOS, and range under the consistency gate), −1 where it
+        would (re)start them."""
+        if self._restarts(t):
+            return -1.0
+        los_noise, range_std = self._noises(range_measured, radius_px)
+        los_sigmas = self._los.innovation_sigmas(
+            unwrap_next(self._los.value, los_measured), los_noise
+        )
+        if los_sigmas > GATE_SIGMAS:
+            return None
+        if not self._scenario.perception.consistency_gate:
+            return los_sigmas**2
+        range_sigmas = self._range.innovation_sigmas(range_measured, range_std)
+        if range_sigmas > self._range_gate:  # a pillar in front is not it
+            return None
+        return los_sigmas**2 + range_sigmas**2
 
     def _fold_in(
         self, t: float, los_measured: float, range_measured: float, radius_px: float
-    ) -> bool:
-        noise = self._scenario.perception.los_noise
-        range_std = (
-            size_range_noise(range_measured, radius_px)
-            if self._monocular
-            else range_noise(range_measured)
-        )
-        lost_for = self.time_since_detection(t)
-        if not self._los.initialised or lost_for > self._scenario.perception.search_after:
-            # (re)acquisition: start afresh from this measurement
+    ) -> None:
+        """Fold in a measurement that :meth:`_gate` admitted."""
+        noise, range_std = self._noises(range_measured, radius_px)
+        if self._restarts(t):  # (re)acquisition: start afresh from this measurement
             self._los.reset(t, los_measured, noise, 0.0, 0.2)
             self._range.reset(t, range_measured, range_std, 0.0, 1.0)
-            return True
-        los_measured = unwrap_next(self._los.value, los_measured)
-        if self._los.innovation_sigmas(los_measured, noise) > GATE_SIGMAS:
-            return False
-        if (  # with the consistency gate, the range must agree too: a pillar in front is not it
-            self._scenario.perception.consistency_gate
-            and self._range.innovation_sigmas(range_measured, range_std) > self._range_gate
-        ):
-            return False
-        self._los.update(los_measured, noise)
+            return
+        self._los.update(unwrap_next(self._los.value, los_measured), noise)
         self._range.update(range_measured, range_std)
-        return True
 
     def _measure(
         self, detection: Blob, frame: Frame, state: BaseState

@@ -13,14 +13,22 @@ from pbtrack.resolve import load_scenario
 from pbtrack.sim.metrics import passing_frames
 from pbtrack.sim.runner import run_scenario
 from pbtrack.tracker.identity import (
+    CLEAR_MARGIN,
+    MAX_COAST,
     REACH_SLACK,
     STATIC_AFTER,
     STATIC_DRIFT,
+    LookAlikes,
     StaticObjects,
+    Together,
     depth_apart,
     depth_classes,
+    is_merged,
+    pick,
     reachable,
+    split_blob,
     split_by_depth,
+    split_merged,
 )
 
 
@@ -109,6 +117,76 @@ def test_one_ball_is_not_split_however_noisy_its_depth():
     assert far - near > depth_apart(values, 0.25, 0.0)  # the noise alone would part them
 
 
+def test_two_balls_side_by_side_are_split_into_discs_at_their_centres():
+    rows, cols = np.mgrid[0:40, 0:60]
+    radius = 6.0
+    left = (rows - 20.0) ** 2 + (cols - 22.0) ** 2 <= radius**2
+    right = (rows - 21.0) ** 2 + (cols - 33.0) ** 2 <= radius**2  # touching, 1 px lower
+    blob = _blob(left | right)
+    assert is_merged(blob, radius)
+    discs = split_merged(blob, radius)
+    assert len(discs) == 2
+    centres = sorted((d.u, d.v) for d in discs)
+    assert centres[0] == pytest.approx((22.0, 20.0), abs=0.6)
+    assert centres[1] == pytest.approx((33.0, 21.0), abs=0.6)
+    one = _blob(left)
+    assert not is_merged(one, radius) and split_merged(one, radius) == []
+
+
+def test_one_ball_behind_another_is_merged_but_not_split():
+    rows, cols = np.mgrid[0:60, 0:60]
+    front = (rows - 30) ** 2 + (cols - 30) ** 2 <= 12**2  # balls of 10 px at their depth,
+    behind = (rows - 30) ** 2 + (cols - 33) ** 2 <= 12**2  # seen 12 px across (blurred)
+    blob = _blob(front | behind)  # more than 1.6 times a ball's area, no longer than
+    assert is_merged(blob, 10.0)  # 1.4 of its diameters: two in one, not side by side
+    assert split_merged(blob, 10.0) == []
+    depth = np.full(blob.area, 8.0)
+    ball = (0.25, 10.0 * 8.25 / 0.25, 0.0)  # radius [m], fx [px], depth noise
+    assert split_blob(blob, depth, depth, ball, tracking=True) == []  # neither measurable
+    assert split_blob(blob, depth, depth, ball, tracking=False) == [blob]
+
+
+def test_a_look_alike_at_constant_velocity_is_predicted_exactly():
+    lookalikes = LookAlikes(window=2.0, top_speed=2.0)
+    for k in range(16):  # 15 frames/s, 0.3 m/s along x and -0.4 along y
+        t = k / 15.0
+        lookalikes.observe(t, [(10.0 + 0.3 * t, 2.0 - 0.4 * t)])
+    t = 15 / 15.0 + 1.0  # one second unseen
+    where = lookalikes.near(t, (10.3 + 0.3, 1.6 - 0.4))
+    assert where == pytest.approx((10.6, 1.2), abs=1e-9)
+    assert lookalikes.near(t, (20.0, 20.0)) is None  # nothing together with a goal there
+
+
+def test_the_assignment_of_two_predictions_to_two_blobs():
+    goal, twin = (10.0, 0.0), (10.0, 0.6)
+    # the blobs parted as predicted: the goal's is the first, whichever the filters' order
+    assert pick(goal, twin, [(10.0, 0.05), (10.0, 0.7)]) == 0
+    assert pick(goal, twin, [(10.0, 0.7), (10.0, 0.05)]) == 1
+    # the two assignments within CLEAR_MARGIN of each other: coast
+    assert pick(goal, twin, [(10.0, 0.3), (10.0, 0.32)]) is None
+    # one blob: the goal's only if clearly nearer the goal's prediction than the twin's
+    assert pick(goal, twin, [(10.0, -0.1)]) == 0
+    assert pick(goal, twin, [(10.0, 0.3)]) is None
+    assert CLEAR_MARGIN < 0.6
+    # no look-alike together with the goal: the filters' best
+    assert pick(goal, None, [(10.0, 0.7), (10.0, 0.05)]) == 0
+
+
+def test_coasting_among_look_alikes_is_bounded():
+    together = Together(window=2.0, top_speed=2.0)
+    for k in range(16):  # a twin beside the goal, both standing
+        together.choose(k / 15.0, (10.0, 0.0), [(10.0, 0.0)], [False], [(10.0, 0.0), (10.0, 0.5)])
+    start = 16 / 15.0
+    t, coasted = start, []
+    while t < start + MAX_COAST + 0.5:  # one blob between the two: coast, up to MAX_COAST
+        coasted.append(together.choose(t, (10.0, 0.0), [(10.0, 0.25)], [False], [(10.0, 0.25)]))
+        t += 1 / 15.0
+    assert coasted[0] is None
+    first = coasted.index(0)
+    assert first / 15.0 == pytest.approx(MAX_COAST, abs=1 / 15.0)
+    assert all(c is None for c in coasted[:first])
+
+
 # -- the tracker ------------------------------------------------------------------------
 
 
@@ -131,3 +209,18 @@ def test_a_ball_passing_in_front_of_a_same_hue_pillar_keeps_its_detection(world,
         assert los_rms < 0.1
     else:  # the merged blob fails the ball's shape: every frame of the pass is coasted
         assert detected / passing < 0.5
+
+
+@pytest.mark.parametrize("association", [True, False])
+def test_a_twin_crossing_in_front_of_the_goal(world, association):
+    scenario = load_scenario(
+        "vision/twin_cross", {"world.duration": 16.0, "perception.association": association}
+    )
+    result = run_scenario(scenario, world)
+    m = result.metrics
+    if association:  # followed through the crossing (5.5-6.5 s): caught, never on the twin
+        assert m["captured"] and m["collisions"] == 0
+        assert m["wrong_target_fraction"] == 0.0
+    else:  # the tracker takes the twin as the two part and runs into it
+        assert not m["captured"]
+        assert m["wrong_target_fraction"] > 0.5 and m["collisions"] > 0
