@@ -60,6 +60,13 @@ class PerceptionConfig(Section):
     since it was last seen (at ``goal_max_speed``); a blob of the goal's colour that fails
     the ball's shape is split by depth and its parts judged. False: none of these (a look-
     alike can take the track, and the robot drives into it)."""
+    twins: StrictBool = False
+    """With ``association``, keep the goal's identity beside a twin too: the other blobs that
+    could be the goal followed in the world as look-alikes, the filters coasting while one
+    is together with the goal, the admitted blob nearest the prediction taken (not the
+    detector's best), a blob of two balls side by side parted into two discs. Off by
+    default: under extreme image noise its noise blobs become look-alikes, and the tracker
+    loses the goal (the user guide has the figures)."""
     undistort: StrictBool = True
     """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
     pixels as a pinhole's (an uncalibrated lens)."""

@@ -94,6 +94,7 @@ class VisionPerception:
         """The fixed objects the lidar has seen (``perception.association``; None: not
         kept), handed over by the tracker."""
         self._associates = p.association and p.consistency_gate
+        self._twins = self._associates and p.twins
         self._range_gate = RANGE_GATE_SIGMAS if self._associates else GATE_SIGMAS
         self._depth_noise = scenario.camera.depth_noise
         self._measured_centre = (math.nan, math.nan)
@@ -262,8 +263,8 @@ class VisionPerception:
         self, t: float, state: BaseState, frame: Frame, candidates: list[Blob]
     ) -> tuple[Blob | None, bool, tuple[float, float, float]]:
         """Fold in the candidate that the filters' gates admit: the first in the detector's
-        order; with ``perception.association`` while tracking, the one :class:`Together`
-        chooses (none: coast). The detection (the best candidate when none is admitted),
+        order; with ``perception.twins`` while tracking, the one :class:`Together` chooses
+        (none: coast). The detection (the best candidate when none is admitted),
         whether it was, and its measured LOS and ranges (by depth, by size; else NaN)."""
         admitted: list[tuple[float, Blob, tuple[float, float, float], tuple[float, float]]] = []
         seen: list[tuple[float, float]] = []  # the centres of the blobs that may be the goal
@@ -277,13 +278,13 @@ class VisionPerception:
             cost = self._gate(t, measured[0], measured[1], candidate.radius)
             if cost is not None:
                 admitted.append((cost, candidate, measured, self._measured_centre))
-                if not self._associates or cost < 0.0:  # the first admitted, or a (re)start
+                if not self._twins or cost < 0.0:  # the first admitted, or a (re)start
                     break
         if not admitted:
             return (candidates[0] if candidates else None), False, (math.nan,) * 3
         admitted.sort(key=lambda item: item[0])
         index: int | None = 0
-        if self._associates and tracking:
+        if self._twins and tracking:
             r, los = self._range.value, self._los.value
             goal = (state.x + r * math.cos(los), state.y + r * math.sin(los))
             merged = [id(item[1]) in self._merged for item in admitted]
@@ -313,7 +314,7 @@ class VisionPerception:
                 values = frame.depth_at(candidate.rows, candidate.cols)
                 inside = frame.depth_at(*blob_interior(candidate))
                 ball = (self._scenario.goal.radius, self.intrinsics.fx, self._depth_noise)
-                parts = split_blob(candidate, values, inside, ball, tracking)
+                parts = split_blob(candidate, values, inside, ball, tracking and self._twins)
                 if not parts:  # two balls, one behind the other: neither can be measured
                     self._merged.add(id(candidate))
                     parts = [candidate]

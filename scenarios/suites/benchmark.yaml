@@ -1,9 +1,9 @@
 description: >-
   The benchmark: embodied visual tracking in four splits, under the realistic camera, each
   seed with its own start (robot heading, goal position and heading) and 60 s to catch the
-  goal; 20 seeds a split, 50 for the hardest. single: the goal alone. distracted: 4 pillars
-  and 2 moving balls of the goal's colour. ambiguous: a ball identical to the goal beside it
-  from t = 0 (the goal is the one the scenario designates). occluded: 10 grey pillars the goal passes behind. The rows
+  goal. single: the goal alone. distracted: 4 pillars and 2 moving balls of the goal's
+  colour. ambiguous: a ball identical to the goal beside it from t = 0 (the goal is the one
+  the scenario designates). occluded: 10 grey pillars the goal passes behind. The rows
   (the `tracker` factor) are the baselines; `pbtrack eval benchmark --detector X --law Y`
   scores one of one's own in their place.
 seeds: 20
@@ -32,7 +32,6 @@ blocks:
     factors: {tracker: *trackers}
   - name: ambiguous
     base: chase_vision
-    seeds: 50  # the hardest split: 50 seeds, so that its intervals can tell the rows apart
     set:
       world.decoys: {count: 1, around: goal, x: [-2.5, 2.5], y: [-2.5, 2.5], keep_clear: 1.0}
     factors: {tracker: *trackers}

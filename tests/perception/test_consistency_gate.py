@@ -97,6 +97,7 @@ def test_the_gate_rejects_a_blob_that_fills_its_box_and_a_range_that_jumps():
     state = BaseState(-8.0, 0.0, 0.0, 0.0, 0.0)  # the robot far behind the camera's point
     assert vision._plausible(ball, frame, state)
     assert not vision._plausible(square, frame, state)
-    assert vision._fold_in(0.0, 0.5, 15.0, 5.0)  # acquired at 15 m
-    assert not vision._fold_in(0.1, 0.5, 4.4, 5.0)  # same bearing, 4.4 m: not the goal
-    assert vision._fold_in(0.2, 0.5, 15.0, 5.0)
+    assert vision._gate(0.0, 0.5, 15.0, 5.0) == -1.0  # acquired at 15 m: the filters start
+    vision._fold_in(0.0, 0.5, 15.0, 5.0)
+    assert vision._gate(0.1, 0.5, 4.4, 5.0) is None  # same bearing, 4.4 m: not the goal
+    assert vision._gate(0.2, 0.5, 15.0, 5.0) is not None

@@ -211,16 +211,16 @@ def test_a_ball_passing_in_front_of_a_same_hue_pillar_keeps_its_detection(world,
         assert detected / passing < 0.5
 
 
-@pytest.mark.parametrize("association", [True, False])
-def test_a_twin_crossing_in_front_of_the_goal(world, association):
+@pytest.mark.parametrize("twins", [True, False])
+def test_a_twin_crossing_in_front_of_the_goal(world, twins):
     scenario = load_scenario(
-        "vision/twin_cross", {"world.duration": 16.0, "perception.association": association}
+        "vision/twin_cross", {"world.duration": 16.0, "perception.twins": twins}
     )
     result = run_scenario(scenario, world)
     m = result.metrics
-    if association:  # followed through the crossing (5.5-6.5 s): caught, never on the twin
+    if twins:  # followed through the crossing (5.5-6.5 s): caught, never on the twin
         assert m["captured"] and m["collisions"] == 0
         assert m["wrong_target_fraction"] == 0.0
-    else:  # the tracker takes the twin as the two part and runs into it
+    else:  # association alone takes the twin as the two part, and runs into it
         assert not m["captured"]
         assert m["wrong_target_fraction"] > 0.5 and m["collisions"] > 0
