@@ -174,9 +174,6 @@ MERGED_AREA = 1.6
 """A blob of more than this times the area of one ball at its depth is two balls in one."""
 MERGED_LENGTH = 1.4
 """... side by side where it is longer than this many ball diameters: two discs."""
-AMBIGUOUS = 4.0
-"""Two candidates whose squared innovations (in σ, summed) differ by less than this are
-either of two look-alikes: the filters coast rather than choose."""
 
 
 def is_merged(blob: Blob, ball_px: float) -> bool:
