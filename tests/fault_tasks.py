@@ -16,3 +16,13 @@ def die_or_finish(spec):
         os.kill(os.getpid(), signal.SIGKILL)
     time.sleep(spec.get("sleep", 0.0))
     return {**spec, "status": "ok", "metrics": {}, "timing": {}}
+
+
+def finish_then_hang_at_exit(spec):
+    """Finish, leaving this worker deaf to SIGTERM and stuck in its interpreter's exit (as
+    one caught in C code, or already past where a Python handler can run, is)."""
+    import atexit
+
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    atexit.register(time.sleep, 3600)
+    return {**spec, "status": "ok", "metrics": {}, "timing": {}}

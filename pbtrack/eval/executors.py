@@ -36,6 +36,8 @@ OnRecord = Callable[[dict[str, Any]], None]
 DIED = "the worker process died while running this episode, alone, twice"
 PARENT_POLL = 0.5
 """How often a worker looks whether its parent still lives [s]."""
+STOP_GRACE = 5.0
+"""How long the workers of a finished or stopped pool have to end on SIGTERM [s]."""
 
 
 def failed_record(spec: dict[str, Any], error: str) -> dict[str, Any]:
@@ -148,14 +150,26 @@ def run_local(
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
-    """Shut the pool down without waiting for episodes in flight (after Ctrl-C, or done)."""
+    """Shut the pool down without waiting for episodes in flight (after Ctrl-C, or done).
+
+    A worker still alive ``STOP_GRACE`` seconds after SIGTERM is killed: one whose handler
+    cannot run (stuck in C code, or already in its interpreter's exit) would otherwise keep
+    the executor's manager thread, which joins every worker without a timeout, and with it
+    this process's own exit, waiting for ever.
+    """
     processes = list(getattr(pool, "_processes", {}).values())  # the executor's own workers
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         if process.is_alive():
             process.terminate()
+    deadline = time.monotonic() + STOP_GRACE
     for process in processes:
-        process.join(timeout=5.0)
+        process.join(timeout=max(0.0, deadline - time.monotonic()))
+    for process in processes:
+        if process.is_alive():
+            log.warning("worker %s did not end on SIGTERM; killed", process.pid)
+            process.kill()
+            process.join()
 
 
 RAY_CONNECT_TIMEOUT = 5.0

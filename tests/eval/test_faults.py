@@ -137,6 +137,28 @@ def test_a_killed_worker_charges_only_the_episode_that_kills_it(tmp_path):
     assert next(r for r in records if r["id"] == "killer")["error"] == DIED
 
 
+HANG_SCRIPT = """
+from fault_tasks import finish_then_hang_at_exit
+from pbtrack.eval.executors import run_local
+if __name__ == "__main__":
+    run_local([{"id": "a"}], 1, lambda r: print(r["id"], r["status"]), finish_then_hang_at_exit)
+"""
+
+
+def test_a_worker_deaf_to_sigterm_is_killed_and_the_parent_exits(tmp_path):
+    """A worker that cannot end on SIGTERM is killed: the executor's manager thread joins its
+    workers without a timeout, so one left alive would keep the parent from ever exiting."""
+    script = tmp_path / "hang.py"
+    script.write_text(HANG_SCRIPT)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1]), *sys.path])}
+    done = subprocess.run(
+        [sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=90
+    )  # a hang is a TimeoutExpired here; without the kill this never returns
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["a", "ok"]
+    assert "did not end on SIGTERM; killed" in done.stderr
+
+
 def _children(pid):
     found = []
     for entry in Path("/proc").iterdir():
