@@ -16,8 +16,8 @@ from __future__ import annotations
 import errno
 import os
 import re
+import secrets
 import shutil
-import tempfile
 import time
 from pathlib import Path
 from types import TracebackType
@@ -130,18 +130,39 @@ class StagedFolder:
         self.numbered = numbered
         self.path: Path | None = None
         make_folder(self._where.parent, final)
-        try:
-            self.staging = Path(
-                tempfile.mkdtemp(
-                    prefix=f".{final.name[:MAX_NAME]}.partial-", dir=self._where.parent
-                )
-            )
-        except OSError as exc:  # named by the folder asked for, not the temporary one
-            raise folder_error(exc, final) from None
-        os.chmod(self.staging, 0o777 & ~umask())
+        self._staging: Path | None = None
+
+    @property
+    def staging(self) -> Path:
+        """The hidden folder to write into, made on first use (by ``with`` on entering)."""
+        if self._staging is None:
+            self._make_staging()
+        assert self._staging is not None
+        return self._staging
+
+    def _make_staging(self) -> None:
+        """Make the staging folder, its name kept before it exists, so that a Ctrl-C at any
+        point from here on leaves nothing that ``__exit__`` does not remove."""
+        prefix = f".{self.final.name[:MAX_NAME]}.partial-"
+        for _ in range(100):
+            self._staging = self._where.with_name(prefix + secrets.token_hex(4))
+            try:
+                os.mkdir(self._staging, 0o777 & ~umask())
+                return
+            except FileExistsError:
+                self._staging = None  # another run's: never to be removed by this one
+            except OSError as exc:  # named by the folder asked for, not the temporary one
+                self._staging = None
+                raise folder_error(exc, self.final) from None
+        raise ScenarioError(str(self.final), None, "no free staging name beside it")
 
     def __enter__(self) -> StagedFolder:
-        return self
+        try:
+            self.staging  # noqa: B018 (made now: from here on, an error or Ctrl-C removes it)
+            return self
+        except BaseException:
+            self._remove()
+            raise
 
     def __exit__(
         self,
@@ -150,9 +171,13 @@ class StagedFolder:
         tb: TracebackType | None,
     ) -> None:
         if exc_type is not None:
-            shutil.rmtree(self.staging, ignore_errors=True)
+            self._remove()
             return
         self.path = self._publish()
+
+    def _remove(self) -> None:
+        if self._staging is not None:
+            shutil.rmtree(self._staging, ignore_errors=True)
 
     def _publish(self) -> Path:
         for n in range(1, 10_000):

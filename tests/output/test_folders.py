@@ -68,6 +68,41 @@ def test_a_failed_run_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def _interrupted_at_line(k, final):
+    """Enter ``StagedFolder(final)`` with a Ctrl-C raised at its module's k-th line run;
+    whether the interrupt came before the body."""
+    lines = 0
+
+    def tracer(frame, event, arg):
+        nonlocal lines
+        if event == "line" and frame.f_code.co_filename == folders.__file__:
+            lines += 1
+            if lines == k:
+                raise KeyboardInterrupt
+        return tracer
+
+    sys.settrace(tracer)
+    try:
+        with StagedFolder(final):
+            sys.settrace(None)
+    except KeyboardInterrupt:
+        return True
+    finally:
+        sys.settrace(None)
+    return False
+
+
+def test_a_ctrl_c_at_any_line_of_making_the_folder_leaves_nothing(tmp_path):
+    """From the checks to the body's first line, wherever Ctrl-C lands (the staging folder
+    about to be made, just made, named or not yet), nothing is left behind."""
+    k = 1
+    while _interrupted_at_line(k, tmp_path / f"run{k}"):
+        assert list(tmp_path.iterdir()) == [], f"at line {k}"
+        k += 1
+    assert k > 10  # the lines of making it were all passed through
+    assert [p.name for p in tmp_path.iterdir()] == [f"run{k}"]
+
+
 def test_runs_that_pick_the_same_default_name_get_folders_of_their_own(tmp_path, monkeypatch):
     monkeypatch.setattr(folders.time, "strftime", lambda fmt: "20260101-000000")
     names = [default_folder("paper/ex1", tmp_path) for _ in range(3)]
