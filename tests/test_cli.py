@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+import weakref
 
 import pytest
 from conftest import default_sigint, run_cli
@@ -102,6 +103,46 @@ def test_a_signal_during_a_run_stops_it_and_leaves_no_folder(tmp_path, signum, w
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     assert err.count("\n") == 1 and "interrupted" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def _ctrl_c_that_python_swallows():
+    """Ctrl-C handled inside a weakref's callback, where Python prints "Exception ignored"
+    for the KeyboardInterrupt and goes on (as it does in its import machinery's own)."""
+
+    class Body:
+        pass
+
+    def callback(_):
+        signal.raise_signal(signal.SIGINT)  # the handler runs here, in the callback
+
+    body = Body()
+    ref = weakref.ref(body, callback)
+    del body
+    return ref
+
+
+@pytest.mark.skipif(
+    signal.getsignal(signal.SIGINT) is not signal.default_int_handler,
+    reason="Ctrl-C is ignored in this process (a background job)",
+)
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the swallowing
+def test_a_ctrl_c_that_python_swallows_still_stops_the_run(tmp_path, monkeypatch, capsys):
+    from pbtrack.sim.runner import Run
+
+    step = Run.step
+    ticks = []
+
+    def step_and_press(self, command):
+        ticks.append(1)
+        if len(ticks) == 20:
+            _ctrl_c_that_python_swallows()
+        return step(self, command)
+
+    monkeypatch.setattr(Run, "step", step_and_press)
+    code = main(["run", "paper/ex1_stationary", "--out", str(tmp_path / "o")])
+    assert capsys.readouterr().err.endswith("interrupted; nothing half-written was left\n")
+    assert code == 130 and len(ticks) == 20  # at the tick it came, not at the run's end
     assert list(tmp_path.iterdir()) == []
 
 

@@ -9,6 +9,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from pbtrack import interrupts
 from pbtrack.cli.eval_commands import cmd_eval, cmd_leaderboard, cmd_report, cmd_suites
 from pbtrack.cli.exits import (
     EXIT_BAD_INPUT,
@@ -84,17 +85,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+        interrupts.clear()
 
 
 def _stop_on_signals() -> dict[int, Any]:
     """SIGTERM (a batch scheduler, ``timeout``, ``docker stop``) and SIGHUP stop a command
-    as Ctrl-C does: what is half-written is removed and the command says so. Returns the
-    handlers they had, to put back."""
+    as Ctrl-C does: what is half-written is removed and the command says so. Each, Ctrl-C
+    included (unless it is ignored, as in a background job), is also remembered
+    (:mod:`pbtrack.interrupts`), for where Python swallows the ``KeyboardInterrupt``.
+    Returns the handlers they had, to put back."""
 
     def stop(signum: int, frame: object) -> None:
+        interrupts.request()
         raise KeyboardInterrupt
 
+    interrupts.clear()
     previous = {}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, stop)
     for name in ("SIGTERM", "SIGHUP"):
         if hasattr(signal, name):
             signum = getattr(signal, name)

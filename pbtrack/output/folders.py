@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 from types import TracebackType
 
+from pbtrack import interrupts
 from pbtrack.errors import ScenarioError
 from pbtrack.output.files import umask
 
@@ -170,8 +171,10 @@ class StagedFolder:
         exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
-        if exc_type is not None:
+        if exc_type is not None or interrupts.requested():
             self._remove()
+            if exc_type is None:  # a Ctrl-C that Python swallowed: still no results
+                raise KeyboardInterrupt
             return
         self.path = self._publish()
 

@@ -20,6 +20,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from pbtrack import interrupts
 from pbtrack.actuation.base import BaseState
 from pbtrack.closing import Closing
 from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
@@ -102,6 +103,7 @@ def run_scenario(
             observation = run.reset()
             while not run.done:
                 observation = run.step(run.act(observation))
+                interrupts.check()  # a Ctrl-C that Python swallowed stops the run too
         except PluginError as exc:
             exc.source = scenario.name
             raise
