@@ -5,6 +5,7 @@ process's), and a Ray they start listens on 127.0.0.1 only."""
 from __future__ import annotations
 
 import atexit
+import functools
 import os
 import shutil
 import signal
@@ -20,7 +21,16 @@ os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # before Ray is
 
 import pytest
 
+from pbtrack.config.schema import Scenario
+from pbtrack.resolve import load_scenario
 from pbtrack.world import World
+
+
+@functools.cache
+def bundled(name: str) -> Scenario:
+    """A bundled scenario as written, loaded once per process: for choosing what to
+    parametrize over when the tests are collected (each worker collects every module)."""
+    return load_scenario(name)
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import bundled
 
 from pbtrack.assets import bundled_scenarios
 from pbtrack.paper import experiment_runs
@@ -16,9 +17,7 @@ from pbtrack.world.world import CLEARANCE_HORIZON
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
 OBSTACLE_SCENARIOS = [
-    name
-    for name in bundled_scenarios()
-    if load_scenario(name).obstacles or load_scenario(name).obstacle_field
+    name for name in bundled_scenarios() if bundled(name).obstacles or bundled(name).obstacle_field
 ]
 
 

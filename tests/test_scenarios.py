@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import bundled
 
 from pbtrack.assets import bundled_scenarios
 from pbtrack.output.run_dir import write_run
@@ -16,7 +17,7 @@ from pbtrack.sim.runner import run_scenario
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
 NAMES = list(bundled_scenarios())
-VISION = [n for n in NAMES if load_scenario(n).perception.mode == "vision"]
+VISION = [n for n in NAMES if bundled(n).perception.mode == "vision"]
 ORACLE = [n for n in NAMES if n not in VISION]
 
 

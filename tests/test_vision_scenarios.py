@@ -3,6 +3,7 @@ goal, sees it accurately, rejects the distractor, reacquires after the occlusion
 
 import numpy as np
 import pytest
+from conftest import bundled
 
 from pbtrack.assets import bundled_scenarios
 from pbtrack.resolve import load_scenario
@@ -10,11 +11,12 @@ from pbtrack.sim.runner import run_scenario
 
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
-HIDING = "vision/hide"  # a goal that hides, to be searched for: tests/goal/test_reactive.py
-COASTING = {"vision/twin_cross": 0.95}  # its filters coast, by design, while goal and twin are
-# one blob (about a second of the run: tests/tracker/test_identity.py)
+ELSEWHERE = {
+    "vision/hide",  # a goal that hides, to be searched for: tests/goal/test_reactive.py
+    "vision/twin_cross",  # run as written, and judged as here: tests/tracker/test_identity.py
+}
 VISION = [
-    n for n in bundled_scenarios() if load_scenario(n).perception.mode == "vision" and n != HIDING
+    n for n in bundled_scenarios() if bundled(n).perception.mode == "vision" and n not in ELSEWHERE
 ]
 
 
@@ -42,7 +44,7 @@ def test_vision_sees_the_goal_accurately(vision_runs, name):
     assert np.degrees(camera.hfov) == pytest.approx(60.0)
     metrics = result.metrics
     assert metrics["los_rmse_in_view_deg"] <= 0.5
-    assert metrics["detection_rate"] >= COASTING.get(name, 0.98)
+    assert metrics["detection_rate"] >= 0.98
     assert metrics["false_detections"] == 0
 
 

@@ -22,8 +22,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only: no window, whatever display there is
 import matplotlib.pyplot as plt
 import numpy as np
-from scipy.stats import binomtest
 
+from pbtrack.eval.intervals import wilson
 from pbtrack.eval.suite import ROW_FACTOR
 from pbtrack.output.files import save_figure
 from pbtrack.output.style import styled
@@ -61,7 +61,7 @@ def entries(records: Sequence[dict[str, Any]]) -> list[Entry]:
 def _entry(split: str, row: str, group: list[dict[str, Any]]) -> Entry:
     n = len(group)
     succeeded = sum(bool(m["captured"]) and not m.get("collisions") for m in group)
-    interval = binomtest(succeeded, n).proportion_ci(confidence_level=0.95, method="wilson")
+    low, high = wilson(succeeded, n)
     times = [m["capture_time"] for m in group if m["captured"]]
 
     def mean(key: str) -> float | None:
@@ -74,8 +74,8 @@ def _entry(split: str, row: str, group: list[dict[str, Any]]) -> Entry:
         episodes=n,
         successes=succeeded,
         success_rate=succeeded / n,
-        ci_low=float(interval.low),
-        ci_high=float(interval.high),
+        ci_low=low,
+        ci_high=high,
         capture_rate=sum(bool(m["captured"]) for m in group) / n,
         tracking_rate=mean("tracking_rate"),
         wrong_target_fraction=mean("wrong_target_fraction"),

@@ -22,9 +22,9 @@ import matplotlib
 matplotlib.use("Agg")  # files only: no window, whatever display there is
 import matplotlib.pyplot as plt
 import numpy as np
-from scipy.stats import binomtest
 
 from pbtrack.eval.episode import RANGE_EDGES
+from pbtrack.eval.intervals import wilson
 from pbtrack.eval.speed_ratio import plot_capture_vs_speed_ratio
 from pbtrack.output import style
 from pbtrack.output.files import save_figure, write_text
@@ -84,8 +84,7 @@ def _row(block: str, cell: dict[str, str], group: list[dict[str, Any]]) -> CellR
     with_collision = sum(bool(m.get("collisions")) for m in ok)
     low = high = None
     if n:
-        interval = binomtest(caught, n).proportion_ci(confidence_level=0.95, method="wilson")
-        low, high = float(interval.low), float(interval.high)
+        low, high = wilson(caught, n)
     return CellRow(
         block=block,
         cell=cell,

@@ -8,6 +8,7 @@ import json
 import pytest
 from conftest import run_cli
 
+from pbtrack.cli import main
 from pbtrack.errors import ScenarioError
 from pbtrack.eval.leaderboard import entries, markdown
 from pbtrack.eval.suite import ROW_FACTOR, load_suite
@@ -103,10 +104,17 @@ def test_eval_scores_a_users_row_and_the_leaderboard_ranks_it(tmp_path):
     assert "| plain |" in (tmp_path / "leaderboard.md").read_text()
 
 
-def test_bad_row_options_are_one_line(tmp_path):
-    done = run_cli("eval", "smoke", "--out", str(tmp_path / "x"), "--row", "mine")
-    assert done.returncode == 2 and "--row" in done.stderr and "Traceback" not in done.stderr
-    done = run_cli("eval", "smoke", "--out", str(tmp_path / "y"), "--law", "pn")
-    assert done.returncode == 2 and "no `tracker` factor" in done.stderr
-    done = run_cli("leaderboard", str(tmp_path))
-    assert done.returncode == 2 and "results.jsonl" in done.stderr
+@pytest.mark.parametrize(
+    ("args", "said"),
+    [
+        (["eval", "smoke", "--out", "x", "--row", "mine"], "--row"),
+        (["eval", "smoke", "--out", "y", "--law", "pn"], "no `tracker` factor"),
+        (["leaderboard", "."], "results.jsonl"),
+    ],
+)
+def test_bad_row_options_are_one_line(tmp_path, monkeypatch, capsys, args, said):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and said in err
+    assert list(tmp_path.iterdir()) == []

@@ -11,6 +11,7 @@ import time
 import pytest
 from conftest import default_sigint, run_cli
 
+from pbtrack.cli import main
 from pbtrack.eval.episode import run_episode
 from pbtrack.eval.run import evaluate
 from pbtrack.eval.suite import load_suite
@@ -70,7 +71,7 @@ def test_a_local_ray_in_this_process_gives_each_episodes_own_metrics(tmp_path):
     assert len(alone) == 2 and on_ray == alone
 
 
-def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_path):
+def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_path, capsys):
     out = tmp_path / "eval"
     results = out / "results.jsonl"
     process = subprocess.Popen(
@@ -92,8 +93,8 @@ def test_an_interrupted_suite_resumes_with_every_episode_once(local_run, tmp_pat
     assert "--resume" in stderr
     partial = lines(results)  # every line whole
     assert 2 <= len(partial) < 8
-    again = run_cli("eval", "smoke", "--out", str(out))  # without --resume: refused
-    assert again.returncode == 2 and "--resume" in again.stderr
+    assert main(["eval", "smoke", "--out", str(out)]) == 2  # without --resume: refused
+    assert "--resume" in capsys.readouterr().err
     outcome = evaluate("smoke", out, workers=2, resume=True)
     assert outcome.skipped == len(partial) and outcome.ran == 8 - len(partial)
     finished = lines(results)

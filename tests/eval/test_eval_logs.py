@@ -11,6 +11,8 @@ pytest.importorskip("foxglove", reason="the mcap extra is not installed")
 
 from conftest import run_cli  # noqa: E402
 
+from pbtrack.cli import main  # noqa: E402
+
 pytestmark = pytest.mark.slow  # end-to-end runs; `pytest -m 'not slow'` skips them
 
 SUITE = """\
@@ -25,7 +27,7 @@ blocks:
 """
 
 
-def test_each_episode_keeps_its_log(tmp_path):  # without --log: tests/eval/test_eval.py
+def test_each_episode_keeps_its_log(tmp_path, capsys):  # without --log: tests/eval/test_eval.py
     suite = tmp_path / "tiny.yaml"
     suite.write_text(SUITE)
     out = tmp_path / "logged"
@@ -45,8 +47,8 @@ def test_each_episode_keeps_its_log(tmp_path):  # without --log: tests/eval/test
         r["log_file"].removeprefix("logs/") for r in records
     )  # nothing partial left
     # a resume logs as the first run did, and clears what a stopped worker left half-written
-    refused = run_cli("eval", str(suite), "--out", str(out), "--resume")
-    assert refused.returncode == 2 and "resume with --log mcap" in refused.stderr
+    assert main(["eval", str(suite), "--out", str(out), "--resume"]) == 2
+    assert "resume with --log mcap" in capsys.readouterr().err
     (out / "logs" / ".near_x.mcap.partial-123").write_bytes(b"MCAP")
     resumed = run_cli("eval", str(suite), "--out", str(out), "--resume", "--log", "mcap")
     assert resumed.returncode == 0, resumed.stderr

@@ -66,7 +66,7 @@ def test_two_evals_started_together_run_each_episode_once(tmp_path):
     assert "| 2 |" in (out / "summary.md").read_text()
 
 
-def test_resume_refuses_results_without_a_manifest_or_of_another_suite(tmp_path):
+def test_resume_refuses_results_without_a_manifest_or_of_another_suite(tmp_path, capsys):
     out = tmp_path / "out"
     evaluate(_suite(tmp_path), out, workers=1)
     other = _suite(tmp_path, TINY_SUITE.replace("seeds: 2", "seeds: 3"), "other.yaml")
@@ -76,9 +76,9 @@ def test_resume_refuses_results_without_a_manifest_or_of_another_suite(tmp_path)
     with pytest.raises(ScenarioError, match=r"no suite\.json"):
         evaluate(_suite(tmp_path), out, workers=1, resume=True)
     (out / "suite.json").write_text("{not json")
-    done = run_cli("eval", _suite(tmp_path), "--out", str(out), "--resume")
-    assert done.returncode == 2 and done.stderr.count("\n") == 1
-    assert "suite.json" in done.stderr and "damaged" in done.stderr
+    assert main(["eval", _suite(tmp_path), "--out", str(out), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "suite.json" in err and "damaged" in err
 
 
 def test_a_last_line_cut_inside_a_utf8_character_is_dropped_and_rerun(tmp_path):

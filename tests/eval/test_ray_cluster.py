@@ -114,10 +114,10 @@ def test_a_token_cluster_gives_the_local_pools_metrics(cluster, tmp_path):
     """Ray's executor (the same tasks as a local Ray's) gives the process pool's metrics,
     episode for episode."""
     address, token = cluster
-    suite = tmp_path / "small.yaml"  # smoke's four cells, one seed, six seconds
+    suite = tmp_path / "small.yaml"  # smoke's four cells, one seed, two seconds
     suite.write_text(
         "seeds: 1\n"
-        "set: {world.duration: 6.0, goal.x: 4.0, goal.y: 2.0, goal.motion.speed: 0.25}\n"
+        "set: {world.duration: 2.0, goal.x: 4.0, goal.y: 2.0, goal.motion.speed: 0.25}\n"
         "blocks:\n  - name: chase\n    base: chase_vision\n    factors:\n"
         "      perception.mode: [oracle, vision]\n      guidance.N: [2.0, 3.0]\n"
     )

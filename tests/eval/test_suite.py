@@ -1,8 +1,8 @@
 """Suites expand into episodes by their factors and seeds, and a mistake is one clear line."""
 
 import pytest
-from conftest import run_cli
 
+from pbtrack.cli import main
 from pbtrack.errors import ScenarioError
 from pbtrack.eval.episode import run_episode
 from pbtrack.eval.suite import bundled_suites, load_suite
@@ -129,13 +129,13 @@ def test_a_bad_suite_is_one_line_naming_file_and_key(case, tmp_path):
         assert word in message, message
 
 
-def test_the_cli_gives_exit_2_and_one_line_for_a_bad_suite(tmp_path):
+def test_the_cli_gives_exit_2_and_one_line_for_a_bad_suite(tmp_path, capsys):
     path = tmp_path / "suite.yaml"
     path.write_text(BAD["bad level value"][0])
-    done = run_cli("eval", str(path), "--out", str(tmp_path / "out"))
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and "guidance.N" in lines[0] and "Traceback" not in done.stderr
+    assert main(["eval", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "guidance.N" in lines[0] and "Traceback" not in err
     assert not (tmp_path / "out").exists()
-    unknown = run_cli("eval", "smokey")
-    assert unknown.returncode == 2 and "smoke" in unknown.stderr
+    assert main(["eval", "smokey"]) == 2
+    assert "smoke" in capsys.readouterr().err

@@ -1,6 +1,7 @@
 """examples/train_ppo.py runs from its documentation: a short training, its files, the
 held-out scores of the three policies."""
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -8,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
+if importlib.util.find_spec("stable_baselines3") is None:  # not imported here: torch takes 3 s
+    pytest.skip("the rl extra is not installed", allow_module_level=True)
 pytestmark = pytest.mark.slow
 
 SCRIPT = Path(__file__).resolve().parents[2] / "examples" / "train_ppo.py"

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import bundled
 
 from pbtrack.assets import bundled_scenarios
 from pbtrack.config.schema import RandomMotion
@@ -47,9 +48,7 @@ def eager_path(rng, x, y, heading, speed, min_turn_radius, mean_segment, horizon
 
 
 RANDOM_SCENARIOS = [
-    name
-    for name in bundled_scenarios()
-    if isinstance(load_scenario(name).goal.motion, RandomMotion)
+    name for name in bundled_scenarios() if isinstance(bundled(name).goal.motion, RandomMotion)
 ]
 
 

@@ -22,6 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "streams",
         "plugins",
         "env_ids",
+        "interrupts",
     ),
     ("config",),
     ("goal", "world"),

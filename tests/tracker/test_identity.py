@@ -219,8 +219,10 @@ def test_a_twin_crossing_in_front_of_the_goal(world, twins):
     result = run_scenario(scenario, world)
     m = result.metrics
     if twins:  # followed through the crossing (5.5-6.5 s): caught, never on the twin
-        assert m["captured"] and m["collisions"] == 0
-        assert m["wrong_target_fraction"] == 0.0
+        assert m["captured"] and m["collisions"] == 0 and m["min_clearance"] > 0.0
+        assert m["wrong_target_fraction"] == 0.0 and m["false_detections"] == 0
+        assert m["los_rmse_in_view_deg"] <= 0.5  # as every vision scenario's
+        assert m["detection_rate"] >= 0.95  # coasted, by design, while goal and twin are one
     else:  # association alone takes the twin as the two part, and runs into it
         assert not m["captured"]
         assert m["wrong_target_fraction"] > 0.5 and m["collisions"] > 0
