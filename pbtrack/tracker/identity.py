@@ -235,6 +235,9 @@ OTHER_COAST = 1.5
 """A look-alike unseen is moved on at its velocity for at most this long [s]."""
 OTHER_FORGET = 3.0
 """A look-alike not seen for this long is forgotten [s]."""
+OTHER_CONFIRM = 5
+"""A look-alike is one once seen this many times in its window (a third of a second at
+15 frames/s): the blobs of a noisy image's noise that pass for balls are not."""
 
 
 class _Other:
@@ -280,7 +283,7 @@ class LookAlikes:
     def near(self, t: float, goal: tuple[float, float]) -> tuple[float, float] | None:
         """The predicted centre of the look-alike together with the goal's ``goal`` [m] at
         ``t``, if one is."""
-        where = [other.at(t) for other in self._others]
+        where = [other.at(t) for other in self._others if len(other.seen) >= OTHER_CONFIRM]
         together = [w for w in where if math.dist(w, goal) < TOGETHER]
         return min(together, key=lambda w: math.dist(w, goal), default=None)
 

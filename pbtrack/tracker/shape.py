@@ -12,6 +12,9 @@ MAX_FILL = 0.9
 π/4 = 0.79 of it, a half-hidden one as much; an upright cylinder's side nearly all)."""
 SIZE_RATIO = (0.5, 2.0)
 """A ball's blob radius over the radius a ball of the goal's size has at its distance."""
+JUDGED_RADIUS = 2.0
+"""A blob's size is judged from this radius [px] up; a smaller one (a far ball, or the
+image's noise) may be the goal, but is no look-alike of it."""
 
 
 def cut(blob: Blob, window: Window) -> bool:

@@ -1,10 +1,9 @@
 """Vision perception: the onboard camera, colour-blob detection, and the LOS filter.
 
-Each camera frame: point the pan head, render, find the goal's blob, turn its pixel and the
-depth under it into a 3-D goal position (pixel ray from the intrinsics, rotated by the
-camera's pose, which comes from the odometry and the pan encoder), and from there the LOS
-angle and range *from the robot's reference point*. Kalman filters give σ̂, σ̂̇ and r̂ at
-every control tick, coasting between frames and through missed detections.
+Each camera frame: point the pan head, render, find the goal's blob, turn its pixel and the depth
+under it into a 3-D goal position (the pixel's ray, rotated by the camera's pose from odometry and
+pan encoder), and from there the LOS angle and range *from the robot's reference point*. Kalman
+filters give σ̂, σ̂̇ and r̂ each tick, coasting between frames and through missed detections.
 """
 
 from __future__ import annotations
@@ -36,7 +35,7 @@ from pbtrack.sensors.head import tilt_step, tilt_toward
 from pbtrack.stopwatch import Stopwatch
 from pbtrack.tracker.frames import FrameSeen, Shown
 from pbtrack.tracker.identity import Sightings, StaticObjects, Together, reachable, split_blob
-from pbtrack.tracker.shape import ball_sized, cut, round_shape
+from pbtrack.tracker.shape import JUDGED_RADIUS, ball_sized, cut, round_shape
 
 GATE_SIGMAS = 6.0
 """A detection whose LOS is farther than this many standard deviations from the filter's
@@ -264,35 +263,36 @@ class VisionPerception:
     ) -> tuple[Blob | None, bool, tuple[float, float, float]]:
         """Fold in the candidate that the filters' gates admit: the first in the detector's
         order; with ``perception.twins`` while tracking, the one :class:`Together` chooses
-        (none: coast). The detection (the best candidate when none is admitted),
-        whether it was, and its measured LOS and ranges (by depth, by size; else NaN)."""
-        admitted: list[tuple[float, Blob, tuple[float, float, float], tuple[float, float]]] = []
-        seen: list[tuple[float, float]] = []  # the centres of the blobs that may be the goal
+        (none: coast). The detection (the best candidate when none is admitted), whether
+        it was, and its measured LOS and ranges (by depth, by size; else NaN)."""
+        admitted: list[tuple[bool, float, Blob, tuple[float, ...], tuple[float, float]]] = []
+        seen: list[tuple[float, float]] = []  # the centres of ball-sized blobs: look-alikes
         tracking = not self._restarts(t)
         self._merged.clear()
         for candidate in self._judged(candidates, frame, state, tracking):
             measured = self._measure(candidate, frame, state)
             if self._associates and not self._may_be_goal(t):
                 continue
-            seen.append(self._measured_centre)
+            small = candidate.radius < JUDGED_RADIUS  # noise, under a noisy sensor
+            seen += [] if small else [self._measured_centre]
             cost = self._gate(t, measured[0], measured[1], candidate.radius)
-            if cost is not None:
-                admitted.append((cost, candidate, measured, self._measured_centre))
+            if cost is not None:  # ball-sized first, then by the filters' innovations
+                admitted.append((small, cost, candidate, measured, self._measured_centre))
                 if not self._twins or cost < 0.0:  # the first admitted, or a (re)start
                     break
         if not admitted:
             return (candidates[0] if candidates else None), False, (math.nan,) * 3
-        admitted.sort(key=lambda item: item[0])
+        admitted.sort(key=lambda item: item[:2])
         index: int | None = 0
         if self._twins and tracking:
             r, los = self._range.value, self._los.value
             goal = (state.x + r * math.cos(los), state.y + r * math.sin(los))
-            merged = [id(item[1]) in self._merged for item in admitted]
-            index = self._together.choose(t, goal, [a[3] for a in admitted], merged, seen)
+            merged = [id(item[2]) in self._merged for item in admitted]
+            index = self._together.choose(t, goal, [a[4] for a in admitted], merged, seen)
         if index is None:  # the goal or its twin: coast, the goal still in sight
             self.last_detection_time = t
-            return admitted[0][1], False, (math.nan,) * 3
-        _, detection, measured, centre = admitted[index]
+            return admitted[0][2], False, (math.nan,) * 3
+        _, _, detection, measured, centre = admitted[index]
         self._fold_in(t, measured[0], measured[1], detection.radius)
         self.last_detection_time = t
         self._sightings.remember(t, *centre)
@@ -402,7 +402,7 @@ class VisionPerception:
             distance = nearest + self._scenario.goal.radius
         elif distance is None and self._monocular and self._range.initialised:
             distance = max(self._range.value, 0.5)
-        if distance is None or blob.radius < 2.0:
+        if distance is None or blob.radius < JUDGED_RADIUS:
             return True
         return ball_sized(blob.radius, distance, self.intrinsics.fx, self._scenario.goal.radius)
 

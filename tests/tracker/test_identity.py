@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pbtrack.eval.suite import load_suite
 from pbtrack.perception.blob import Blob
 from pbtrack.perception.obstacles import Circle
 from pbtrack.resolve import load_scenario
@@ -15,6 +16,7 @@ from pbtrack.sim.runner import run_scenario
 from pbtrack.tracker.identity import (
     CLEAR_MARGIN,
     MAX_COAST,
+    OTHER_CONFIRM,
     REACH_SLACK,
     STATIC_AFTER,
     STATIC_DRIFT,
@@ -157,6 +159,17 @@ def test_a_look_alike_at_constant_velocity_is_predicted_exactly():
     assert lookalikes.near(t, (20.0, 20.0)) is None  # nothing together with a goal there
 
 
+def test_a_look_alike_counts_once_seen_often_enough():
+    """A blob seen now and then near the goal (the noise of a noisy image, passing for a
+    ball) is followed but never together with it; one seen OTHER_CONFIRM times is."""
+    lookalikes = LookAlikes(window=2.0, top_speed=2.0)
+    goal = (10.0, 0.0)
+    for k in range(OTHER_CONFIRM):
+        assert lookalikes.near(k / 15.0, goal) is None  # k sightings so far
+        lookalikes.observe(k / 15.0, [(10.0, 0.5)])
+    assert lookalikes.near(OTHER_CONFIRM / 15.0, goal) == pytest.approx((10.0, 0.5))
+
+
 def test_the_assignment_of_two_predictions_to_two_blobs():
     goal, twin = (10.0, 0.0), (10.0, 0.6)
     # the blobs parted as predicted: the goal's is the first, whichever the filters' order
@@ -188,6 +201,8 @@ def test_coasting_among_look_alikes_is_bounded():
 
 
 # -- the tracker ------------------------------------------------------------------------
+
+EXTREME_NOISE = "noise/noise=extreme/seed=3"  # coasted from 2.5 s without OTHER_CONFIRM
 
 
 def _pass_frames(result):
@@ -226,3 +241,15 @@ def test_a_twin_crossing_in_front_of_the_goal(world, twins):
     else:  # association alone takes the twin as the two part, and runs into it
         assert not m["captured"]
         assert m["wrong_target_fraction"] > 0.5 and m["collisions"] > 0
+
+
+@pytest.mark.parametrize("twins", [True, False])
+def test_under_extreme_image_noise_no_noise_blob_is_a_look_alike(world, twins):
+    """The perception suite's extreme noise (some 200 blobs of the goal's hue a frame): with
+    perception.twins, none of them is taken for a twin beside the goal (the filters would
+    coast, and lose it) nor chosen over the goal's own blob."""
+    episode = next(e for e in load_suite("perception").episodes if e.id == EXTREME_NOISE)
+    overrides = {**episode.overrides, "world.duration": 4.0, "perception.twins": twins}
+    m = run_scenario(load_scenario(episode.base, overrides, seed=episode.seed), world).metrics
+    assert m["detection_rate"] >= 0.95
+    assert m["false_detections"] == 0
