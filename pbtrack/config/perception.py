@@ -65,8 +65,8 @@ class PerceptionConfig(Section):
     could be the goal followed in the world as look-alikes, the filters coasting while one
     is together with the goal, the admitted blob nearest the prediction taken (not the
     detector's best), a blob of two balls side by side parted into two discs. Off by
-    default: under extreme image noise its noise blobs become look-alikes, and the tracker
-    loses the goal (the user guide has the figures)."""
+    default until every committed figure it moves is measured again with it (the user
+    guide has those that are)."""
     undistort: StrictBool = True
     """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
     pixels as a pinhole's (an uncalibrated lens)."""
