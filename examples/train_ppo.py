@@ -32,6 +32,7 @@ try:
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import SubprocVecEnv
 except ImportError:  # the message is the point
     sys.exit("train_ppo.py needs Stable-Baselines3: pip install -e '.[rl]'")
@@ -99,6 +100,7 @@ def train(steps: int, seed: int, envs: int) -> tuple[PPO, Episodes]:
         verbose=0,
         device="cpu",
     )
+    model.set_logger(Logger(folder=None, output_formats=[]))  # SB3's own makes a /tmp folder
     episodes = Episodes()
     model.learn(total_timesteps=steps, callback=episodes, progress_bar=sys.stderr.isatty())
     vec.close()
