@@ -150,7 +150,7 @@ def test_a_worker_deaf_to_sigterm_is_killed_and_the_parent_exits(tmp_path):
     workers without a timeout, so one left alive would keep the parent from ever exiting."""
     script = tmp_path / "hang.py"
     script.write_text(HANG_SCRIPT)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1]), *sys.path])}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}  # for fault_tasks
     done = subprocess.run(
         [sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=90
     )  # a hang is a TimeoutExpired here; without the kill this never returns
