@@ -60,13 +60,12 @@ class PerceptionConfig(Section):
     since it was last seen (at ``goal_max_speed``); a blob of the goal's colour that fails
     the ball's shape is split by depth and its parts judged. False: none of these (a look-
     alike can take the track, and the robot drives into it)."""
-    twins: StrictBool = False
+    twins: StrictBool = True
     """With ``association``, keep the goal's identity beside a twin too: the other blobs that
     could be the goal followed in the world as look-alikes, the filters coasting while one
     is together with the goal, the admitted blob nearest the prediction taken (not the
-    detector's best), a blob of two balls side by side parted into two discs. Off by
-    default until every committed figure it moves is measured again with it (the user
-    guide has those that are)."""
+    detector's best), a blob of two balls side by side parted into two discs. False: the
+    detector's best admitted blob taken (a twin beside the goal can take the track)."""
     undistort: StrictBool = True
     """Undo the lens with ``camera.distortion`` (a calibrated camera); false: take the
     pixels as a pinhole's (an uncalibrated lens)."""

@@ -1,8 +1,8 @@
 description: "Vision with an identical twin: a ball of the goal's colour and size crosses in front of it, one blob in the image for a second; the tracker follows the twin as a look-alike, coasts while the two are together and keeps the goal"
 # The realistic camera (noise, JPEG, lens, latency, depth noise). The goal runs up (+y),
 # its twin down, 0.4 m nearer the robot: from t = 5.5 to 6.5 s their images touch (ranges
-# 7.7-8.6 m, too near in depth to split). With perception.twins (set here) the goal is
-# caught; without it the tracker takes the twin, which it then runs into.
+# 7.7-8.6 m, too near in depth to split). With perception.twins (the default) the goal is
+# caught; with twins: false the tracker takes the twin, which it then runs into.
 seed: 0
 world:
   capture_radius: 0.5
@@ -14,5 +14,5 @@ goal:
   y: -3.0
   motion: {type: line, heading: pi/2, speed: 0.5}
 guidance: {law: pn, N: 3.0, c: 0.0}
-perception: {mode: vision, twins: true}
+perception: {mode: vision}
 camera: {preset: realistic}
