@@ -125,9 +125,12 @@ Color = tuple[UnitFloat, UnitFloat, UnitFloat]
 
 
 class Section(BaseModel):
-    """Base of every scenario section: unknown keys rejected, frozen once validated."""
+    """Base of every scenario section: unknown keys rejected, frozen once validated. Each
+    key's docstring (the string under it) is its description in the JSON Schema, read from
+    the source only when the schema is made (:mod:`pbtrack.config.reference`): pydantic's
+    ``use_attribute_docstrings`` would parse every section's source at each import."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:

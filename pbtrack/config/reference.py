@@ -6,8 +6,15 @@ committed reference; a test fails when it is stale.
 
 from __future__ import annotations
 
+import ast
+import inspect
 import json
+import textwrap
 from typing import Any
+
+from pydantic import BaseModel
+from pydantic.json_schema import GenerateJsonSchema, JsonSchemaValue
+from pydantic_core import core_schema
 
 from pbtrack.config.schema import PLUGIN_TAG, Scenario
 
@@ -27,7 +34,7 @@ def json_schema() -> dict[str, Any]:
     Editors use it to complete and check YAML: add
     ``# yaml-language-server: $schema=pbtrack.schema.json`` at the top of a scenario.
     """
-    schema = Scenario.model_json_schema()
+    schema = Scenario.model_json_schema(schema_generator=_Documented)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": SCHEMA_ID,
@@ -35,6 +42,44 @@ def json_schema() -> dict[str, Any]:
         "description": "A pbtrack scenario file. " + _SECTION_ORDER_NOTE,
         **{k: v for k, v in schema.items() if k not in ("title", "description")},
     }
+
+
+class _Documented(GenerateJsonSchema):
+    """Pydantic's JSON Schema with each key's docstring as its description."""
+
+    def model_schema(self, schema: core_schema.ModelSchema) -> JsonSchemaValue:
+        json_schema = super().model_schema(schema)
+        docs = attribute_docstrings(schema["cls"])
+        for key, prop in json_schema.get("properties", {}).items():
+            if key in docs and "description" not in prop:
+                prop["description"] = docs[key]
+        return json_schema
+
+
+def attribute_docstrings(cls: type) -> dict[str, str]:
+    """Each key of a model and of the models it derives from, with the string written
+    under it in the class body (an attribute docstring), as :func:`inspect.cleandoc` gives
+    it; a key written again in a subclass takes the subclass's (or none)."""
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if not (isinstance(klass, type) and issubclass(klass, BaseModel)) or klass is BaseModel:
+            continue
+        try:
+            body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0]
+        except (OSError, TypeError):  # no source (a class made at run time)
+            continue
+        assert isinstance(body, ast.ClassDef)
+        for node, after in zip(body.body, [*body.body[1:], None], strict=True):
+            if not (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)):
+                continue
+            docs.pop(node.target.id, None)
+            if (
+                isinstance(after, ast.Expr)
+                and isinstance(after.value, ast.Constant)
+                and isinstance(after.value.value, str)
+            ):
+                docs[node.target.id] = inspect.cleandoc(after.value.value)
+    return docs
 
 
 def reference_markdown() -> str:
