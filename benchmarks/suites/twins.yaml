@@ -1,9 +1,9 @@
 description: >-
   perception.twins off, on the benchmark's ambiguous split (a ball identical to the goal
-  within 2.5 m of it from t = 0) and its 60 seeds (1000-1059), under the realistic camera:
+  within 2.5 m of it from t = 0) and its 40 seeds (1000-1039), under the realistic camera:
   the ablation of the default tracker's twin handling, paired seed by seed with the
   benchmark's default row (docs/benchmark/baselines).
-seeds: 60
+seeds: 40
 first_seed: 1000
 set:
   camera.preset: realistic
