@@ -15,6 +15,8 @@ from pbtrack.eval.suite import ROW_FACTOR, load_suite
 
 SPLITS = ["single", "distracted", "ambiguous", "occluded"]
 BASELINES = ["default", "no_association", "threshold", "pure_pursuit"]
+SEEDS = {"single": 20, "distracted": 20, "ambiguous": 40, "occluded": 20}
+"""Seeds per split: the ambiguous split, where the rows lie closest, has twice as many."""
 
 
 def test_the_benchmark_has_its_splits_and_baselines_on_varied_starts():
@@ -22,7 +24,10 @@ def test_the_benchmark_has_its_splits_and_baselines_on_varied_starts():
     assert list(dict.fromkeys(e.block for e in suite.episodes)) == SPLITS
     rows = list(dict.fromkeys(e.cell[ROW_FACTOR] for e in suite.episodes))
     assert rows == BASELINES
-    assert len(suite.episodes) == len(SPLITS) * len(BASELINES) * 20
+    assert len(suite.episodes) == len(BASELINES) * sum(SEEDS.values())
+    for split, seeds in SEEDS.items():
+        ran = {e.seed for e in suite.episodes if e.block == split}
+        assert ran == set(range(1000, 1000 + seeds))
     first = [e for e in suite.episodes if e.block == "single" and e.cell[ROW_FACTOR] == "default"]
     starts = {(e.overrides["goal.x"], e.overrides["goal.y"]) for e in first}
     assert len(starts) == 20  # each seed its own start
@@ -38,7 +43,7 @@ def test_a_users_row_replaces_the_baselines():
         "benchmark", row=("mine", {"perception.detector": "threshold", "guidance.law": "pn"})
     )
     assert {e.cell[ROW_FACTOR] for e in suite.episodes} == {"mine"}
-    assert len(suite.episodes) == len(SPLITS) * 20
+    assert len(suite.episodes) == sum(SEEDS.values())
     assert all(e.overrides["perception.detector"] == "threshold" for e in suite.episodes)
     with pytest.raises(ScenarioError, match="no `tracker` factor"):
         load_suite("smoke", row=("mine", {"guidance.law": "pn"}))
