@@ -3,7 +3,8 @@ description: >-
   seed with its own start (robot heading, goal position and heading) and 60 s to catch the
   goal. single: the goal alone. distracted: 4 pillars and 2 moving balls of the goal's
   colour. ambiguous: a ball identical to the goal beside it from t = 0 (the goal is the one
-  the scenario designates). occluded: 10 grey pillars the goal passes behind. The rows
+  the scenario designates), on 40 seeds (its rows' rates lie closest, and at 20 seeds a
+  95 % interval spans about 35 points). occluded: 10 grey pillars the goal passes behind. The rows
   (the `tracker` factor) are the baselines; `pbtrack eval benchmark --detector X --law Y`
   scores one of one's own in their place.
 seeds: 20
@@ -32,6 +33,7 @@ blocks:
     factors: {tracker: *trackers}
   - name: ambiguous
     base: chase_vision
+    seeds: 40
     set:
       world.decoys: {count: 1, around: goal, x: [-2.5, 2.5], y: [-2.5, 2.5], keep_clear: 1.0}
     factors: {tracker: *trackers}

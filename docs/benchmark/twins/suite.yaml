@@ -1,9 +1,9 @@
 description: >-
-  The benchmark's ambiguous split (a ball identical to the goal within 2.5 m of it from
-  t = 0) on 50 seeds (1000-1049), under the realistic camera: pbtrack's tracker with
-  perception.twins (opt-in), as it ships, and without association. At 20 seeds a 95 %
-  interval spans about 35 points, too wide to tell such rows apart.
-seeds: 50
+  perception.twins off, on the benchmark's ambiguous split (a ball identical to the goal
+  within 2.5 m of it from t = 0) and its 40 seeds (1000-1039), under the realistic camera:
+  the ablation of the default tracker's twin handling, paired seed by seed with the
+  benchmark's default row (docs/benchmark/baselines).
+seeds: 40
 first_seed: 1000
 set:
   camera.preset: realistic
@@ -20,6 +20,4 @@ blocks:
       world.decoys: {count: 1, around: goal, x: [-2.5, 2.5], y: [-2.5, 2.5], keep_clear: 1.0}
     factors:
       tracker:
-        twins: {perception.twins: true}
-        default: {}
-        no_association: {perception.association: false}
+        twins_off: {perception.twins: false}
