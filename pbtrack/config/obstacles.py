@@ -58,8 +58,9 @@ class CylinderObstacle(Section):
     type: Literal["cylinder"]
     """An upright cylinder."""
     x: Coordinate
-    """Centre [m]."""
+    """Centre, x [m]."""
     y: Coordinate
+    """Centre, y [m]."""
     radius: _real(gt=0.0, le=100.0)
     """[m]"""
     height: _real(gt=0.0, le=100.0) = 1.0
@@ -72,8 +73,9 @@ class BoxObstacle(Section):
     type: Literal["box"]
     """A box standing on the ground."""
     x: Coordinate
-    """Centre [m]."""
+    """Centre, x [m]."""
     y: Coordinate
+    """Centre, y [m]."""
     size: tuple[_real(gt=0.0, le=200.0), _real(gt=0.0, le=200.0), _real(gt=0.0, le=200.0)]
     """Edge lengths along x, y, z before the yaw [m]."""
     yaw: Angle = 0.0

@@ -49,14 +49,14 @@ class _Documented(GenerateJsonSchema):
 
     def model_schema(self, schema: core_schema.ModelSchema) -> JsonSchemaValue:
         json_schema = super().model_schema(schema)
-        docs = attribute_docstrings(schema["cls"])
+        docs = _attribute_docstrings(schema["cls"])
         for key, prop in json_schema.get("properties", {}).items():
             if key in docs and "description" not in prop:
                 prop["description"] = docs[key]
         return json_schema
 
 
-def attribute_docstrings(cls: type) -> dict[str, str]:
+def _attribute_docstrings(cls: type) -> dict[str, str]:
     """Each key of a model and of the models it derives from, with the string written
     under it in the class body (an attribute docstring), as :func:`inspect.cleandoc` gives
     it; a key written again in a subclass takes the subclass's (or none)."""

@@ -26,6 +26,19 @@ def test_the_reference_has_a_table_per_section_and_every_key():
     assert "| `duration` | number | `120` | > 0.0, ≤ 86400.0 |" in text
 
 
+def test_every_key_is_described_by_the_string_under_it():
+    defs = json_schema()["$defs"]
+    undescribed = [
+        f"{name}.{key}"
+        for name, model in defs.items()
+        for key, prop in model.get("properties", {}).items()
+        if not prop.get("description")
+    ]
+    assert undescribed == []
+    width = defs["CameraConfig"]["properties"]["width"]
+    assert width["description"] == "Image width [px]."
+
+
 @pytest.mark.parametrize("name", bundled_scenarios())
 def test_every_bundled_scenario_passes_the_json_schema(name):
     jsonschema.validate(read_scenario_mapping(bundled_scenarios()[name]), json_schema())
