@@ -62,7 +62,7 @@ def _attribute_docstrings(cls: type) -> dict[str, str]:
     it; a key written again in a subclass takes the subclass's (or none)."""
     docs: dict[str, str] = {}
     for klass in reversed(cls.__mro__):
-        if not (isinstance(klass, type) and issubclass(klass, BaseModel)) or klass is BaseModel:
+        if not issubclass(klass, BaseModel) or klass is BaseModel:
             continue
         try:
             body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0]
