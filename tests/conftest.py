@@ -18,6 +18,12 @@ if "MPLCONFIGDIR" not in os.environ:  # before anything imports matplotlib; chil
     os.environ["MPLCONFIGDIR"] = tempfile.mkdtemp(prefix="pbtrack-tests-mpl-")
     atexit.register(shutil.rmtree, os.environ["MPLCONFIGDIR"], ignore_errors=True)
 os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # before Ray is imported
+# Where bytecode is never written (PYTHONDONTWRITEBYTECODE), each of the hundreds of processes
+# the suite starts (command lines, spawned eval workers, Ray's) would compile pbtrack again:
+# they write it as Python does by default, beside the sources (git ignores it). A cache
+# folder of the session's own (PYTHONPYCACHEPREFIX) would keep the tree clean but recompile
+# every dependency into it once, which cost as much as it saved.
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
 import pytest
 

@@ -1,6 +1,6 @@
-"""A run's figures drawn on another core: a child forked when ``pbtrack run`` starts imports
-matplotlib (a third of a second) while the run itself loads and simulates, then draws the
-figures it is sent.
+"""A run's figures drawn on another core: a child forked when ``pbtrack run`` starts (once
+numpy and the scenario's schema, which both processes need, are loaded) imports matplotlib
+(half a second) while the run itself loads and simulates, then draws the figures it is sent.
 
 Where a child cannot be forked (no ``os.fork``, one core) or fails, the figures are drawn in
 this process instead: the files are the same either way. The child ignores Ctrl-C (the

@@ -5,6 +5,7 @@ import math
 
 import pytest
 
+from pbtrack.eval import intervals
 from pbtrack.eval.report import summarise, summary_csv
 from pbtrack.eval.results import ResultsLog
 
@@ -33,6 +34,16 @@ def wilson(k, n, z=1.959963984540054):
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     return centre - half, centre + half
+
+
+def test_the_interval_is_scipys_wilson_interval_bit_for_bit():
+    """pbtrack computes it as SciPy does, without importing scipy.stats (0.7 s a report)."""
+    from scipy.stats import binomtest
+
+    for n in (1, 2, 5, 20, 40, 60, 137, 400):
+        for k in range(n + 1):
+            ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+            assert intervals.wilson(k, n) == (float(ci.low), float(ci.high)), (k, n)
 
 
 def test_a_cell_row_counts_and_its_interval_matches_wilsons_formula():
