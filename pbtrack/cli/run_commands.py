@@ -17,7 +17,6 @@ log = logging.getLogger("pbtrack")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    import pbtrack.config.schema  # noqa: F401  (numpy, pydantic: the child is forked with them)
     from pbtrack.output.plot_worker import PlotWorker
 
     with PlotWorker() as plotter:  # matplotlib loads on the other core while this one runs

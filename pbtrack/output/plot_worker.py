@@ -1,21 +1,25 @@
-"""A run's figures drawn on another core: a child forked when ``pbtrack run`` starts (once
-numpy and the scenario's schema, which both processes need, are loaded) imports matplotlib
-(half a second) while the run itself loads and simulates, then draws the figures it is sent.
+"""A run's figures drawn on another core: a child forked when ``pbtrack run`` starts imports
+matplotlib (half a second) while the run itself loads and simulates, then draws the figures
+it is sent.
 
-Where a child cannot be forked (no ``os.fork``, one core) or fails, the figures are drawn in
-this process instead: the files are the same either way. The child ignores Ctrl-C (the
-parent's to handle: it ends the child before it cleans up) and ends by itself when the
-parent goes (its pipe closes).
+The jobs reach it as plain data (:func:`plain`: a scenario's sections, obstacles and the
+avoidance's records as attribute namespaces), so that the child never imports the schema
+and pydantic (a third of a second more on its path). Where a child cannot be forked (no
+``os.fork``, one core) or fails, the figures are drawn in this process instead: the files
+are the same either way. The child ignores Ctrl-C (the parent's to handle: it ends the
+child before it cleans up) and ends by itself when the parent goes (its pipe closes).
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import pickle
 import signal
 import sys
 from collections.abc import Sequence
+from types import SimpleNamespace
 from typing import Any
 
 from pbtrack.closing import Closing
@@ -30,6 +34,28 @@ def draw(jobs: Sequence[Job]) -> None:
 
     for name, args, kwargs in jobs:
         getattr(plots, name)(*args, **kwargs)
+
+
+class Plain(SimpleNamespace):
+    """A model's or a dataclass's fields as attributes, for the child (see :func:`plain`)."""
+
+
+def plain(value: Any) -> Any:
+    """``value`` with every pydantic model and dataclass in it (in lists, tuples and dicts)
+    replaced by a :class:`Plain` of its fields (and a dataclass's properties, evaluated):
+    what the figures read of them, unpickled without importing the modules that define
+    them."""
+    if hasattr(type(value), "model_fields"):  # a pydantic model
+        return Plain(**{name: plain(getattr(value, name)) for name in type(value).model_fields})
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        names = [f.name for f in dataclasses.fields(value)]
+        names += [n for n, a in vars(type(value)).items() if isinstance(a, property)]
+        return Plain(**{name: plain(getattr(value, name)) for name in names})
+    if isinstance(value, list | tuple):
+        return type(value)(plain(item) for item in value)
+    if isinstance(value, dict):
+        return {key: plain(item) for key, item in value.items()}
+    return value
 
 
 class PlotWorker(Closing):
@@ -71,7 +97,7 @@ class PlotWorker(Closing):
         try:
             with open(self._send, "wb", closefd=True) as pipe:
                 self._send = -1
-                pickle.dump(self._jobs, pipe, protocol=pickle.HIGHEST_PROTOCOL)
+                pickle.dump(plain(self._jobs), pipe, protocol=pickle.HIGHEST_PROTOCOL)
         except (OSError, pickle.PicklingError):
             self.close()
 

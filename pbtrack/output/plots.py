@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -15,11 +15,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
-from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
-from pbtrack.guidance.avoidance import Engagement
 from pbtrack.output import style
 from pbtrack.output.files import save_figure
 from pbtrack.output.style import MODE_COLORS, styled
+
+if TYPE_CHECKING:  # the plot worker's child draws without them (plot_worker.plain)
+    from pbtrack.config.schema import BoxObstacle, CylinderObstacle, Scenario
+    from pbtrack.guidance.avoidance import Engagement
 
 SHOWN_MODES = {"avoid", "search"}
 """A lone run's path is coloured by mode when it holds one of these: otherwise it was all
@@ -50,7 +52,7 @@ def draw_obstacles(
     """The obstacles in their own colours; ``edges``: an outline colour for each (a run's
     colour, for obstacles of that run alone)."""
     for k, obstacle in enumerate(obstacles):
-        if isinstance(obstacle, CylinderObstacle):
+        if obstacle.type == "cylinder":
             patch = mpatches.Circle((obstacle.x, obstacle.y), obstacle.radius)
         else:
             sx, sy, _ = obstacle.size

@@ -2,13 +2,15 @@
 child cannot; no child left behind."""
 
 import os
+import pickle
 import signal
+import subprocess
 import sys
 
 import pytest
 
 import pbtrack
-from pbtrack.output.plot_worker import PlotWorker
+from pbtrack.output.plot_worker import PlotWorker, draw, plain
 from pbtrack.output.run_dir import figures, write_run
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
@@ -43,6 +45,29 @@ def test_the_childs_figures_are_the_ones_drawn_here(result, tmp_path, monkeypatc
     names = sorted(p.name for p in here.iterdir())
     assert {"path.png", "los.png"} <= set(names)
     assert names == sorted(p.name for p in there.iterdir())
+    for name in names:
+        assert (here / name).read_bytes() == (there / name).read_bytes(), name
+
+
+def test_the_child_is_sent_plain_data_that_draws_the_same_figures(tmp_path):
+    """What the child unpickles imports neither the schema nor pydantic (a third of a second
+    more on its path), and draws the same bytes: obstacles, the avoidance's switches and
+    its polar histogram's engagement included."""
+    ex6 = pbtrack.run(pbtrack.load_scenario("paper/ex6_obstacle_moving"))
+    here, there = tmp_path / "here", tmp_path / "there"
+    jobs = figures(here, ex6)
+    assert {"plot_paths", "plot_histogram"} <= {name for name, *_ in jobs} and ex6.switches
+    code = "import pickle, sys; pickle.loads(sys.stdin.buffer.read()); print(*sys.modules)"
+    loaded = subprocess.run(
+        [sys.executable, "-c", code], input=pickle.dumps(plain(jobs)), capture_output=True,
+        check=True,
+    ).stdout.decode().split()  # fmt: skip
+    assert "pbtrack.output.plot_worker" in loaded
+    assert not [m for m in loaded if m.startswith(("pbtrack.config", "pydantic"))], loaded
+    draw(jobs)
+    draw(plain(figures(there, ex6)))
+    names = sorted(p.name for p in here.iterdir())
+    assert names == ["histogram.png", "path.png"]
     for name in names:
         assert (here / name).read_bytes() == (there / name).read_bytes(), name
 
