@@ -80,15 +80,25 @@ def hide_module(monkeypatch: pytest.MonkeyPatch, hidden: str) -> None:
 
 LONGEST_FIRST = (
     "test_vision_scenarios.py",
-    "test_scenarios.py",
-    "test_interrupt_video.py",
     "eval/test_ray_cluster.py",
-    "test_obstacle_runs.py",
     "eval/test_eval.py",
+    "test_obstacle_runs.py",
+    "test_interrupt_video.py",
+    "eval/test_faults.py",
+    "perception/test_detector_plugin.py",
+    "tracker/test_identity.py",
+    "test_scenarios.py",
+    "gym/test_gym_env.py",
+    "test_cli.py",
+    "examples/test_learned_detector.py",
+    "perception/test_consistency_gate.py",
+    "test_recording.py",
+    "test_dynamic.py",
     "test_paper.py",
 )
-"""Files of a minute or so each, scheduled first: the two workers take a file whole
-(``--dist loadfile``), so a long one collected last would leave the other worker idle."""
+"""The files of over 15 s each, longest first (as measured with ``--durations=0``), scheduled
+before the rest: the two workers take a file whole (``--dist loadfile``), so a long one
+started last would leave the other worker idle."""
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
