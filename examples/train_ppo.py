@@ -18,24 +18,20 @@ and ``evaluation.json`` (each policy's catches on the held-out seeds).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import math
 import signal
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-try:
-    import torch
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.logger import Logger
-    from stable_baselines3.common.vec_env import SubprocVecEnv
-except ImportError:  # the message is the point
+if importlib.util.find_spec("stable_baselines3") is None:  # the message is the point
     sys.exit("train_ppo.py needs Stable-Baselines3: pip install -e '.[rl]'")
+if TYPE_CHECKING:  # imported by train(): PyTorch takes 3 s, after the arguments are checked
+    from stable_baselines3 import PPO
 
 import gymnasium as gym
 
@@ -60,25 +56,36 @@ HELD_OUT = range(500, 510)
 (2**63 of them, drawn at random from the training seed)."""
 
 
-class Episodes(BaseCallback):
-    """Each finished training episode: the step it ended at, its return, how it ended."""
+class Episodes:
+    """Each finished training episode: the step it ended at, its return, how it ended (fed
+    by :func:`callback`)."""
 
     def __init__(self) -> None:
-        super().__init__()
         self.rows: dict[str, list[Any]] = {"timestep": [], "return": [], "end_reason": []}
         self._returns: np.ndarray | None = None
 
-    def _on_step(self) -> bool:
-        rewards, dones = self.locals["rewards"], self.locals["dones"]
+    def step(self, steps: int, rewards: np.ndarray, dones: np.ndarray, infos: list) -> None:
         if self._returns is None:
             self._returns = np.zeros(len(rewards))
         self._returns += rewards
         for k in np.flatnonzero(dones):
-            self.rows["timestep"].append(self.num_timesteps)
+            self.rows["timestep"].append(steps)
             self.rows["return"].append(float(self._returns[k]))
-            self.rows["end_reason"].append(self.locals["infos"][k].get("end_reason") or "")
+            self.rows["end_reason"].append(infos[k].get("end_reason") or "")
             self._returns[k] = 0.0
-        return True
+
+
+def callback(episodes: Episodes) -> Any:
+    """An SB3 callback that feeds ``episodes`` at every step."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Feed(BaseCallback):
+        def _on_step(self) -> bool:
+            local = self.locals
+            episodes.step(self.num_timesteps, local["rewards"], local["dones"], local["infos"])
+            return True
+
+    return Feed()
 
 
 def make_env() -> gym.Env:
@@ -86,6 +93,12 @@ def make_env() -> gym.Env:
 
 
 def train(steps: int, seed: int, envs: int) -> tuple[PPO, Episodes]:
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import Logger
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
     torch.set_num_threads(1)  # the environments have the other cores
     vec = make_vec_env(make_env, n_envs=envs, seed=seed, vec_env_cls=SubprocVecEnv)
     model = PPO(
@@ -102,7 +115,9 @@ def train(steps: int, seed: int, envs: int) -> tuple[PPO, Episodes]:
     )
     model.set_logger(Logger(folder=None, output_formats=[]))  # SB3's own makes a /tmp folder
     episodes = Episodes()
-    model.learn(total_timesteps=steps, callback=episodes, progress_bar=sys.stderr.isatty())
+    model.learn(
+        total_timesteps=steps, callback=callback(episodes), progress_bar=sys.stderr.isatty()
+    )
     vec.close()
     return model, episodes
 
