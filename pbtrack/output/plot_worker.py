@@ -51,11 +51,11 @@ def plain(value: Any) -> Any:
         names = [f.name for f in dataclasses.fields(value)]
         names += [n for n, a in vars(type(value)).items() if isinstance(a, property)]
         return Plain(**{name: plain(getattr(value, name)) for name in names})
-    if isinstance(value, list | tuple):
+    if type(value) in (list, tuple):  # exactly: a named tuple, say, goes as it is
         return type(value)(plain(item) for item in value)
-    if isinstance(value, dict):
+    if type(value) is dict:
         return {key: plain(item) for key, item in value.items()}
-    return value
+    return value  # anything else as it is: the child imports what it needs to unpickle it
 
 
 class PlotWorker(Closing):
