@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
@@ -34,20 +35,29 @@ class HsvThresholds:
 
     def mask(self, rgb: np.ndarray) -> np.ndarray:
         """Boolean mask of the pixels of the goal's colour."""
-        return self.mask_and_hue_distance(rgb)[0]
+        return self.hsv_mask(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)) != 0
 
-    def mask_and_hue_distance(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The mask, and each pixel's hue distance from the goal's hue [hue units]."""
-        hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
-        hue = hsv[:, :, 0].astype(np.int16)
-        distance = np.abs(hue - round(self.hue))
-        distance = np.minimum(distance, 180 - distance)  # hue is circular
-        mask = (
-            (distance <= self.hue_tolerance)
-            & (hsv[:, :, 1] >= self.min_saturation)
-            & (hsv[:, :, 2] >= self.min_value)
+    def hsv_mask(self, hsv: np.ndarray) -> np.ndarray:
+        """The mask of an HSV image as OpenCV gives it (uint8, 255 where set): hue within
+        the tolerance of the goal's on the hue circle (whole hue units apart: within
+        ``floor(hue_tolerance)``), saturation and value at least their minima."""
+        centre, reach = round(self.hue), math.floor(self.hue_tolerance)
+        floor, ceiling = (self.min_saturation, self.min_value), (255, 255)
+        if reach >= 90:  # every hue
+            return cv2.inRange(hsv, (0, *floor), (255, *ceiling))
+        low, high = centre - reach, centre + reach
+        if low >= 0 and high < 180:
+            return cv2.inRange(hsv, (low, *floor), (high, *ceiling))
+        low, high = low % 180, high % 180  # the band wraps around 0: two pieces
+        return cv2.bitwise_or(
+            cv2.inRange(hsv, (0, *floor), (high, *ceiling)),
+            cv2.inRange(hsv, (low, *floor), (179, *ceiling)),
         )
-        return mask, distance
+
+    def hue_distance(self, hue: np.ndarray) -> np.ndarray:
+        """Each pixel's distance from the goal's hue on the hue circle [hue units, int16]."""
+        distance = np.abs(hue.astype(np.int16) - round(self.hue))
+        return np.minimum(distance, 180 - distance)
 
 
 @dataclass(frozen=True)
@@ -71,6 +81,40 @@ class Blob:
         """Radius of the disc of the same area [px]."""
         return math.sqrt(self.area / math.pi)
 
+    @cached_property
+    def interior(self) -> tuple[np.ndarray, np.ndarray]:
+        """The blob's pixels less its rim (a 3 × 3 erosion), rows and columns; all of them
+        when nothing is left. Made once a blob (a tracker asks for them several times)."""
+        x, y, w, h = self.bbox
+        mask = np.zeros((h + 2, w + 2), np.uint8)
+        mask[self.rows - y + 1, self.cols - x + 1] = 1
+        rows, cols = np.nonzero(cv2.erode(mask, _SQUARE))
+        if not rows.size:
+            return self.rows, self.cols
+        return rows + (y - 1), cols + (x - 1)
+
+
+_SQUARE = np.ones((3, 3), np.uint8)
+"""The closing's structuring element."""
+SERIAL_PIXELS = 160 * 120
+"""Below this many pixels a mask is labelled on one thread: OpenCV's parallel labelling
+wakes its worker threads for every call, which on a tracker's detection window (49 × 49)
+costs more than the labelling (measured in a run: about 50 µs a call on one thread against
+80–110 µs on two)."""
+
+
+def components(mask: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """``cv2.connectedComponentsWithStats`` with 8-connectivity; a small mask on one
+    thread (the same labels either way)."""
+    if mask.size >= SERIAL_PIXELS:
+        return cv2.connectedComponentsWithStats(mask, connectivity=8)
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        return cv2.connectedComponentsWithStats(mask, connectivity=8)
+    finally:
+        cv2.setNumThreads(threads)
+
 
 def detect_blobs(
     rgb: np.ndarray,
@@ -92,27 +136,29 @@ def detect_blobs(
         ``radius_scale / depth`` with ``radius_scale = fx · ball radius`` [px · m];
       - agreement with the predicted position, when there is one.
     """
-    binary, hue_distance = thresholds.mask_and_hue_distance(rgb)
-    mask = binary.astype(np.uint8)
-    if not mask.any():
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    binary = thresholds.hsv_mask(hsv)
+    if not cv2.countNonZero(binary):
         return []
-    mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
-    count, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    scored: list[tuple[float, int]] = []
-    for label in range(1, count):
-        area = int(stats[label, cv2.CC_STAT_AREA])
-        if area < min_area:
+    mask = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, _SQUARE)
+    _, labels, stats, centroids = components(mask)
+    found: list[tuple[float, Blob]] = []
+    # OpenCV's stats columns: CC_STAT_LEFT, _TOP, _WIDTH, _HEIGHT, _AREA (as Python numbers)
+    for label, ((x, y, width, height, area), centre) in enumerate(
+        zip(stats.tolist(), centroids.tolist(), strict=True)
+    ):
+        if label == 0 or area < min_area:
             continue
-        width, height = stats[label, cv2.CC_STAT_WIDTH], stats[label, cv2.CC_STAT_HEIGHT]
         fill = area / float(width * height)
         score = (
             math.exp(-(((fill - math.pi / 4) / 0.12) ** 2))
             * min(width, height)
             / max(width, height)
         )
-        box = _box(stats, label)  # the blob's pixels, looked for in its bounding box only
+        box = slice(y, y + height), slice(x, x + width)  # its pixels: in its bounding box
         in_blob = labels[box] == label
-        hue_offset = float(np.mean(hue_distance[box][in_blob & binary[box]]))
+        hue_distance = thresholds.hue_distance(hsv[box][:, :, 0])  # only where it is needed
+        hue_offset = float(np.mean(hue_distance[in_blob & (binary[box] != 0)]))
         score *= math.exp(-((hue_offset / max(1.0, 0.5 * thresholds.hue_tolerance)) ** 2))
         if depth is not None and radius_scale is not None:
             nearest = float(np.min(depth[box][in_blob]))
@@ -120,43 +166,32 @@ def detect_blobs(
             score *= math.exp(-((math.log(ratio) / 0.4) ** 2))
         if predicted is not None:
             scale = max(3.0, predicted_radius or 0.0)
-            distance = math.hypot(
-                centroids[label][0] - predicted[0], centroids[label][1] - predicted[1]
-            )
+            distance = math.hypot(centre[0] - predicted[0], centre[1] - predicted[1])
             score *= 1.0 / (1.0 + (distance / (2.0 * scale)) ** 2)
-        scored.append((score, label))
-    scored.sort(key=lambda item: -item[0])
-    return _blobs(scored, stats, labels)
+        found.append((score, _blob(in_blob, (x, y, width, height), area, centre, score)))
+    found.sort(key=lambda item: -item[0])
+    return [blob for _, blob in found]
 
 
-def _box(stats: np.ndarray, label: int) -> tuple[slice, slice]:
-    """The bounding box of component ``label``, as slices of the image."""
-    x, y = int(stats[label, cv2.CC_STAT_LEFT]), int(stats[label, cv2.CC_STAT_TOP])
-    w, h = int(stats[label, cv2.CC_STAT_WIDTH]), int(stats[label, cv2.CC_STAT_HEIGHT])
-    return slice(y, y + h), slice(x, x + w)
-
-
-def _blobs(scored: list[tuple[float, int]], stats: np.ndarray, labels: np.ndarray) -> list[Blob]:
-    """The scored components as blobs, in the order given: their pixels, centre and box."""
-    detections = []
-    for score, label in scored:
-        x, y, w, h = (
-            int(stats[label, k])
-            for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT)
-        )
-        rows, cols = np.nonzero(labels[_box(stats, label)] == label)
-        rows, cols = rows + y, cols + x
-        area = int(stats[label, cv2.CC_STAT_AREA])
-        detections.append(
-            Blob(
-                u=float(cols.mean()),
-                v=float(rows.mean()),
-                area=area,
-                bbox=(x, y, w, h),
-                roundness=area / (math.pi * 0.25 * max(w, h) ** 2),
-                confidence=float(min(1.0, max(score, 1e-3))),
-                rows=rows,
-                cols=cols,
-            )
-        )
-    return detections
+def _blob(
+    in_box: np.ndarray,
+    bbox: tuple[int, int, int, int],
+    area: int,
+    centre: list[float],
+    score: float,
+) -> Blob:
+    """A component as a blob: its pixels (``in_box``: which of its bounding box's are its),
+    its box and its centre, the pixels' mean as OpenCV gives it (their coordinates' exact
+    integer sums over their number: the value ``np.mean`` gives too)."""
+    x, y, w, h = bbox
+    rows, cols = np.nonzero(in_box)
+    return Blob(
+        u=centre[0],
+        v=centre[1],
+        area=area,
+        bbox=bbox,
+        roundness=area / (math.pi * 0.25 * max(w, h) ** 2),
+        confidence=float(min(1.0, max(score, 1e-3))),
+        rows=rows + y,
+        cols=cols + x,
+    )

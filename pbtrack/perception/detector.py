@@ -105,6 +105,7 @@ class ScenarioDetector:
         self._detector = build("detector", p.detector, options, "detect")
         parameters = inspect.signature(self._detector.detect).parameters
         self._takes_prior = "prior" in parameters
+        self._own = type(self._detector) is HsvBlobDetector  # gives Blobs, best first
 
     def detect(
         self,
@@ -112,6 +113,8 @@ class ScenarioDetector:
         depth: np.ndarray | None,
         prior: tuple[float, float, float] | None,
     ) -> list[Blob]:
+        if self._own:  # pbtrack's own: nothing of the user's to guard
+            return self._detector.detect(image, depth, prior)
         try:
             if self._takes_prior:
                 found = call(self._detector.detect, image, depth, prior=prior)

@@ -4,9 +4,7 @@ apparent radius, and the window a tracker looks in. Pure: no PyBullet."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
-import cv2
 import numpy as np
 
 from pbtrack import footprint
@@ -40,15 +38,8 @@ def project(
 def blob_interior(blob: Blob) -> tuple[np.ndarray, np.ndarray]:
     """The blob's pixels less its rim (a 3 × 3 erosion): the rim's depth may be the ground
     or whatever lies beside the ball, seen through its anti-aliased edge. All of them when
-    nothing is left."""
-    x, y, w, h = blob.bbox
-    mask = np.zeros((h + 2, w + 2), np.uint8)
-    mask[blob.rows - y + 1, blob.cols - x + 1] = 1
-    inner = cv2.erode(mask, np.ones((3, 3), np.uint8))
-    rows, cols = np.nonzero(inner)
-    if not rows.size:
-        return blob.rows, blob.cols
-    return rows + y - 1, cols + x - 1
+    nothing is left (:attr:`Blob.interior`)."""
+    return blob.interior
 
 
 def apparent_radius(blob: Blob) -> float:
@@ -119,13 +110,25 @@ def in_whole_image(found: list[Blob], window: tuple[int, int, int, int]) -> list
     for d in found:
         in_rows, in_cols = d.rows + top, d.cols + left
         bbox = (d.bbox[0] + left, d.bbox[1] + top, d.bbox[2], d.bbox[3])
-        # the centroid from the whole image's coordinates, as a whole-image search gives it
-        u, v = (
-            (float(in_cols.mean()), float(in_rows.mean()))
-            if d.from_pixels
-            else (d.u + left, d.v + top)
+        u, v = d.u + left, d.v + top
+        if d.from_pixels and in_rows.size:  # the centroid as a whole-image search gives it:
+            # the mean of the whole image's coordinates, their exact sum over their number
+            u, v = float(in_cols.sum()) / in_cols.size, float(in_rows.sum()) / in_rows.size
+        shifted.append(  # (not dataclasses.replace: a tenth of its cost)
+            Blob(
+                u=u,
+                v=v,
+                area=d.area,
+                bbox=bbox,
+                roundness=d.roundness,
+                confidence=d.confidence,
+                rows=in_rows,
+                cols=in_cols,
+                from_pixels=d.from_pixels,
+                own_pixels=d.own_pixels,
+                range=d.range,
+            )
         )
-        shifted.append(replace(d, u=u, v=v, bbox=bbox, rows=in_rows, cols=in_cols))
     return shifted
 
 
@@ -145,3 +148,29 @@ def nearest_depth(
         depths = depths[off_the_robot(rows, cols, depths, frame, intrinsics, base)]
     depths = depths[np.isfinite(depths)]
     return float(np.min(depths)) if depths.size else None
+
+
+class NearestDepths:
+    """:func:`nearest_depth` of one frame's candidates, each worked out once (a tracker asks
+    when it judges a candidate, and again when it measures it); :meth:`clear` for the next
+    frame."""
+
+    def __init__(self) -> None:
+        self._known: dict[int, tuple[Blob, float | None]] = {}
+
+    def clear(self) -> None:
+        self._known.clear()
+
+    def of(
+        self,
+        blob: Blob,
+        frame: Frame,
+        intrinsics: Intrinsics,
+        base: tuple[float, float, float],
+        interior: bool,
+    ) -> float | None:
+        known = self._known.get(id(blob))
+        if known is None:  # the blob is held with it: its id is not another's this frame
+            known = (blob, nearest_depth(blob, frame, intrinsics, base, interior))
+            self._known[id(blob)] = known
+        return known[1]

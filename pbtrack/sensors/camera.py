@@ -23,6 +23,7 @@ from pbtrack.sensors.imaging import (
     FrameNoise,
     jpeg,
     jpeg_aligned,
+    linear_depth,
     lookup,
     sensed,
     to_linear,
@@ -399,7 +400,7 @@ class Camera:
             )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
-        depth = c.far * c.near / (c.far - (c.far - c.near) * buffer)
+        depth = linear_depth(buffer, c.near, c.far)
         return Frame(rgb, depth, label[0], label[1], window, (c.height, c.width))
 
     def _view_matrix(self, position: np.ndarray, rotation: np.ndarray) -> tuple[float, ...]:

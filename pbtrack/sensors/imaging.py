@@ -11,6 +11,8 @@ compresses the image; the depth image gets σ = ``camera.depth_noise`` · d².
 
 from __future__ import annotations
 
+import functools
+
 import cv2
 import numpy as np
 
@@ -50,6 +52,15 @@ def to_srgb(linear: np.ndarray) -> np.ndarray:
     return np.rint(encoded * 255.0).astype(np.uint8)
 
 
+def linear_depth(buffer: np.ndarray, near: float, far: float) -> np.ndarray:
+    """Depth along the optical axis [m] from a renderer's float32 depth buffer (0 at
+    ``near``, 1 at ``far``): far·near / (far − (far − near)·buffer), in float32, in place of
+    one new array."""
+    depth = np.float32(far - near) * buffer
+    np.subtract(np.float32(far), depth, out=depth)
+    return np.divide(np.float32(far * near), depth, out=depth)
+
+
 def sensed(
     rgb: np.ndarray, gain: float, noise: CameraNoise | None, z: np.ndarray | None
 ) -> np.ndarray:
@@ -57,10 +68,19 @@ def sensed(
     then shot and read noise (``z`` its standard normals). Without noise each level maps to
     one level: a table of the 256, the same pixels at a fraction of the cost (tested)."""
     if noise is None or z is None:
-        return lookup(rgb, to_srgb(_LINEAR * np.float32(gain)))
+        return lookup(rgb, _gained(gain))
     linear = to_linear(rgb) * np.float32(gain)
     sigma = np.sqrt(noise.shot**2 * np.minimum(linear, 1.0) + noise.read**2)
     return to_srgb(linear + sigma * z)
+
+
+@functools.lru_cache(maxsize=16)
+def _gained(gain: float) -> np.ndarray:
+    """Each 8-bit level as the noiseless sensor reads it after ``gain`` (a read-only table,
+    made once a gain: an auto-exposure holds its gain between whole images)."""
+    table = to_srgb(_LINEAR * np.float32(gain))
+    table.setflags(write=False)
+    return table
 
 
 def jpeg(rgb: np.ndarray, quality: int) -> np.ndarray:

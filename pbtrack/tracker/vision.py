@@ -23,11 +23,11 @@ from pbtrack.perception.detector import ScenarioDetector
 from pbtrack.perception.estimate import LosEstimate
 from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
 from pbtrack.perception.pixels import (
+    NearestDepths,
     apparent_radius,
     blob_interior,
     detection_window,
     in_whole_image,
-    nearest_depth,
     project,
 )
 from pbtrack.sensors.camera import MOUNT_TILT, Camera, Frame, Intrinsics, Window
@@ -74,14 +74,9 @@ class VisionPerception:
         self._dt = 1.0 / scenario.world.control_hz
         camera = scenario.camera
         longest = camera.latency + camera.jitter  # [s]
-        self._histories = (
-            tuple(
-                FilterHistory(k, round(longest / self._dt) + self.frame_every + 2)
-                for k in (self._los, self._range)
-            )
-            if longest > 0.0
-            else ()
-        )
+        kept = round(longest / self._dt) + self.frame_every + 2  # [ticks]
+        late = (self._los, self._range) if longest > 0.0 else ()  # kept for late frames
+        self._histories = tuple(FilterHistory(k, kept) for k in late)
         self.pan = 0.0
         self.tilt = MOUNT_TILT
         """The tilt head's angle, pitch down [rad] (it moves with ``camera.tilt_rate``)."""
@@ -97,6 +92,7 @@ class VisionPerception:
         self._range_gate = RANGE_GATE_SIGMAS if self._associates else GATE_SIGMAS
         self._depth_noise = scenario.camera.depth_noise
         self._measured_centre = (math.nan, math.nan)
+        self._nearest = NearestDepths()  # this frame's candidates'
         self._together = Together(SIGHTING_WINDOW, p.goal_max_speed)
         self._merged: set[int] = set()  # ids of this frame's blobs that are two balls in one
         self.frames: list[FrameSeen] = []
@@ -269,6 +265,7 @@ class VisionPerception:
         seen: list[tuple[float, float]] = []  # the centres of ball-sized blobs: look-alikes
         tracking = not self._restarts(t)
         self._merged.clear()
+        self._nearest.clear()
         for candidate in self._judged(candidates, frame, state, tracking):
             measured = self._measure(candidate, frame, state)
             if self._associates and not self._may_be_goal(t):
@@ -386,7 +383,9 @@ class VisionPerception:
         if self._monocular:
             return None
         interior = self._scenario.perception.depth_from == "interior"
-        return nearest_depth(blob, frame, self.intrinsics, (state.x, state.y, state.yaw), interior)
+        return self._nearest.of(
+            blob, frame, self.intrinsics, (state.x, state.y, state.yaw), interior
+        )
 
     def _plausible(self, blob: Blob, frame: Frame, state: BaseState) -> bool:
         """Whether a blob could be the goal's ball: :func:`round_shape`, and as big as a ball

@@ -154,6 +154,22 @@ def test_a_gain_without_noise_is_a_table_of_the_levels_with_the_same_pixels():
     rng = np.random.default_rng(0)
     image = rng.integers(0, 256, (61, 83, 3), dtype=np.uint8)
     image.reshape(-1)[:256] = np.arange(256)  # every level
-    for gain in (1 / 16, 0.3, 0.93, 1.0, 1.7, 3.0, 16.0):
+    for gain in (1 / 16, 0.3, 0.93, 1.0, 1.7, 3.0, 16.0, 0.3, 1.7):  # (a table made once)
         elementwise = to_srgb(_LINEAR[image] * np.float32(gain))
         assert np.array_equal(sensed(image, gain, None, None), elementwise)
+
+
+def test_the_depth_buffer_becomes_metres_as_its_formula_gives_them():
+    from pbtrack.sensors.imaging import linear_depth
+
+    near, far = 0.05, 60.0
+    buffer = np.random.default_rng(1).random((37, 53), dtype=np.float32)
+    buffer[0, :3] = (0.0, 1.0, 0.5)
+    expected = far * near / (far - (far - near) * buffer)  # float32, as numpy gives it
+    depth = linear_depth(buffer.copy(), near, far)
+    assert depth.dtype == np.float32
+    assert np.array_equal(depth.view(np.uint32), expected.view(np.uint32))  # bit for bit
+    assert depth[0, 0] == pytest.approx(near)
+    assert depth[0, 1] == pytest.approx(far, rel=1e-4)  # float32's cancellation at far
+    # half way through the buffer is not half way in depth: 2·near·far / (far + near)
+    assert depth[0, 2] == pytest.approx(2 * near * far / (far + near), rel=1e-6)

@@ -1,0 +1,105 @@
+"""The detector's short cuts give what their definitions give, bit for bit: the colour mask
+against the hue circle, each blob's centre against its pixels' mean, the one-thread labelling
+against OpenCV's parallel one, and a frame's candidates' nearest depths, worked out once."""
+
+import cv2
+import numpy as np
+import pytest
+
+from pbtrack.perception.blob import (
+    SERIAL_PIXELS,
+    Blob,
+    HsvThresholds,
+    components,
+    detect_blobs,
+)
+from pbtrack.perception.pixels import NearestDepths, in_whole_image, nearest_depth
+from pbtrack.sensors.frame import Frame
+
+
+def _random_image(rng, height, width):
+    """Noise with discs of random colours on it: blobs of every hue, cut and touching."""
+    image = rng.integers(0, 256, (height, width, 3), dtype=np.uint8)
+    for _ in range(int(rng.integers(1, 6))):
+        colour = tuple(int(c) for c in rng.integers(0, 256, 3))
+        centre = (int(rng.integers(0, width)), int(rng.integers(0, height)))
+        cv2.circle(image, centre, int(rng.integers(1, 12)), colour, -1)
+    return image
+
+
+def _hue_circle_mask(image, thresholds):
+    """The definition: hue within the tolerance on the hue circle (OpenCV's 0–180), and
+    saturation and value at least their minima."""
+    hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV).astype(np.int64)
+    apart = np.abs(hsv[:, :, 0] - round(thresholds.hue))
+    apart = np.minimum(apart, 180 - apart)
+    return (
+        (apart <= thresholds.hue_tolerance)
+        & (hsv[:, :, 1] >= thresholds.min_saturation)
+        & (hsv[:, :, 2] >= thresholds.min_value)
+    )
+
+
+@pytest.mark.parametrize("hue", [0.0, 4.0, 90.0, 172.0, 179.0])
+@pytest.mark.parametrize("tolerance", [0.5, 10.0, 10.7, 45.0, 89.5, 90.0])
+def test_the_colour_mask_is_the_hue_band_on_the_circle(hue, tolerance):
+    rng = np.random.default_rng([int(hue), int(10 * tolerance)])
+    thresholds = HsvThresholds(hue, tolerance, 100, 50)
+    for _ in range(5):
+        image = _random_image(rng, 60, 80)
+        assert np.array_equal(thresholds.mask(image), _hue_circle_mask(image, thresholds))
+
+
+def test_each_blob_centre_is_its_pixels_mean_bit_for_bit():
+    rng = np.random.default_rng(7)
+    thresholds = HsvThresholds(0.0, 25.0, 60, 40)
+    blobs = 0
+    for _ in range(40):
+        image = _random_image(rng, 70, 90)
+        depth = rng.uniform(0.5, 20.0, image.shape[:2]).astype(np.float32)
+        for blob in detect_blobs(image, thresholds, 1, (30.0, 30.0), 5.0, depth, 40.0):
+            blobs += 1
+            assert (blob.u, blob.v) == (float(blob.cols.mean()), float(blob.rows.mean()))
+            assert blob.area == blob.rows.size
+        # in the whole image's coordinates too (a window's blobs moved by its corner)
+        found = detect_blobs(image, thresholds)
+        for moved in in_whole_image(found, (13, 13 + 70, 101, 101 + 90)):
+            assert (moved.u, moved.v) == (float(moved.cols.mean()), float(moved.rows.mean()))
+    assert blobs > 40  # the images did have blobs
+
+
+def test_a_small_mask_is_labelled_on_one_thread_as_on_all():
+    rng = np.random.default_rng(3)
+    threads = cv2.getNumThreads()
+    for size in ((49, 49), (97, 131)):
+        mask = (rng.random(size) < 0.4).astype(np.uint8)
+        assert mask.size < SERIAL_PIXELS
+        mine = components(mask)
+        assert cv2.getNumThreads() == threads  # put back
+        theirs = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        assert mine[0] == theirs[0]
+        for a, b in zip(mine[1:], theirs[1:], strict=True):
+            assert np.array_equal(a, b)
+
+
+def _disc_blob(u, v, radius):
+    rows, cols = np.mgrid[0:40, 0:40]
+    inside = (rows - v) ** 2 + (cols - u) ** 2 <= radius**2
+    r, c = rows[inside], cols[inside]
+    x, y = int(c.min()), int(r.min())
+    box = (x, y, int(c.max()) - x + 1, int(r.max()) - y + 1)
+    return Blob(float(c.mean()), float(r.mean()), int(r.size), box, 1.0, 1.0, r, c)
+
+
+def test_a_frames_nearest_depths_are_each_blobs_own():
+    depth = np.linspace(1.0, 9.0, 1600, dtype=np.float32).reshape(40, 40)
+    frame = Frame(np.zeros((40, 40, 3), np.uint8), depth, np.zeros(3), np.eye(3),
+                  (0, 40, 0, 40), (40, 40))  # fmt: skip
+    near, far = _disc_blob(8.0, 6.0, 4.0), _disc_blob(30.0, 33.0, 5.0)
+    memo, base = NearestDepths(), (0.0, 0.0, 0.0)
+    for blob in (near, far, near, far):
+        for interior in (True, False):
+            expected = nearest_depth(blob, frame, None, base, interior)
+            assert memo.of(blob, frame, None, base, interior) == expected
+            memo.clear()
+    assert memo.of(near, frame, None, base, True) < memo.of(far, frame, None, base, True)
