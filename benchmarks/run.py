@@ -4,15 +4,19 @@ Run: ``python benchmarks/run.py [--repeats 5] [--out bench.json] [--only TEXT]``
 ``python benchmarks/run.py --profile TEXT`` for a cProfile of the matching configurations.
 Not part of the tests.
 
-For each configuration it runs the episode, recording every PyBullet call the run makes on
-its world, in order, arguments included (the world's building, then the renders, the rays,
-the steps, and the pose reads and sets and the motor commands between them). Then, in the same
-process and on the same world, it replays **the floor**: exactly those calls in the same
-order, with nothing else; and it runs the episode once more, unrecorded, for its wall time
-(the recording's wrappers would add theirs). The floor is what PyBullet itself costs; the rest
-of the run's wall time is pbtrack's overhead. Printed per configuration (median over the
-repetitions, after one warm-up run): realtime factor, wall time of run and floor, their
-ratio, and the run's per-stage cost per control tick. Everything goes to a JSON file too.
+For each configuration it runs the episode once to warm up, then once recording every
+PyBullet call the run makes on its world, in order, arguments included (the world's
+building, then the renders, the rays, the steps, and the pose reads and sets and the motor
+commands between them). Then, ``--repeats`` times, in the same process and on the same world,
+it replays **the floor**: exactly those calls in the same order, with nothing else; and right
+after, it runs the episode unrecorded, for its wall time (the recording's wrappers would add
+theirs). The floor is what PyBullet itself costs; the rest of the run's wall time is
+pbtrack's overhead. Printed per configuration (medians over the repetitions): realtime
+factor, wall time of run and floor, their ratio, and the run's per-stage cost per control
+tick. The ratio is given twice: the median of each repetition's, and the fastest run over
+the fastest floor. On a machine whose speed drifts the second is the steadier: a slow
+stretch slows pbtrack's Python more than PyBullet's loops, so a repetition's ratio rises
+with it. Everything goes to a JSON file too.
 
 The ``render_window`` rows render only a window around the predicted blob while tracking
 (``camera.render_window``): they go below the whole-image floor, and their last column is
@@ -142,23 +146,34 @@ class CallLog:
         return time.perf_counter() - start
 
 
-def measure(world: World, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
+def measure(
+    world: World, name: str, overrides: dict[str, Any], repeats: int
+) -> list[dict[str, Any]]:
+    """The calls recorded once; then, ``repeats`` times, the floor replayed and the run
+    timed unwrapped (the recording's wrappers cost time), one right after the other."""
     scenario = load_scenario(name, overrides)
-    with CallLog(world.client) as log:  # the calls, recorded (their wrappers cost time)
+    with CallLog(world.client) as log:
         run_scenario(scenario, world)
-    floor = log.replay()
-    metrics = run_scenario(scenario, world).metrics  # the same run, timed unwrapped
-    ticks = metrics["ticks"]
-    return {
-        "realtime_factor": metrics["realtime_factor"],
-        "run_s": metrics["wall_time_s"],
-        "floor_s": floor,
-        "ratio": metrics["wall_time_s"] / floor if log.calls else None,
-        "calls": log.counts(),
-        "per_tick_ms": {s: 1e3 * metrics["stage_seconds"].get(s, 0.0) / ticks for s in STAGES},
-        "ticks": ticks,
-        "render_fraction": metrics.get("render_fraction"),
-    }
+    runs = []
+    for _ in range(repeats):
+        floor = log.replay()
+        metrics = run_scenario(scenario, world).metrics
+        ticks = metrics["ticks"]
+        runs.append(
+            {
+                "realtime_factor": metrics["realtime_factor"],
+                "run_s": metrics["wall_time_s"],
+                "floor_s": floor,
+                "ratio": metrics["wall_time_s"] / floor if log.calls else None,
+                "calls": log.counts(),
+                "per_tick_ms": {
+                    s: 1e3 * metrics["stage_seconds"].get(s, 0.0) / ticks for s in STAGES
+                },
+                "ticks": ticks,
+                "render_fraction": metrics.get("render_fraction"),
+            }
+        )
+    return runs
 
 
 def profile(label_part: str, rows: int) -> None:
@@ -193,7 +208,7 @@ def main() -> None:
         return
     results: dict[str, Any] = {}
     print(
-        "| configuration | realtime factor | run [s] | floor [s] | run / floor | "
+        "| configuration | realtime factor | run [s] | floor [s] | run / floor (median, fastest) | "
         + " | ".join(STAGES)
         + " [ms/tick] | render fraction | run / whole-image floor |"
     )
@@ -202,19 +217,23 @@ def main() -> None:
         for label, name, overrides in CONFIGURATIONS:
             if args.only and args.only not in label:
                 continue
-            measure(world, name, overrides)  # warm-up: caches, the dynamic base's track
-            runs = [measure(world, name, overrides) for _ in range(args.repeats)]
+            run_scenario(load_scenario(name, overrides), world)  # warm-up: caches, the track
+            runs = measure(world, name, overrides, args.repeats)
             median = {
                 key: None if runs[0][key] is None else statistics.median(r[key] for r in runs)
                 for key in ("realtime_factor", "run_s", "floor_s", "ratio")
             }
-            ratio = "— (no floor calls)" if median["ratio"] is None else f"{median['ratio']:.3f}"
+            best = None  # the least disturbed of each, on a machine whose speed drifts
+            if median["ratio"] is not None:
+                best = min(r["run_s"] for r in runs) / min(r["floor_s"] for r in runs)
+            ratio = "— (no floor calls)" if best is None else f"{median['ratio']:.3f} / {best:.3f}"
             stages = {s: statistics.median(r["per_tick_ms"][s] for r in runs) for s in STAGES}
             against = results.get(WHOLE_IMAGE.get(label, ""))
             below = median["run_s"] / against["floor_s"] if against else None
             fraction = runs[0]["render_fraction"]
             results[label] = {
                 **median,
+                "fastest_ratio": best,
                 "per_tick_ms": stages,
                 "render_fraction": fraction,
                 "run_over_whole_image_floor": below,

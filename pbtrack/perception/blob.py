@@ -55,9 +55,15 @@ class HsvThresholds:
         )
 
     def hue_distance(self, hue: np.ndarray) -> np.ndarray:
-        """Each pixel's distance from the goal's hue on the hue circle [hue units, int16]."""
-        distance = np.abs(hue.astype(np.int16) - round(self.hue))
-        return np.minimum(distance, 180 - distance)
+        """Each pixel's distance from the goal's hue on the hue circle [hue units, uint8]:
+        OpenCV's hue (uint8, 0–180) through a table of the distances."""
+        return cv2.LUT(hue, self._hue_distances)
+
+    @cached_property
+    def _hue_distances(self) -> np.ndarray:
+        """Each hue's distance from the goal's on the circle of 180 (255 past it: no hue)."""
+        apart = np.abs(np.arange(256) - round(self.hue))
+        return np.where(np.arange(256) < 180, np.minimum(apart, 180 - apart), 255).astype(np.uint8)
 
 
 @dataclass(frozen=True)
@@ -158,10 +164,10 @@ def detect_blobs(
         box = slice(y, y + height), slice(x, x + width)  # its pixels: in its bounding box
         in_blob = labels[box] == label
         hue_distance = thresholds.hue_distance(hsv[box][:, :, 0])  # only where it is needed
-        hue_offset = float(np.mean(hue_distance[in_blob & (binary[box] != 0)]))
+        hue_offset = float(hue_distance[in_blob & (binary[box] != 0)].mean())
         score *= math.exp(-((hue_offset / max(1.0, 0.5 * thresholds.hue_tolerance)) ** 2))
         if depth is not None and radius_scale is not None:
-            nearest = float(np.min(depth[box][in_blob]))
+            nearest = float(depth[box][in_blob].min())
             ratio = math.sqrt(area / math.pi) / max(radius_scale / max(nearest, 1e-3), 0.5)
             score *= math.exp(-((math.log(ratio) / 0.4) ** 2))
         if predicted is not None:
