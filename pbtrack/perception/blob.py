@@ -102,24 +102,6 @@ class Blob:
 
 _SQUARE = np.ones((3, 3), np.uint8)
 """The closing's structuring element."""
-SERIAL_PIXELS = 160 * 120
-"""Below this many pixels a mask is labelled on one thread: OpenCV's parallel labelling
-wakes its worker threads for every call, which on a tracker's detection window (49 × 49)
-costs more than the labelling (measured in a run: about 50 µs a call on one thread against
-80–110 µs on two)."""
-
-
-def components(mask: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-    """``cv2.connectedComponentsWithStats`` with 8-connectivity; a small mask on one
-    thread (the same labels either way)."""
-    if mask.size >= SERIAL_PIXELS:
-        return cv2.connectedComponentsWithStats(mask, connectivity=8)
-    threads = cv2.getNumThreads()
-    cv2.setNumThreads(1)
-    try:
-        return cv2.connectedComponentsWithStats(mask, connectivity=8)
-    finally:
-        cv2.setNumThreads(threads)
 
 
 def detect_blobs(
@@ -147,7 +129,7 @@ def detect_blobs(
     if not cv2.countNonZero(binary):
         return []
     mask = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, _SQUARE)
-    _, labels, stats, centroids = components(mask)
+    _, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
     found: list[tuple[float, Blob]] = []
     # OpenCV's stats columns: CC_STAT_LEFT, _TOP, _WIDTH, _HEIGHT, _AREA (as Python numbers)
     for label, ((x, y, width, height, area), centre) in enumerate(

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from pbtrack.perception.blob import Blob, components
+from pbtrack.perception.blob import Blob
 from pbtrack.perception.obstacles import Circle
 from pbtrack.tracker.shape import round_shape
 
@@ -146,7 +146,7 @@ def _largest_piece(rows: np.ndarray, cols: np.ndarray) -> Blob | None:
     top, left = int(rows.min()), int(cols.min())
     mask = np.zeros((int(rows.max()) - top + 1, int(cols.max()) - left + 1), np.uint8)
     mask[rows - top, cols - left] = 1
-    count, labels, stats, _ = components(mask)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     if count < 2:
         return None
     label = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))

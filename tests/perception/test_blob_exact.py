@@ -1,18 +1,14 @@
 """The detector's short cuts give what their definitions give, bit for bit: the colour mask
-against the hue circle, each blob's centre against its pixels' mean, the one-thread labelling
-against OpenCV's parallel one, and a frame's candidates' nearest depths, worked out once."""
+against the hue circle, each blob's centre against its pixels' mean, and a frame's
+candidates' nearest depths, worked out once; and it runs in a forked child."""
+
+import multiprocessing as mp
 
 import cv2
 import numpy as np
 import pytest
 
-from pbtrack.perception.blob import (
-    SERIAL_PIXELS,
-    Blob,
-    HsvThresholds,
-    components,
-    detect_blobs,
-)
+from pbtrack.perception.blob import Blob, HsvThresholds, detect_blobs
 from pbtrack.perception.pixels import NearestDepths, in_whole_image, nearest_depth
 from pbtrack.sensors.frame import Frame
 
@@ -68,18 +64,26 @@ def test_each_blob_centre_is_its_pixels_mean_bit_for_bit():
     assert blobs > 40  # the images did have blobs
 
 
-def test_a_small_mask_is_labelled_on_one_thread_as_on_all():
-    rng = np.random.default_rng(3)
-    threads = cv2.getNumThreads()
-    for size in ((49, 49), (97, 131)):
-        mask = (rng.random(size) < 0.4).astype(np.uint8)
-        assert mask.size < SERIAL_PIXELS
-        mine = components(mask)
-        assert cv2.getNumThreads() == threads  # put back
-        theirs = cv2.connectedComponentsWithStats(mask, connectivity=8)
-        assert mine[0] == theirs[0]
-        for a, b in zip(mine[1:], theirs[1:], strict=True):
-            assert np.array_equal(a, b)
+def _detect_in_a_fork(queue):
+    image = np.zeros((49, 49, 3), np.uint8)
+    cv2.circle(image, (24, 24), 8, (230, 0, 0), -1)
+    queue.put(len(detect_blobs(image, HsvThresholds(0.0, 10.0, 120, 60))))
+
+
+@pytest.mark.skipif("fork" not in mp.get_all_start_methods(), reason="no fork here")
+def test_detection_works_in_a_forked_child_of_a_process_whose_opencv_threads_ran():
+    # OpenCV's thread pool does not survive a fork: a child that changes its thread count
+    # (cv2.setNumThreads) waits for the parent's workers for ever. Vector envs fork.
+    big = (np.random.default_rng(0).random((480, 640)) < 0.5).astype(np.uint8)
+    cv2.connectedComponentsWithStats(big, connectivity=8)  # the parent's workers ran
+    context = mp.get_context("fork")
+    queue = context.Queue()
+    child = context.Process(target=_detect_in_a_fork, args=(queue,))
+    child.start()
+    child.join(60)
+    if child.is_alive():
+        child.kill()
+    assert child.exitcode == 0 and queue.get(timeout=5) == 1
 
 
 def _disc_blob(u, v, radius):
