@@ -89,8 +89,10 @@ class Blob:
 
     @cached_property
     def interior(self) -> tuple[np.ndarray, np.ndarray]:
-        """The blob's pixels less its rim (a 3 × 3 erosion), rows and columns; all of them
-        when nothing is left. Made once a blob (a tracker asks for them several times)."""
+        """The blob's pixels less its rim (a 3 × 3 erosion), rows and columns: the rim's
+        depth may be the ground or whatever lies beside the ball, seen through its
+        anti-aliased edge. All of them when nothing is left. Made once a blob (a tracker
+        asks for them several times)."""
         x, y, w, h = self.bbox
         mask = np.zeros((h + 2, w + 2), np.uint8)
         mask[self.rows - y + 1, self.cols - x + 1] = 1
@@ -101,7 +103,7 @@ class Blob:
 
 
 _SQUARE = np.ones((3, 3), np.uint8)
-"""The closing's structuring element."""
+"""The 3 × 3 structuring element: the mask's closing, the interior's erosion."""
 
 
 def detect_blobs(

@@ -35,13 +35,6 @@ def project(
     return u, v, k.fx * radius / local[2]
 
 
-def blob_interior(blob: Blob) -> tuple[np.ndarray, np.ndarray]:
-    """The blob's pixels less its rim (a 3 × 3 erosion): the rim's depth may be the ground
-    or whatever lies beside the ball, seen through its anti-aliased edge. All of them when
-    nothing is left (:attr:`Blob.interior`)."""
-    return blob.interior
-
-
 def apparent_radius(blob: Blob) -> float:
     """The ball's radius in the image [px]: from the blob's area, or, for a ball cut by the
     image's edge, half its longer side (the uncut diameter)."""
@@ -142,7 +135,7 @@ def nearest_depth(
     """The nearest valid depth on the blob [m] (a real sensor's depth has holes), of its
     interior's pixels where ``interior``, leaving out a detector's disc's or box's pixels
     that show the robot at ``base`` (x, y, yaw) [m, m, rad]; None where no pixel has one."""
-    rows, cols = blob_interior(blob) if interior else (blob.rows, blob.cols)
+    rows, cols = blob.interior if interior else (blob.rows, blob.cols)
     depths = frame.depth_at(rows, cols)
     if not blob.own_pixels:  # a detector's disc or box: not what shows the robot itself
         depths = depths[off_the_robot(rows, cols, depths, frame, intrinsics, base)]

@@ -25,7 +25,6 @@ from pbtrack.perception.kalman import ConstantRateKalman, FilterHistory
 from pbtrack.perception.pixels import (
     NearestDepths,
     apparent_radius,
-    blob_interior,
     detection_window,
     in_whole_image,
     project,
@@ -309,7 +308,7 @@ class VisionPerception:
             parts = [candidate]
             if self._associates and candidate.own_pixels and not self._monocular:
                 values = frame.depth_at(candidate.rows, candidate.cols)
-                inside = frame.depth_at(*blob_interior(candidate))
+                inside = frame.depth_at(*candidate.interior)
                 ball = (self._scenario.goal.radius, self.intrinsics.fx, self._depth_noise)
                 parts = split_blob(candidate, values, inside, ball, tracking and self._twins)
                 if not parts:  # two balls, one behind the other: neither can be measured

@@ -8,7 +8,6 @@ import pytest
 
 import pbtrack
 from pbtrack.perception.blob import Blob
-from pbtrack.perception.pixels import blob_interior as _interior
 
 
 def _disc(radius=5, centre=(20, 12)):
@@ -21,7 +20,7 @@ def _disc(radius=5, centre=(20, 12)):
 
 def test_the_interior_is_the_blob_less_its_rim():
     blob = _disc()
-    rows, cols = _interior(blob)
+    rows, cols = blob.interior
     inner = set(zip(rows.tolist(), cols.tolist(), strict=True))
     whole = set(zip(blob.rows.tolist(), blob.cols.tolist(), strict=True))
     assert inner < whole
@@ -33,7 +32,7 @@ def test_the_interior_is_the_blob_less_its_rim():
 
 def test_a_blob_too_thin_for_an_interior_keeps_its_pixels():
     blob = _disc(radius=1)  # a plus of 5 pixels: no pixel has all 8 neighbours in it
-    rows, cols = _interior(blob)
+    rows, cols = blob.interior
     assert np.array_equal(rows, blob.rows) and np.array_equal(cols, blob.cols)
 
 
