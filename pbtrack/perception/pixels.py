@@ -144,26 +144,21 @@ def nearest_depth(
 
 
 class NearestDepths:
-    """:func:`nearest_depth` of one frame's candidates, each worked out once (a tracker asks
-    when it judges a candidate, and again when it measures it); :meth:`clear` for the next
-    frame."""
+    """:func:`nearest_depth` of one frame's candidates, through ``intrinsics`` and of their
+    interiors where ``interior``, each worked out once (a tracker asks when it judges a
+    candidate, and again when it measures it); :meth:`clear` for the next frame."""
 
-    def __init__(self) -> None:
+    def __init__(self, intrinsics: Intrinsics, interior: bool) -> None:
+        self._intrinsics, self._interior = intrinsics, interior
         self._known: dict[int, tuple[Blob, float | None]] = {}
 
     def clear(self) -> None:
         self._known.clear()
 
-    def of(
-        self,
-        blob: Blob,
-        frame: Frame,
-        intrinsics: Intrinsics,
-        base: tuple[float, float, float],
-        interior: bool,
-    ) -> float | None:
+    def of(self, blob: Blob, frame: Frame, base: tuple[float, float, float]) -> float | None:
+        """The blob's nearest depth in ``frame``, the robot at ``base`` (x, y, yaw)."""
         known = self._known.get(id(blob))
         if known is None:  # the blob is held with it: its id is not another's this frame
-            known = (blob, nearest_depth(blob, frame, intrinsics, base, interior))
-            self._known[id(blob)] = known
+            nearest = nearest_depth(blob, frame, self._intrinsics, base, self._interior)
+            known = self._known[id(blob)] = (blob, nearest)
         return known[1]

@@ -91,7 +91,8 @@ class VisionPerception:
         self._range_gate = RANGE_GATE_SIGMAS if self._associates else GATE_SIGMAS
         self._depth_noise = scenario.camera.depth_noise
         self._measured_centre = (math.nan, math.nan)
-        self._nearest = NearestDepths()  # this frame's candidates'
+        interior = p.depth_from == "interior"
+        self._nearest = NearestDepths(self.intrinsics, interior)  # this frame's candidates'
         self._together = Together(SIGHTING_WINDOW, p.goal_max_speed)
         self._merged: set[int] = set()  # ids of this frame's blobs that are two balls in one
         self.frames: list[FrameSeen] = []
@@ -381,10 +382,7 @@ class VisionPerception:
         monocular (no depth is read)."""
         if self._monocular:
             return None
-        interior = self._scenario.perception.depth_from == "interior"
-        return self._nearest.of(
-            blob, frame, self.intrinsics, (state.x, state.y, state.yaw), interior
-        )
+        return self._nearest.of(blob, frame, (state.x, state.y, state.yaw))
 
     def _plausible(self, blob: Blob, frame: Frame, state: BaseState) -> bool:
         """Whether a blob could be the goal's ball: :func:`round_shape`, and as big as a ball

@@ -100,10 +100,12 @@ def test_a_frames_nearest_depths_are_each_blobs_own():
     frame = Frame(np.zeros((40, 40, 3), np.uint8), depth, np.zeros(3), np.eye(3),
                   (0, 40, 0, 40), (40, 40))  # fmt: skip
     near, far = _disc_blob(8.0, 6.0, 4.0), _disc_blob(30.0, 33.0, 5.0)
-    memo, base = NearestDepths(), (0.0, 0.0, 0.0)
-    for blob in (near, far, near, far):
-        for interior in (True, False):
+    base = (0.0, 0.0, 0.0)
+    for interior in (True, False):
+        memo = NearestDepths(None, interior)
+        for blob in (near, far, near, far):
             expected = nearest_depth(blob, frame, None, base, interior)
-            assert memo.of(blob, frame, None, base, interior) == expected
+            assert memo.of(blob, frame, base) == expected
             memo.clear()
-    assert memo.of(near, frame, None, base, True) < memo.of(far, frame, None, base, True)
+    memo = NearestDepths(None, True)
+    assert memo.of(near, frame, base) < memo.of(far, frame, base)
