@@ -365,8 +365,7 @@ class Camera:
 
         A window is rendered through an off-centre frustum cut from the whole image's, at the
         same pixel pitch: TinyRenderer gives the pixels the whole image has there (tested; a
-        rare pixel differs by one level in its shading), at a cost that falls with their
-        number.
+        rare pixel's shading differs by one level), at a cost that falls with their number.
         """
         if render_from is None:
             (position, rotation), label = self._render_poses(pose)
@@ -398,7 +397,8 @@ class Camera:
                 physicsClientId=client,
                 **self._world.light_arguments,
             )
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        rgba = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
+        rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # contiguous, as every step after wants
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)
         depth = linear_depth(buffer, c.near, c.far)
         return Frame(rgb, depth, label[0], label[1], window, (c.height, c.width))
