@@ -130,15 +130,20 @@ def detect_blobs(
     binary = thresholds.hsv_mask(hsv)
     if not cv2.countNonZero(binary):
         return []
-    mask = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, _SQUARE)
+    top, left, mask = _closed_around(binary)
     _, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
     found: list[tuple[float, Blob]] = []
     # OpenCV's stats columns: CC_STAT_LEFT, _TOP, _WIDTH, _HEIGHT, _AREA (as Python numbers)
-    for label, ((x, y, width, height, area), centre) in enumerate(
+    for label, ((x, y, width, height, area), (u, v)) in enumerate(
         zip(stats.tolist(), centroids.tolist(), strict=True)
     ):
         if label == 0 or area < min_area:
             continue
+        in_blob = labels[y : y + height, x : x + width] == label
+        x, y = x + left, y + top  # in the image
+        # the centre in the image: the pixels' exact coordinate sums (OpenCV's centroid is
+        # each sum over the count) moved, over the count, as OpenCV gives it for the image
+        centre = (round(u * area) + left * area) / area, (round(v * area) + top * area) / area
         fill = area / float(width * height)
         score = (
             math.exp(-(((fill - math.pi / 4) / 0.12) ** 2))
@@ -146,9 +151,9 @@ def detect_blobs(
             / max(width, height)
         )
         box = slice(y, y + height), slice(x, x + width)  # its pixels: in its bounding box
-        in_blob = labels[box] == label
         hue_distance = thresholds.hue_distance(hsv[box][:, :, 0])  # only where it is needed
-        hue_offset = float(hue_distance[in_blob & (binary[box] != 0)].mean())
+        own = hue_distance[in_blob & (binary[box] != 0)]  # never empty: closing only mends
+        hue_offset = int(own.sum(dtype=np.int64)) / own.size  # the mean, exactly as np.mean's
         score *= math.exp(-((hue_offset / max(1.0, 0.5 * thresholds.hue_tolerance)) ** 2))
         if depth is not None and radius_scale is not None:
             nearest = float(depth[box][in_blob].min())
@@ -163,11 +168,23 @@ def detect_blobs(
     return [blob for _, blob in found]
 
 
+def _closed_around(binary: np.ndarray) -> tuple[int, int, np.ndarray]:
+    """The mask's closing, cut to where it may have components: the set pixels' bounding
+    box grown by two (the closing sets pixels one beyond them; the cut then changes none),
+    its corner on even coordinates (OpenCV labels 2 × 2 blocks: the labels come in the
+    whole image's order). Top, left and the cut closing: the same pixels as the whole
+    image's closing there, at the cost of the box's pixels (tested)."""
+    x, y, width, height = cv2.boundingRect(binary)
+    top, left = max(0, y - 2) & ~1, max(0, x - 2) & ~1
+    cut = binary[top : y + height + 2, left : x + width + 2]
+    return top, left, cv2.morphologyEx(cut, cv2.MORPH_CLOSE, _SQUARE)
+
+
 def _blob(
     in_box: np.ndarray,
     bbox: tuple[int, int, int, int],
     area: int,
-    centre: list[float],
+    centre: tuple[float, float],
     score: float,
 ) -> Blob:
     """A component as a blob: its pixels (``in_box``: which of its bounding box's are its),

@@ -1,6 +1,7 @@
 """The detector's short cuts give what their definitions give, bit for bit: the colour mask
-against the hue circle, each blob's centre against its pixels' mean, and a frame's
-candidates' nearest depths, worked out once; and it runs in a forked child."""
+against the hue circle, the components found in the mask's box against the whole image's,
+each blob's centre against its pixels' mean, and a frame's candidates' nearest depths,
+worked out once; and it runs in a forked child."""
 
 import multiprocessing as mp
 
@@ -8,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from pbtrack.perception.blob import Blob, HsvThresholds, detect_blobs
+from pbtrack.perception.blob import Blob, HsvThresholds, _closed_around, detect_blobs
 from pbtrack.perception.pixels import NearestDepths, in_whole_image, nearest_depth
 from pbtrack.sensors.frame import Frame
 
@@ -44,6 +45,41 @@ def test_the_colour_mask_is_the_hue_band_on_the_circle(hue, tolerance):
     for _ in range(5):
         image = _random_image(rng, 60, 80)
         assert np.array_equal(thresholds.mask(image), _hue_circle_mask(image, thresholds))
+
+
+@pytest.mark.parametrize("size", [(7, 9), (60, 80), (240, 320)])
+def test_components_in_the_masks_box_are_the_whole_images(size):
+    # the closing and the labels worked out in the set pixels' box (grown, on even
+    # coordinates) give the whole image's: the same components, in the same order, with
+    # the same boxes, areas and centres (OpenCV's, moved by the box's corner)
+    rng = np.random.default_rng(size)
+    height, width = size
+    components = 0
+    for _ in range(30):
+        binary = np.zeros(size, np.uint8)
+        top, left = int(rng.integers(0, height)), int(rng.integers(0, width))
+        bottom = int(rng.integers(top + 1, height + 1))
+        right = int(rng.integers(left + 1, width + 1))
+        binary[top:bottom, left:right] = 255 * (rng.random((bottom - top, right - left)) < 0.4)
+        if not binary.any():
+            continue
+        whole = cv2.morphologyEx(binary, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
+        _, _, stats, centroids = cv2.connectedComponentsWithStats(whole, connectivity=8)
+        y, x, cut = _closed_around(binary)
+        _, _, cut_stats, cut_centroids = cv2.connectedComponentsWithStats(cut, connectivity=8)
+        assert len(cut_stats) == len(stats)
+        for (cx, cy, w, h, area), (u, v), row, centre in zip(
+            cut_stats[1:].tolist(),
+            cut_centroids[1:].tolist(),
+            stats[1:].tolist(),
+            centroids[1:],
+            strict=True,
+        ):
+            components += 1
+            assert [cx + x, cy + y, w, h, area] == row
+            moved = ((round(u * area) + x * area) / area, (round(v * area) + y * area) / area)
+            assert moved == tuple(centre.tolist())
+    assert components > 20
 
 
 def test_each_blob_centre_is_its_pixels_mean_bit_for_bit():
