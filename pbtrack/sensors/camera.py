@@ -21,6 +21,7 @@ from pbtrack.errors import NotYetAvailableError
 from pbtrack.sensors.frame import CameraMotion, CapturedView, Frame, Window
 from pbtrack.sensors.imaging import (
     FrameNoise,
+    gain_tables,
     jpeg,
     jpeg_aligned,
     linear_depth,
@@ -67,16 +68,10 @@ def _metered(rgb: np.ndarray, gain: float) -> float:
     pixels = np.ascontiguousarray(middle).view(np.dtype((np.void, 3))).reshape(-1)
     lit = pixels[clipped.reshape(-1) == 0].view(np.uint8).reshape(-1, 3)
     levels = lit if lit.size else middle
-    return float(np.mean(lookup(levels, _exposed(gain))))
+    return float(np.mean(lookup(levels, gain_tables(gain)[0])))
 
 
 _WHITE = np.array([255, 255, 255], np.uint8)
-
-
-@functools.lru_cache(maxsize=8)
-def _exposed(gain: float) -> np.ndarray:
-    """Each 8-bit level's linear intensity times ``gain``, saturating at 1 (float32)."""
-    return np.minimum(to_linear(np.arange(256, dtype=np.uint8)) * np.float32(gain), 1.0)
 
 
 def _yaw_quaternion(angle: float) -> tuple[float, float, float, float]:
@@ -381,22 +376,27 @@ class Camera:
             projection = self._window_projection(window)
         top, bottom, left, right = window
         width, height = right - left, bottom - top
-        # the EGL plugin prints its vendor from C on its first renders: keep stdout clean
-        with (
-            silenced() if self._renderer != pb.ER_TINY_RENDERER else contextlib.nullcontext(),
-            contextlib.nullcontext() if render_from is not None else self._scene_then(),
-        ):
-            _, _, rgba, depth_buffer, _ = pb.getCameraImage(
-                width,
-                height,
-                view,
-                projection,
-                shadow=int(self._world.shadows),
-                renderer=self._renderer,
-                flags=pb.ER_NO_SEGMENTATION_MASK,
-                physicsClientId=client,
-                **self._world.light_arguments,
-            )
+        shoot = functools.partial(
+            pb.getCameraImage,
+            width,
+            height,
+            view,
+            projection,
+            shadow=int(self._world.shadows),
+            renderer=self._renderer,
+            flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=client,
+            **self._world.light_arguments,
+        )
+        plain = render_from is not None or self._view is None  # the scene as it is
+        if self._renderer == pb.ER_TINY_RENDERER and plain:
+            _, _, rgba, depth_buffer, _ = shoot()
+        else:  # the EGL plugin prints its vendor from C on its first renders: stdout kept clean
+            with (
+                silenced() if self._renderer != pb.ER_TINY_RENDERER else contextlib.nullcontext(),
+                contextlib.nullcontext() if render_from is not None else self._scene_then(),
+            ):
+                _, _, rgba, depth_buffer, _ = shoot()
         rgba = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)
         rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # contiguous, as every step after wants
         buffer = np.asarray(depth_buffer, dtype=np.float32).reshape(height, width)

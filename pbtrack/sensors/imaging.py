@@ -47,18 +47,22 @@ def lookup(levels: np.ndarray, table: np.ndarray) -> np.ndarray:
 
 def to_srgb(linear: np.ndarray) -> np.ndarray:
     """Linear intensity (clipped to [0, 1]) → uint8 sRGB."""
-    x = np.clip(linear, 0.0, 1.0)
+    return _encoded(np.clip(linear, 0.0, 1.0))
+
+
+def _encoded(x: np.ndarray) -> np.ndarray:
+    """Linear intensity in [0, 1] → uint8 sRGB."""
     encoded = np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
     return np.rint(encoded * 255.0).astype(np.uint8)
 
 
 def linear_depth(buffer: np.ndarray, near: float, far: float) -> np.ndarray:
     """Depth along the optical axis [m] from a renderer's float32 depth buffer (0 at
-    ``near``, 1 at ``far``): far·near / (far − (far − near)·buffer), in float32, in place of
-    one new array."""
-    depth = np.float32(far - near) * buffer
-    np.subtract(np.float32(far), depth, out=depth)
-    return np.divide(np.float32(far * near), depth, out=depth)
+    ``near``, 1 at ``far``): far·near / (far − (far − near)·buffer), in float32, computed in
+    ``buffer`` (which it returns)."""
+    np.multiply(buffer, np.float32(far - near), out=buffer)
+    np.subtract(np.float32(far), buffer, out=buffer)
+    return np.divide(np.float32(far * near), buffer, out=buffer)
 
 
 def sensed(
@@ -68,19 +72,22 @@ def sensed(
     then shot and read noise (``z`` its standard normals). Without noise each level maps to
     one level: a table of the 256, the same pixels at a fraction of the cost (tested)."""
     if noise is None or z is None:
-        return lookup(rgb, _gained(gain))
+        return lookup(rgb, gain_tables(gain)[1])
     linear = to_linear(rgb) * np.float32(gain)
     sigma = np.sqrt(noise.shot**2 * np.minimum(linear, 1.0) + noise.read**2)
     return to_srgb(linear + sigma * z)
 
 
 @functools.lru_cache(maxsize=16)
-def _gained(gain: float) -> np.ndarray:
-    """Each 8-bit level as the noiseless sensor reads it after ``gain`` (a read-only table,
-    made once a gain: an auto-exposure holds its gain between whole images)."""
-    table = to_srgb(_LINEAR * np.float32(gain))
-    table.setflags(write=False)
-    return table
+def gain_tables(gain: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each 8-bit level after ``gain``: its linear intensity, saturating at 1 (float32, what
+    auto-exposure meters), and the level the noiseless sensor reads (uint8). Read-only,
+    made once a gain, both from one product (auto-exposure moves the gain every frame)."""
+    exposed = np.minimum(_LINEAR * np.float32(gain), 1.0)
+    tables = exposed, _encoded(exposed)  # the clip to [0, 1] is the saturation
+    for table in tables:
+        table.setflags(write=False)
+    return tables
 
 
 def jpeg(rgb: np.ndarray, quality: int) -> np.ndarray:

@@ -173,3 +173,16 @@ def test_the_depth_buffer_becomes_metres_as_its_formula_gives_them():
     assert depth[0, 1] == pytest.approx(far, rel=1e-4)  # float32's cancellation at far
     # half way through the buffer is not half way in depth: 2·near·far / (far + near)
     assert depth[0, 2] == pytest.approx(2 * near * far / (far + near), rel=1e-6)
+
+
+def test_the_gain_tables_are_the_metered_and_the_read_levels_bit_for_bit():
+    from pbtrack.sensors.imaging import gain_tables, to_linear, to_srgb
+
+    levels = np.arange(256, dtype=np.uint8)
+    for gain in (1 / 16, 0.5, 0.9137, 1.0, 2.0, 16.0):
+        exposed, read = gain_tables(gain)
+        linear = to_linear(levels) * np.float32(gain)
+        assert exposed.dtype == np.float32 and read.dtype == np.uint8
+        assert np.array_equal(exposed.view(np.uint32), np.minimum(linear, 1.0).view(np.uint32))
+        assert np.array_equal(read, to_srgb(linear))
+        assert not exposed.flags.writeable and not read.flags.writeable  # shared: cached
