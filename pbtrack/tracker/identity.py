@@ -120,12 +120,27 @@ def depth_apart(inside: np.ndarray, radius: float, depth_noise: float) -> float:
     return 2.0 * radius + 4.0 * depth_noise * nearest**2
 
 
+def _cannot_part(inside: np.ndarray, apart: float) -> bool:
+    """Whether :func:`depth_classes` of ``inside`` is surely None or its classes no more than
+    ``apart`` [m] apart, without the sort: fewer than 8 finite depths, or a span of them that,
+    widened by the most its float32 sums' rounding moves the two means (each by under
+    (n + 2)·2⁻²⁴ of the largest depth), is still under ``apart``. Both means lie in the span."""
+    finite = inside[np.isfinite(inside)]
+    n = finite.size
+    if n < 8:
+        return True
+    low, high = float(finite.min()), float(finite.max())
+    return high - low + 4.0 * (n + 2) * 2.0**-24 * max(abs(low), abs(high)) < apart
+
+
 def split_by_depth(blob: Blob, values: np.ndarray, inside: np.ndarray, apart: float) -> list[Blob]:
     """A blob of two things at different depths, as two: where the two classes of its
     interior's depths ``inside`` (:func:`depth_classes`; the rim's pixels can show what is
     behind) lie more than ``apart`` [m] apart, each class's largest connected piece of the
     whole blob, the nearer first; otherwise none. ``values``: the depth [m] at each of the
     blob's pixels."""
+    if _cannot_part(inside, apart):
+        return []
     classes = depth_classes(inside)
     if classes is None or classes[2] - classes[1] <= apart:
         return []

@@ -88,6 +88,33 @@ def test_depth_classes_are_otsus():
     assert depth_classes(np.array([1.0, 2.0, np.nan])) is None
 
 
+def test_the_quick_no_split_test_never_spares_a_split_that_depth_classes_makes():
+    # _cannot_part answers "no split" from the span alone: wherever it does, depth_classes
+    # (float32 sums, as a frame's depths are) gives no classes or none more than apart
+    from pbtrack.tracker.identity import _cannot_part
+
+    rng = np.random.default_rng(3)
+    spared = 0
+    for _ in range(3000):
+        n = int(rng.choice([3, 8, 9, 50, 900, 20000]))
+        far = float(rng.uniform(0.05, 60.0))
+        spread = float(rng.uniform(0.0, 2.0))
+        if rng.random() < 0.5:  # skewed, or two clusters (their means the span apart)
+            offsets = rng.random(n) ** rng.uniform(0.2, 5.0)
+        else:
+            offsets = (rng.random(n) < rng.uniform(0.1, 0.9)) + 0.001 * rng.random(n)
+        values = (far - spread * offsets).astype(np.float32)
+        values[rng.random(n) < 0.05] = np.nan
+        apart = float(np.float32(spread) * rng.uniform(0.9, 1.2))  # around the span
+        if _cannot_part(values, apart):
+            spared += 1
+            classes = depth_classes(values)
+            assert classes is None or classes[2] - classes[1] <= apart
+    assert spared > 300
+    ball = 6.0 - 0.25 * np.random.default_rng(0).random(700).astype(np.float32)
+    assert _cannot_part(ball, depth_apart(ball, 0.25, 0.0))  # one ball: spared the sort
+
+
 def test_a_ball_in_front_of_a_pillar_is_split_at_the_depth_gap():
     rows, cols = np.mgrid[0:60, 0:60]
     pillar = (cols >= 20) & (cols < 40) & (rows < 55)
