@@ -123,8 +123,9 @@ def depth_apart(inside: np.ndarray, radius: float, depth_noise: float) -> float:
 def _cannot_part(inside: np.ndarray, apart: float) -> bool:
     """Whether :func:`depth_classes` of ``inside`` is surely None or its classes no more than
     ``apart`` [m] apart, without the sort: fewer than 8 finite depths, or a span of them that,
-    widened by the most its float32 sums' rounding moves the two means (each by under
-    (n + 2)·2⁻²⁴ of the largest depth), is still under ``apart``. Both means lie in the span."""
+    widened by twice the most the float32 sums' rounding can move the two means (each by
+    under (n + 2)·2⁻²⁴ of the largest depth), is still under ``apart``. Both means lie in the
+    span."""
     finite = inside[np.isfinite(inside)]
     n = finite.size
     if n < 8:
